@@ -9,6 +9,7 @@ PACKAGES=(
   qtbase5-dev libqt5opengl5-dev libvtk9-qt-dev libvtk9-dev
   libeigen3-dev libusb-1.0-0-dev libuvc-dev libmodbus-dev libopencv-dev libtbb-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libocct-data-exchange-dev
   xvfb xauth mesa-utils libgl1-mesa-dri socat
 )
 

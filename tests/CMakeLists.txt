@@ -24,7 +24,7 @@ endfunction()
 add_test(NAME layering.core_has_no_gui_or_device_headers
          COMMAND ${CMAKE_COMMAND} -DQS_SOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 
-foreach(topic common io mesh sim nurbs analysis stage sensor preprocess registration session app ui)
+foreach(topic common io mesh sim nurbs analysis stage sensor preprocess registration merge exchange report session app ui)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${topic}/CMakeLists.txt)
     add_subdirectory(unit/${topic})
   endif()

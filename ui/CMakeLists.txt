@@ -5,7 +5,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonColor 
   RenderingFreeType InteractionStyle InteractionWidgets GUISupportQt IOImage)
 
 set(QS_UI_SOURCES "")
-foreach(topic common models views widgets windows)
+foreach(topic common models views widgets devices calibration dialogs windows)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${topic}/sources.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${topic}/sources.cmake)
   endif()
