@@ -1,5 +1,7 @@
 // Curvature over a whole 1000 x 1000 mesh: from the lsq surface (batch at the knots) and from the
-// mesh quadric fit; target < 0.3 s each (docs/benchmarks.md). One thread and two.
+// mesh quadric fit; target < 0.3 s each (docs/benchmarks.md). One thread and two. The *Reused
+// variants write into a field kept across iterations; the others allocate a fresh 73 MB field per
+// call, whose first touch (page faults) costs about as much as the computation on this VM.
 
 #include "core/analysis/CurvatureField.h"
 #include "core/analysis/MeshCurvature.h"
@@ -40,6 +42,23 @@ void BM_SurfaceCurvatureAtKnots1000x1000(benchmark::State& state) {
 }
 BENCHMARK(BM_SurfaceCurvatureAtKnots1000x1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same into one CurvatureField kept across calls (a GUI recomputing after each refit): no
+// allocation and no first touch of the 73 MB of fresh pages, which cost 6 us each in this VM.
+void BM_SurfaceCurvatureAtKnotsReused1000x1000(benchmark::State& state) {
+    LsqFitParams p;
+    p.ctrlU = p.ctrlV = 100;
+    static const SurfaceFit fit = fitLeastSquares(grid(), p);
+    SurfaceCurvatureParams cp;
+    cp.threads = int(state.range(0));
+    CurvatureField f;
+    for (auto _ : state) {
+        surfaceCurvatureAtKnots(fit, cp, false, f);
+        benchmark::DoNotOptimize(f.mean.data());
+    }
+    state.SetItemsProcessed(state.iterations() * 1000000);
+}
+BENCHMARK(BM_SurfaceCurvatureAtKnotsReused1000x1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_MeshQuadricCurvature1000x1000(benchmark::State& state) {
     MeshCurvatureParams p;
     p.radius = int(state.range(0));
@@ -52,6 +71,22 @@ void BM_MeshQuadricCurvature1000x1000(benchmark::State& state) {
 }
 BENCHMARK(BM_MeshQuadricCurvature1000x1000)
     ->Args({1, 1})->Args({1, 2})->Args({2, 1})->Args({2, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Into one field kept across calls (no allocation / first touch of fresh pages).
+void BM_MeshQuadricCurvatureReused1000x1000(benchmark::State& state) {
+    MeshCurvatureParams p;
+    p.radius = int(state.range(0));
+    p.threads = int(state.range(1));
+    CurvatureField f;
+    for (auto _ : state) {
+        meshCurvature(grid(), p, f);
+        benchmark::DoNotOptimize(f.mean.data());
+    }
+    state.SetItemsProcessed(state.iterations() * 1000000);
+}
+BENCHMARK(BM_MeshQuadricCurvatureReused1000x1000)
+    ->Args({1, 1})->Args({2, 1})->Args({2, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -42,15 +42,33 @@ std::size_t CurvatureField::validCount() const noexcept {
     return std::size_t(std::count(valid.begin(), valid.end(), std::uint8_t(1)));
 }
 
-CurvatureField surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<double>& us,
-                                      const std::vector<double>& vs, const SurfaceCurvatureParams& params,
-                                      ProgressSink* progress) {
+void CurvatureField::reshape(int rowCount, int colCount) {
+    rows = rowCount;
+    cols = colCount;
+    const std::size_t n = size();
+    // resize() keeps the existing storage (and values) when the size is unchanged.
+    valid.resize(n);
+    point.resize(n);
+    normal.resize(n);
+    gaussian.resize(n);
+    mean.resize(n);
+    k1.resize(n);
+    k2.resize(n);
+    dir1.resize(n);
+    dir2.resize(n);
+    shapeIndex.resize(n);
+    curvedness.resize(n);
+}
+
+void surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<double>& us, const std::vector<double>& vs,
+                            const SurfaceCurvatureParams& params, CurvatureField& out, ProgressSink* progress) {
     const GridEvaluator ev(surface, us, vs, 2);
-    CurvatureField f;
-    f.resize(int(us.size()), int(vs.size()));
+    CurvatureField& f = out;
+    f.reshape(int(us.size()), int(vs.size()));
     int threads = params.threads > 0 ? params.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     threads = std::max(1, std::min(threads, f.rows));
     const CurvatureOptions opt = params.options;
+    // Every sample is written (invalid ones as zeros), so reshape() needs not clear the arrays.
     auto work = [&](int begin, int end) {
         ev.forEach(
             [&](int iu, int iv, const SurfaceDerivatives& d) { f.set(f.index(iu, iv), curvatureFromDerivatives(d, opt)); },
@@ -65,12 +83,20 @@ CurvatureField surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::ve
         for (auto& th : pool) th.join();
     }
     reportProgress(progress, 1.0, "curvature");
+}
+
+CurvatureField surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<double>& us,
+                                      const std::vector<double>& vs, const SurfaceCurvatureParams& params,
+                                      ProgressSink* progress) {
+    CurvatureField f;
+    surfaceCurvatureOnGrid(surface, us, vs, params, f, progress);
     return f;
 }
 
-CurvatureField surfaceCurvatureAtKnots(const SurfaceFit& fit, const SurfaceCurvatureParams& params, bool includeBridged,
-                                       ProgressSink* progress) {
-    CurvatureField f = surfaceCurvatureOnGrid(fit.surface, fit.rowParams, fit.colParams, params, progress);
+void surfaceCurvatureAtKnots(const SurfaceFit& fit, const SurfaceCurvatureParams& params, bool includeBridged,
+                             CurvatureField& out, ProgressSink* progress) {
+    surfaceCurvatureOnGrid(fit.surface, fit.rowParams, fit.colParams, params, out, progress);
+    CurvatureField& f = out;
     for (int r = 0; r < f.rows; ++r)
         for (int c = 0; c < f.cols; ++c) {
             const std::size_t i = f.index(r, c);
@@ -78,6 +104,12 @@ CurvatureField surfaceCurvatureAtKnots(const SurfaceFit& fit, const SurfaceCurva
             if (!includeBridged || !fit.spanValidAt(fit.rowParams[std::size_t(r)], fit.colParams[std::size_t(c)]))
                 f.valid[i] = 0;
         }
+}
+
+CurvatureField surfaceCurvatureAtKnots(const SurfaceFit& fit, const SurfaceCurvatureParams& params, bool includeBridged,
+                                       ProgressSink* progress) {
+    CurvatureField f;
+    surfaceCurvatureAtKnots(fit, params, includeBridged, f, progress);
     return f;
 }
 

@@ -29,7 +29,11 @@ struct CurvatureField {
 
     std::size_t size() const noexcept { return std::size_t(rows) * std::size_t(cols); }
     std::size_t index(int r, int c) const noexcept { return std::size_t(r) * std::size_t(cols) + std::size_t(c); }
+    /// Sizes every array to rowCount x colCount and clears it (valid = 0, values 0).
     void resize(int rowCount, int colCount);
+    /// Sizes every array without clearing: the storage is kept when the size is unchanged, values
+    /// are unspecified. For producers that write every sample.
+    void reshape(int rowCount, int colCount);
     void set(std::size_t i, const CurvatureSample& s);
     std::size_t validCount() const noexcept;
 };
@@ -46,10 +50,20 @@ CurvatureField surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::ve
                                       const std::vector<double>& vs, const SurfaceCurvatureParams& params = {},
                                       ProgressSink* progress = nullptr);
 
+/// The same into `out`, whose storage is reused when it already holds us.size() x vs.size()
+/// samples (repeated evaluation, e.g. after each refit, skips the allocation and first touch of
+/// 73 MB per 1 M samples). Every sample of `out` is overwritten.
+void surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<double>& us, const std::vector<double>& vs,
+                            const SurfaceCurvatureParams& params, CurvatureField& out, ProgressSink* progress = nullptr);
+
 /// Curvature at the grid knots of a fit (rowParams x colParams). A sample is valid where the
 /// knot was measured (fit.knotMask) and the surface is defined there; with
 /// `includeBridged`, also at unmeasured knots inside spans of the valid region (spanMask >= 1).
 CurvatureField surfaceCurvatureAtKnots(const SurfaceFit& fit, const SurfaceCurvatureParams& params = {},
                                        bool includeBridged = false, ProgressSink* progress = nullptr);
+
+/// The same into `out` (storage reused as for surfaceCurvatureOnGrid).
+void surfaceCurvatureAtKnots(const SurfaceFit& fit, const SurfaceCurvatureParams& params, bool includeBridged,
+                             CurvatureField& out, ProgressSink* progress = nullptr);
 
 }  // namespace qs

@@ -23,7 +23,21 @@ struct MeshCurvatureParams {
 
 /// Invalid samples: invalid knots, too few neighbours, degenerate neighbourhoods (collinear).
 /// Throws qs::InvalidArgument for radius < 1 or minNeighbours < 6.
+/// Implementation: per knot the 15 distinct window moments of (x^2, xy, y^2, x, y, 1) and the 6 of
+/// z times them are summed in the local frame, and the 6 x 6 normal equations are solved by an
+/// unpivoted LDL^T (a window is rejected as degenerate when a pivot is <= 1e-10 times the largest
+/// diagonal entry). About 0.2 us per knot for radius 2 (docs/benchmarks.md).
 CurvatureField meshCurvature(const QuadGrid& grid, const MeshCurvatureParams& params = {},
                              ProgressSink* progress = nullptr);
+
+/// The same into `out`, whose storage is reused when it already has the grid's size (repeated
+/// evaluation skips the allocation and first touch of 73 bytes per knot). Every sample is overwritten.
+void meshCurvature(const QuadGrid& grid, const MeshCurvatureParams& params, CurvatureField& out,
+                   ProgressSink* progress = nullptr);
+
+/// The quadric-fit curvature at one knot (row, col), in double precision (the field stores floats);
+/// invalid for an invalid knot or a window as above. Throws qs::InvalidArgument for a knot outside
+/// the grid or parameters as above.
+CurvatureSample meshCurvatureAt(const QuadGrid& grid, int row, int col, const MeshCurvatureParams& params = {});
 
 }  // namespace qs

@@ -1,6 +1,7 @@
 qs_add_test(test_analysis
   SOURCES
     CurvatureTest.cpp
+    CurvatureEquivalenceTest.cpp
     MeshCurvatureTest.cpp
     SurfaceProjectorTest.cpp
     SegmentationTest.cpp
