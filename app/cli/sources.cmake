@@ -12,4 +12,6 @@ list(APPEND QS_CLI_SOURCES
   cli/FitCommand.cpp
   cli/CurvatureCommand.cpp
   cli/RegisterCommand.cpp
+  cli/TransformFile.cpp
+  cli/MergeCommand.cpp
 )

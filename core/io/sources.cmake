@@ -14,4 +14,5 @@ list(APPEND QS_CORE_SOURCES
   io/RangeGridPly.cpp
   io/RawScanPly.cpp
   io/TextCursor.cpp
+  io/TriangleMeshWriters.cpp
 )

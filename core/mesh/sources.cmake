@@ -7,4 +7,7 @@ list(APPEND QS_CORE_SOURCES
   mesh/LaplacianSmoothing.cpp
   mesh/GridTriangulation.cpp
   mesh/MeshPass.cpp
+  mesh/MeshBoundary.cpp
+  mesh/TriangleHashGrid.cpp
+  mesh/MeshMerge.cpp
 )
