@@ -1,6 +1,7 @@
 // quadscan: the workstation GUI. Default: simulated devices (SimulatedBackend) with their
 // default plan. `quadscan --demo [--object NAME|FILE] --screenshots DIR` runs a scan unattended.
 #include "app/gui/DemoRunner.h"
+#include "app/gui/DeviceWiring.h"
 #include "app/wiring/SimulatedBackend.h"
 #include "ui/windows/MainWindow.h"
 
@@ -40,12 +41,12 @@ int main(int argc, char** argv) {
     cli.process(app);
     const bool isDemo = cli.isSet(demo);
 
-    std::unique_ptr<qs::app::SimulatedBackend> backend;
+    std::shared_ptr<qs::app::DeviceSet> backend;  // the app's device set (Devices panel + sessions)
     try {
         qs::app::SimulatedBackendParams params;
         params.object = cli.value(object).toStdString();
         params.sensors = cli.value(sensors).toInt();
-        backend = std::make_unique<qs::app::SimulatedBackend>(params);
+        backend = qs::app::DeviceSet::simulated(params);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "quadscan: cannot set up the simulated devices: %s\n", e.what());
         if (!isDemo) QMessageBox::critical(nullptr, QStringLiteral("QuadScan"), QString::fromStdString(e.what()));
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
     const QString sessionRoot = isDemo ? QDir(cli.value(shots)).filePath(QStringLiteral("sessions"))
                                        : QDir(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation))
                                              .filePath(QStringLiteral("sessions"));
-    qs::app::SimulatedBackend* b = backend.get();
+    const qs::app::CurrentDevices b(backend);  // follows the Devices panel's choice
     auto factory = [b, sessionRoot]() {
         qs::SessionParams params;
         const QString dir = QDir(sessionRoot).filePath(QDateTime::currentDateTimeUtc().toString(QStringLiteral("yyyyMMdd-HHmmss-zzz")));
@@ -69,6 +70,7 @@ int main(int argc, char** argv) {
         qs::ui::MainWindow window(factory, description);
         window.resize(1260, 960);
         window.show();
+        qs::app::wireDevices(window, b);
         std::unique_ptr<qs::app::DemoRunner> runner;
         if (isDemo) {
             runner = std::make_unique<qs::app::DemoRunner>(window, cli.value(shots), QString::fromStdString(b->objectDescription()),

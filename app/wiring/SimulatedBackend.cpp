@@ -78,7 +78,7 @@ struct SimulatedBackend::Impl {
     std::shared_ptr<Scene> scene;
     Aabb objectBounds;
     std::string description;
-    std::unique_ptr<hw::StageSimulator> simulator;
+    std::shared_ptr<hw::StageSimulator> simulator;  // shared: the sensors' laser source watches it
     int port = 0;
     std::shared_ptr<hw::ModbusStage> stage;
     std::vector<std::shared_ptr<hw::SimulatedLineSensor>> sensors;
@@ -135,7 +135,7 @@ SimulatedBackend::SimulatedBackend(const SimulatedBackendParams& params) : m_imp
     if (!params.stageFault.empty()) faults.push_back(hw::parseSimFault(params.stageFault));
     auto simAxesCfg = hw::makeSimAxes(profile, {"X", "Y", "A"}, std::int64_t(360 * kRotaryStepsPerDeg));
     for (auto& a : simAxesCfg) a.startHomed = false;
-    m.simulator = std::make_unique<hw::StageSimulator>(profile, simAxesCfg, faults);
+    m.simulator = std::make_shared<hw::StageSimulator>(profile, simAxesCfg, faults);
     m.port = m.simulator->listenTcp("127.0.0.1", 0);
 
     hw::ModbusStageConfig cfg;
@@ -174,6 +174,12 @@ SimulatedBackend::SimulatedBackend(const SimulatedBackendParams& params) : m_imp
                 }
             }
             return pose;
+        });
+        // The camera image shows the stripe only while the stage's "laser" output is on.
+        std::weak_ptr<hw::StageSimulator> weakSim = m.simulator;
+        sensor->setLaserSource([weakSim]() {
+            auto sim = weakSim.lock();
+            return sim && sim->output("laser");
         });
         if (k == 0) m.kinematics = sc.truth.stage;
         m.sensors.push_back(std::move(sensor));
@@ -220,6 +226,10 @@ ScanPlan SimulatedBackend::defaultPlan() const {
     plan.name = "upper surface of " + m.params.object;
     plan.passes[0].name = "top";
     return plan;
+}
+
+void SimulatedBackend::stopStageSimulator() {
+    if (m_impl->simulator) m_impl->simulator->stop();
 }
 
 int SimulatedBackend::stagePort() const { return m_impl->port; }

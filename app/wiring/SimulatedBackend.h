@@ -42,6 +42,9 @@ public:
     SessionDevices devices() const;
     /// A plan that covers the object's upper surface with all sensors.
     ScanPlan defaultPlan() const;
+    /// Stops the Modbus server of the stage simulator (the stage client then reports a
+    /// communication error): fault injection for tests of the error display.
+    void stopStageSimulator();
     /// The TCP port the stage simulator listens on (127.0.0.1).
     int stagePort() const;
     /// Object description (name, bounding box) for reports.

@@ -2,4 +2,5 @@ list(APPEND QS_WIRING_SOURCES
   wiring/Resources.cpp
   wiring/SimulatedBackend.cpp
   wiring/DeviceConfig.cpp
+  wiring/DeviceSet.cpp
 )

@@ -11,6 +11,7 @@
 /// every delivered profile carries the cumulative dropped-frame count. stop() is idempotent
 /// and joins the thread; the destructor of an implementation must call stop().
 
+#include "core/device/CameraImage.h"
 #include "core/device/LineProfile.h"
 #include "core/device/SensorGeometry.h"
 #include "core/device/SensorStatus.h"
@@ -48,6 +49,13 @@ public:
     virtual void start() = 0;
     /// Stops streaming and joins the sensor thread. Idempotent; never throws.
     virtual void stop() = 0;
+
+    /// The latest camera image with its extracted laser line, for display. Optional: the default
+    /// returns std::nullopt (a sensor without camera access). Callable from any thread, also
+    /// while streaming (it never takes profiles from the queue). Implementations say whether
+    /// they need to be streaming: a camera sensor returns its most recent frame, the simulator
+    /// renders one at the current stage pose on demand (the caller's thread, a few ms).
+    virtual std::optional<CameraImage> cameraImage() { return std::nullopt; }
 
     SensorStatus status() const;
     bool isRunning() const { return status().state == SensorState::Running; }

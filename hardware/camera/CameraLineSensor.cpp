@@ -4,6 +4,9 @@
 #include "hardware/camera/CameraFrame.h"
 #include "hardware/laser/Triangulator.h"
 
+#include <algorithm>
+#include <mutex>
+
 namespace qs::hw {
 
 struct CameraLineSensor::Impl {
@@ -15,6 +18,34 @@ struct CameraLineSensor::Impl {
     Triangulator triangulator;
     std::uint32_t sensorId;
     cv::Mat background;
+    std::mutex latestMutex;
+    std::optional<CameraImage> latest;
+    double latestTimeS = -1.0;
+
+    // Keeps a display copy of a laser-on frame, at most every 0.1 s (a copy costs a frame's memory).
+    void keep(const CameraFrame& frame, const ExtractionResult& stripe, const LineProfile& profile) {
+        {
+            std::lock_guard<std::mutex> lock(latestMutex);
+            if (latest && frame.timestampS >= latestTimeS && frame.timestampS - latestTimeS < 0.1) return;
+        }
+        CameraImage img;
+        cv::Mat grey;
+        if (frame.image.channels() == 3) cv::extractChannel(frame.image, grey, 2);
+        else grey = frame.image;
+        if (grey.depth() != CV_8U) return;
+        img.width = grey.cols;
+        img.height = grey.rows;
+        img.pixels.resize(std::size_t(img.width) * std::size_t(img.height));
+        for (int v = 0; v < img.height; ++v)
+            std::copy_n(grey.ptr<std::uint8_t>(v), img.width, img.pixels.data() + std::size_t(v) * std::size_t(img.width));
+        img.laserOn = frame.laserOn;
+        for (const StripePoint& p : stripe.points) img.line.push_back({p.u, p.v});
+        img.profile = profile;
+        img.timestampS = frame.timestampS;
+        std::lock_guard<std::mutex> lock(latestMutex);
+        latest = std::move(img);
+        latestTimeS = frame.timestampS;
+    }
 };
 
 CameraLineSensor::CameraLineSensor(std::unique_ptr<FrameSource> source, const SensorCalibration& calibration,
@@ -56,6 +87,11 @@ void CameraLineSensor::stop() {
     if (status().state == SensorState::Running) setState(SensorState::Stopped, "stopped by user");
 }
 
+std::optional<CameraImage> CameraLineSensor::cameraImage() {
+    std::lock_guard<std::mutex> lock(m_impl->latestMutex);
+    return m_impl->latest;
+}
+
 void CameraLineSensor::run() {
     Impl& im = *m_impl;
     CameraFrame frame;
@@ -87,6 +123,7 @@ void CameraLineSensor::run() {
             p.sequence = frame.sequence;
             p.timestampS = frame.timestampS;
             p.sensorId = im.sensorId;
+            im.keep(frame, stripe, p);
             publish(std::move(p));
         }
     } catch (const std::exception& e) {

@@ -32,6 +32,10 @@ public:
     /// and starts the thread.
     void start() override;
     void stop() override;
+    /// The most recent laser-on frame (its extraction channel: red of a BGR frame) with the
+    /// extracted line and profile, kept at most 10 times per second while streaming; std::nullopt
+    /// before the first frame. Thread safe.
+    std::optional<CameraImage> cameraImage() override;
 
     struct Impl;
 

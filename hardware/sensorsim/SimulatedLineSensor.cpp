@@ -4,6 +4,9 @@
 #include "hardware/laser/Triangulator.h"
 #include "hardware/sensorsim/StripeRenderer.h"
 
+#include <opencv2/core.hpp>
+
+#include <algorithm>
 #include <chrono>
 #include <random>
 
@@ -65,6 +68,18 @@ struct SimulatedLineSensor::Impl {
     cv::Mat image, background;
 };
 
+// The camera view of cameraImage(): its own renderer, extractor and random stream.
+struct SimulatedLineSensor::Preview {
+    Preview(const std::shared_ptr<const Scene>& scene, const SimSensorConfig& c, const SensorCalibration& nominal)
+        : renderer(scene, c.truth, c.image), extractor(c.extraction), triangulator(nominal), rng(c.seed + 0x9e3779b9ULL) {}
+    StripeRenderer renderer;
+    LineExtractor extractor;
+    Triangulator triangulator;
+    std::mt19937_64 rng;
+    ExtractionResult stripe;
+    cv::Mat image, background, red;
+};
+
 SimulatedLineSensor::SimulatedLineSensor(std::shared_ptr<const Scene> scene, SimSensorConfig config)
     : m_scene(std::move(scene)), m_config(std::move(config)) {
     if (!m_scene) throw InvalidArgument("SimulatedLineSensor: scene is null");
@@ -91,12 +106,53 @@ SensorGeometry SimulatedLineSensor::geometry() const { return m_nominal.geometry
 
 void SimulatedLineSensor::setPoseSource(PoseSource source) {
     if (isRunning()) throw InvalidArgument("SimulatedLineSensor::setPoseSource: sensor is running; call stop() first");
+    std::lock_guard<std::mutex> lock(m_poseMutex);
     m_poseSource = std::move(source);
 }
 
 void SimulatedLineSensor::setStagePose(const StagePose& pose) {
     std::lock_guard<std::mutex> lock(m_poseMutex);
     m_pose = pose;
+}
+
+void SimulatedLineSensor::setLaserSource(LaserSource source) {
+    if (isRunning()) throw InvalidArgument("SimulatedLineSensor::setLaserSource: sensor is running; call stop() first");
+    std::lock_guard<std::mutex> lock(m_poseMutex);
+    m_laserSource = std::move(source);
+}
+
+std::optional<CameraImage> SimulatedLineSensor::cameraImage() {
+    StagePose pose;
+    bool laserOn = true;
+    {
+        std::lock_guard<std::mutex> lock(m_poseMutex);
+        pose = m_poseSource ? m_poseSource() : m_pose;
+        if (m_laserSource) laserOn = m_laserSource();
+    }
+    std::lock_guard<std::mutex> lock(m_previewMutex);
+    if (!m_preview) m_preview = std::make_unique<Preview>(m_scene, m_config, m_nominal);
+    Preview& p = *m_preview;
+    if (p.background.empty()) p.renderer.renderBackground(p.background, p.rng);
+    CameraImage out;
+    out.timestampS = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    out.laserOn = laserOn;
+    out.profile.sensorId = m_config.sensorId;
+    out.profile.timestampS = out.timestampS;
+    if (laserOn) {
+        p.renderer.render(pose, p.image, p.rng);
+        p.extractor.extract(p.image, p.background, p.stripe);
+        for (const StripePoint& sp : p.stripe.points) out.line.push_back({sp.u, sp.v});
+        p.triangulator.triangulate(p.stripe, out.profile);
+    } else {
+        p.renderer.renderBackground(p.image, p.rng);
+    }
+    cv::extractChannel(p.image, p.red, 2);  // BGR: the laser is red
+    out.width = p.red.cols;
+    out.height = p.red.rows;
+    out.pixels.resize(std::size_t(out.width) * std::size_t(out.height));
+    for (int v = 0; v < out.height; ++v)
+        std::copy_n(p.red.ptr<std::uint8_t>(v), out.width, out.pixels.data() + std::size_t(v) * std::size_t(out.width));
+    return out;
 }
 
 bool SimulatedLineSensor::captureProfile(const StagePose& pose, LineProfile& out) {
@@ -140,11 +196,9 @@ void SimulatedLineSensor::run() {
     try {
         while (!m_stop) {
             StagePose pose;
-            if (m_poseSource) {
-                pose = m_poseSource();
-            } else {
+            {
                 std::lock_guard<std::mutex> lock(m_poseMutex);
-                pose = m_pose;
+                pose = m_poseSource ? m_poseSource() : m_pose;
             }
             const double t = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
             countFrame();

@@ -25,6 +25,8 @@ namespace qs::hw {
 class SimulatedLineSensor : public LineSensor {
 public:
     using PoseSource = std::function<StagePose()>;
+    /// Whether the laser is on (e.g. the stage output "laser"); read by cameraImage().
+    using LaserSource = std::function<bool()>;
 
     /// Throws qs::InvalidArgument for a null scene or a bad config.
     SimulatedLineSensor(std::shared_ptr<const Scene> scene, SimSensorConfig config);
@@ -41,6 +43,16 @@ public:
     /// unset: the pose given by setStagePose(). Call while stopped.
     void setPoseSource(PoseSource source);
     void setStagePose(const StagePose& pose);
+    /// Where cameraImage() reads the laser state; unset: always on. Streaming profiles do not
+    /// depend on it (the session switches the laser itself). Call while stopped.
+    void setLaserSource(LaserSource source);
+
+    /// Renders the camera image at the current pose (pose source or setStagePose) with
+    /// StripeRenderer, laser on or off as the laser source says, and extracts the line with the
+    /// configured LineExtractor (background: a rendered laser-off frame). Works streaming or
+    /// not, in either output mode; uses its own renderer and random stream, so it does not
+    /// change the streamed profiles. Thread safe (serialised); ~10-30 ms for 1280 x 960.
+    std::optional<CameraImage> cameraImage() override;
 
     /// Captures one profile synchronously at `pose` (sequence numbers continue from earlier
     /// captures). Returns false when the frame was dropped (frameDropout). Not to be called
@@ -60,7 +72,11 @@ private:
     SensorCalibration m_nominal;
     std::unique_ptr<Impl> m_impl;
     PoseSource m_poseSource;
+    LaserSource m_laserSource;
     std::mutex m_poseMutex;
+    struct Preview;
+    std::mutex m_previewMutex;
+    std::unique_ptr<Preview> m_preview;  // cameraImage() state, created on first use
     StagePose m_pose;
     std::thread m_thread;
     std::atomic<bool> m_stop{false};

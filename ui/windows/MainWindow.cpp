@@ -1,5 +1,6 @@
 #include "ui/windows/MainWindow.h"
 
+#include "ui/devices/DevicePanel.h"
 #include "ui/views/CurvatureInspector.h"
 #include "ui/views/PreviewView.h"
 #include "ui/widgets/GapListWidget.h"
@@ -76,6 +77,20 @@ MainWindow::MainWindow(SessionFactory factory, const QString& devicesDescription
     });
 
     buildMenus();
+    // Devices (owner: guidev): the panel in a dock tabbed behind the gap list (it polls only while
+    // shown), and the Devices menu.
+    auto* devicesDock = new QDockWidget(tr("Devices"), this);
+    devicesDock->setObjectName(QStringLiteral("devicesDock"));
+    m_devicePanel = new DevicePanel(m_controller, devicesDock);
+    devicesDock->setWidget(m_devicePanel);
+    addDockWidget(Qt::RightDockWidgetArea, devicesDock);
+    tabifyDockWidget(static_cast<QDockWidget*>(m_gapDock), devicesDock);
+    m_gapDock->raise();
+    QMenu* devicesMenu = menuBar()->addMenu(tr("&Devices"));
+    devicesMenu->addAction(tr("C&hoose devices..."), m_devicePanel, &DevicePanel::chooseDevices);
+    devicesMenu->addAction(tr("&Connect"), m_devicePanel, &DevicePanel::connectDevices);
+    devicesMenu->addAction(tr("Ca&librate..."), m_devicePanel, &DevicePanel::calibrate);
+    devicesMenu->addAction(devicesDock->toggleViewAction());
     QSettings settings;
     restoreGeometry(settings.value(QStringLiteral("mainWindow/geometry")).toByteArray());
     restoreState(settings.value(QStringLiteral("mainWindow/state")).toByteArray());

@@ -16,6 +16,7 @@ class QTabWidget;
 namespace qs::ui {
 
 class CurvatureInspector;
+class DevicePanel;
 class GapListWidget;
 class PreviewView;
 class ProgressPanel;
@@ -35,6 +36,8 @@ public:
     ProgressPanel* progressPanel() const { return m_progress; }
     CurvatureInspector* curvature() const { return m_curvature; }
     QWidget* gapDock() const;
+    /// The Devices dock's panel (devices, jog, camera, calibration).
+    DevicePanel* devicePanel() const { return m_devicePanel; }
 
     void showPreviewTab();
     void showCurvatureTab();
@@ -56,6 +59,7 @@ private:
     CurvatureInspector* m_curvature = nullptr;
     GapListWidget* m_gapList = nullptr;
     QWidget* m_gapDock = nullptr;
+    DevicePanel* m_devicePanel = nullptr;
     ScanControls* m_controls = nullptr;
     ProgressPanel* m_progress = nullptr;
     QLabel* m_stateLabel = nullptr;

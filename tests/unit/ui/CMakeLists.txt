@@ -13,3 +13,14 @@ if(TARGET qs_app_wiring)
   set_target_properties(test_ui_scan PROPERTIES AUTOMOC ON)
   vtk_module_autoinit(TARGETS test_ui_scan MODULES ${VTK_LIBRARIES})
 endif()
+
+# Devices panel and calibration wizard on the simulated devices (owner: guidev).
+if(TARGET qs_app_wiring)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Test)
+  qs_add_test(test_ui_devices GUI
+    SOURCES UiTestMain.cpp DevicePanelTest.cpp CalibrationWizardTest.cpp
+            ${PROJECT_SOURCE_DIR}/app/gui/DeviceWiring.cpp ${PROJECT_SOURCE_DIR}/app/gui/CalibrationWiring.cpp
+    LIBS qs_ui qs_app_wiring qs_core qs_hardware Qt5::Test ${VTK_LIBRARIES})
+  set_target_properties(test_ui_devices PROPERTIES AUTOMOC ON)
+  vtk_module_autoinit(TARGETS test_ui_devices MODULES ${VTK_LIBRARIES})
+endif()

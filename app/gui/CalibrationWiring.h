@@ -1,0 +1,35 @@
+#pragma once
+/// \file CalibrationWiring.h
+/// The calibration wizard's service over hardware/laser/CalibrationProcedure (the wizard sees
+/// only core types). Steps and pass/fail thresholds (docs/gui.md, "Devices and calibration"):
+///   camera intrinsics (Zhang via OpenCV, chessboard 11 x 6 inner corners, 13 mm squares):
+///     reprojection rms < 0.5 px, worst view rms < 1 px;
+///   laser plane (board poses laser on/off, RANSAC + least-squares plane): plane rms < 0.25 mm;
+///   stage rotary axis (target at 6 angles 0..150 deg, circle fit): circle rms < 0.1 mm, and on
+///     the simulator the axis direction within 0.5 deg of the simulator's truth;
+///   stage linear axes (target at 5 X and 5 Y positions, -20..20 mm): line rms < 0.1 mm,
+///     scale 1 +- 0.002, x-y angle 90 +- 0.5 deg.
+/// The stage steps move the stage of the device set. The target is measured by the simulator
+/// (its true stage kinematics, 0.01 mm noise); real devices have no target tracker in this
+/// build, so there the stage steps fail with that reason.
+
+#include "app/wiring/DeviceSet.h"
+#include "ui/calibration/CalibrationService.h"
+
+#include <memory>
+
+namespace qs::app {
+
+struct CalibrationThresholds {
+    double reprojectionRmsPx = 0.5;
+    double worstViewRmsPx = 1.0;
+    double planeRmsMm = 0.25;
+    double stageRmsMm = 0.1;
+    double axisAngleDeg = 0.5;
+    double scaleTolerance = 0.002;
+};
+
+/// `devices` may be null (the stage steps then fail with a reason).
+ui::CalibrationService calibrationService(std::shared_ptr<DeviceSet> devices, const CalibrationThresholds& thresholds = {});
+
+}  // namespace qs::app

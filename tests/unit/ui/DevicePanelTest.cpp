@@ -1,0 +1,246 @@
+// The Devices panel on the simulated devices (a Modbus TCP stage simulator + a simulated line
+// sensor looking at the r = 50 mm sphere): the tests press the real buttons with QTest and wait
+// on the event loop with deadlines for the polled status to show the expected values.
+#include "UiTestSupport.h"
+
+#include "app/gui/DeviceWiring.h"
+#include "app/wiring/DeviceSet.h"
+#include "core/device/SensorGeometry.h"
+#include "ui/devices/CameraImageWidget.h"
+#include "ui/devices/DeviceChooserDialog.h"
+#include "ui/devices/DevicePanel.h"
+#include "ui/devices/ProfilePlotWidget.h"
+#include "ui/devices/StageControlsWidget.h"
+
+#include <QFile>
+#include <QLabel>
+#include <QPushButton>
+#include <QSettings>
+#include <QTemporaryDir>
+#include <QtTest/QTest>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+namespace qs {
+namespace {
+
+constexpr int kDeadlineMs = 20000;
+constexpr double kSphereRadiusMm = 50.0;
+
+// Pixels of the grey camera image brighter than `level` (the stripe peaks at ~220, the
+// ambient light of the simulator stays below ~60).
+int brightPixels(const QImage& image, int level) {
+    int n = 0;
+    for (int y = 0; y < image.height(); ++y) {
+        const uchar* row = image.constScanLine(y);
+        for (int x = 0; x < image.width(); ++x) n += row[x] > level;
+    }
+    return n;
+}
+
+class DevicePanelTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        app::SimulatedBackendParams p;
+        p.sensors = 1;
+        p.noiseMm = 0.0;
+        params = p;
+        set = app::DeviceSet::simulated(p);
+        panel = std::make_unique<ui::DevicePanel>();
+        panel->setService(app::deviceService(p));
+        panel->setDevices(app::deviceHandles(set));
+        panel->resize(1000, 760);
+        panel->show();
+    }
+    void TearDown() override {
+        panel.reset();
+        set.reset();
+    }
+    void connectAndWait() {
+        QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
+        ASSERT_TRUE(test::waitUntil([&] { return panel->stageStatus().connected; }, kDeadlineMs)) << "stage status";
+        ASSERT_TRUE(test::waitUntil([&] { return panel->sensorStatusLabel(0)->text().startsWith("running"); }, kDeadlineMs))
+            << panel->sensorStatusLabel(0)->text().toStdString();
+    }
+    ui::StageControlsWidget& stage() { return *panel->stageControls(); }
+    bool waitText(QLabel* label, const QString& text) {
+        return test::waitUntil([&] { return label->text() == text; }, kDeadlineMs);
+    }
+
+    app::SimulatedBackendParams params;
+    std::shared_ptr<app::DeviceSet> set;
+    std::unique_ptr<ui::DevicePanel> panel;
+};
+
+TEST_F(DevicePanelTest, JogByStepsMovesTheStageAndTheLabelShowsIt) {
+    connectAndWait();
+    stage().setStepSize(2.5);
+    QPushButton* plusX = stage().jogButton(0, +1);
+    ASSERT_NE(plusX, nullptr);
+    ASSERT_TRUE(test::waitUntil([&] { return plusX->isEnabled(); }, kDeadlineMs));
+    QTest::mouseClick(plusX, Qt::LeftButton);
+    EXPECT_TRUE(waitText(stage().positionLabel(0), "2.500 mm")) << stage().positionLabel(0)->text().toStdString();
+    QTest::mouseClick(plusX, Qt::LeftButton);
+    EXPECT_TRUE(waitText(stage().positionLabel(0), "5.000 mm")) << stage().positionLabel(0)->text().toStdString();
+    // Y down by 1.25 mm, the rotary axis by 10 degrees.
+    stage().setStepSize(1.25);
+    QTest::mouseClick(stage().jogButton(1, -1), Qt::LeftButton);
+    EXPECT_TRUE(waitText(stage().positionLabel(1), "-1.250 mm")) << stage().positionLabel(1)->text().toStdString();
+    stage().setStepSize(10.0);
+    QTest::mouseClick(stage().jogButton(2, +1), Qt::LeftButton);
+    EXPECT_TRUE(waitText(stage().positionLabel(2), "10.000 deg")) << stage().positionLabel(2)->text().toStdString();
+    EXPECT_NEAR(panel->stageStatus().axes[0].position, 5.0, 0.002);
+    EXPECT_TRUE(panel->lastError().isEmpty()) << panel->lastError().toStdString();
+
+    // A step beyond the soft limit (+-400 mm) is refused before anything is sent, and says so.
+    stage().setStepSize(100.0);
+    for (int i = 0; i < 4; ++i) {
+        QTest::mouseClick(plusX, Qt::LeftButton);
+        ASSERT_TRUE(test::waitUntil([&] { return !panel->stageStatus().axes[0].moving && panel->stageStatus().axes[0].position > 4.9 + 100 * i; },
+                                    kDeadlineMs));
+    }
+    ASSERT_TRUE(waitText(stage().positionLabel(0), "305.000 mm"));
+    QTest::mouseClick(plusX, Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->lastError().isEmpty(); }, kDeadlineMs));
+    EXPECT_TRUE(panel->lastError().contains("X")) << panel->lastError().toStdString();
+    EXPECT_TRUE(panel->lastError().contains("400")) << panel->lastError().toStdString();
+    EXPECT_EQ(stage().positionLabel(0)->text(), "305.000 mm");
+}
+
+TEST_F(DevicePanelTest, HomeSetsHomedAndZero) {
+    connectAndWait();
+    auto* homedX = stage().findChild<QLabel*>("homed_X");
+    ASSERT_NE(homedX, nullptr);
+    EXPECT_TRUE(waitText(homedX, "no"));
+    stage().setStepSize(3.0);
+    QTest::mouseClick(stage().jogButton(0, +1), Qt::LeftButton);
+    ASSERT_TRUE(waitText(stage().positionLabel(0), "3.000 mm"));
+    QTest::mouseClick(stage().homeButton(), Qt::LeftButton);
+    for (const char* axis : {"X", "Y", "A"})
+        EXPECT_TRUE(waitText(stage().findChild<QLabel*>(QStringLiteral("homed_%1").arg(axis)), "yes")) << axis;
+    EXPECT_TRUE(waitText(stage().positionLabel(0), "0.000 mm")) << stage().positionLabel(0)->text().toStdString();
+    EXPECT_TRUE(waitText(stage().findChild<QLabel*>("fault_X"), "none"));
+}
+
+TEST_F(DevicePanelTest, LaserToggleShowsAndHidesTheStripeInTheCameraImage) {
+    connectAndWait();
+    ui::CameraImageWidget* cam = panel->cameraView(0);
+    ASSERT_NE(cam, nullptr);
+    // Laser off (the simulator starts with the output off): no stripe, no line.
+    ASSERT_TRUE(test::waitUntil([&] { return !cam->image().isNull(); }, kDeadlineMs));
+    EXPECT_EQ(brightPixels(cam->image(), 150), 0);
+    EXPECT_EQ(cam->linePointCount(), 0);
+    QTest::mouseClick(stage().laserButton(), Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return brightPixels(cam->image(), 150) > 200; }, kDeadlineMs))
+        << brightPixels(cam->image(), 150);
+    // The stripe crosses the sphere: one line point per image column where it is seen.
+    std::printf("[ info ] laser on: %d pixels > 150, %d line points\n", brightPixels(cam->image(), 150), cam->linePointCount());
+    EXPECT_GT(cam->linePointCount(), 200);
+    const QImage shot = panel->grab().toImage();
+    EXPECT_TRUE(shot.save(test::artefactDir() + "/device_panel.png"));
+    QTest::mouseClick(stage().laserButton(), Qt::LeftButton);
+    EXPECT_TRUE(test::waitUntil([&] { return brightPixels(cam->image(), 150) == 0 && cam->linePointCount() == 0; }, kDeadlineMs));
+}
+
+TEST_F(DevicePanelTest, ProfilePlotShowsTheStreamedProfileOnTheSphere) {
+    connectAndWait();
+    ui::ProfilePlotWidget* plot = panel->profilePlot(0);
+    ASSERT_TRUE(test::waitUntil([&] { return plot->pointCount() > 0; }, kDeadlineMs));
+    const LineProfile profile = plot->profile();
+    EXPECT_EQ(plot->pointCount(), int(profile.size()));
+    // 2048 rays over the +-25 deg fan; at the stage origin the laser plane cuts the sphere in a
+    // circle of radius 50 mm seen from 250 mm: about 2048 * 2 atan(50 / 250) / 50 deg = 919 rays
+    // hit it (fewer where the surface turns away from the camera).
+    EXPECT_GT(plot->pointCount(), 600);
+    EXPECT_LE(plot->pointCount(), 2048);
+    EXPECT_TRUE(panel->sensorStatusLabel(0)->text().contains(QStringLiteral("%1 points/line").arg(plot->pointCount())))
+        << panel->sensorStatusLabel(0)->text().toStdString();
+    // Every plotted point lies on the sphere (noise off): map it into the stage frame.
+    const SessionDevices d = set->devices();
+    const SensorGeometry g = d.sensors[0]->geometry();
+    StagePose pose;  // the stage has not moved
+    const Scanline line = toScanline(profile, g, d.kinematics, pose);
+    double worst = 0.0;
+    for (const auto& p : line.points) worst = std::max(worst, std::fabs(p.cast<double>().norm() - kSphereRadiusMm));
+    EXPECT_LT(worst, 0.05) << "mm off the sphere";
+}
+
+TEST_F(DevicePanelTest, StoppedStageSimulatorShowsTheCommunicationError) {
+    connectAndWait();
+    ASSERT_TRUE(stage().jogButton(0, +1)->isEnabled());
+    set->simulatedBackend()->stopStageSimulator();
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->stageStatus().commError.empty(); }, kDeadlineMs));
+    const QString text = panel->stageStatusLabel()->text();
+    EXPECT_TRUE(text.contains(QString::fromStdString(panel->stageStatus().commError))) << text.toStdString();
+    EXPECT_FALSE(panel->stageStatus().commError.empty());
+    std::printf("[ info ] stage error shown: %s\n", text.toStdString().c_str());
+    // Once the link is reported down, the jog controls are disabled.
+    EXPECT_TRUE(test::waitUntil([&] { return panel->stageStatus().connected || !stage().jogButton(0, +1)->isEnabled(); }, kDeadlineMs));
+}
+
+TEST_F(DevicePanelTest, WhileASessionOwnsTheDevicesThePanelIsReadOnly) {
+    connectAndWait();
+    ASSERT_TRUE(test::waitUntil([&] { return stage().jogButton(0, +1)->isEnabled(); }, kDeadlineMs));
+    panel->setSessionOwnsDevices(true);
+    EXPECT_FALSE(stage().jogButton(0, +1)->isEnabled());
+    EXPECT_FALSE(stage().homeButton()->isEnabled());
+    EXPECT_FALSE(stage().laserButton()->isEnabled());
+    EXPECT_FALSE(panel->disconnectButton()->isEnabled());
+    // Status keeps updating read-only.
+    const int before = panel->sensorStatusLabel(0)->text().size();
+    EXPECT_TRUE(test::waitUntil([&] { return panel->sensorStatusLabel(0)->text().contains("scan owns"); }, kDeadlineMs)) << before;
+    panel->setSessionOwnsDevices(false);
+    EXPECT_TRUE(stage().jogButton(0, +1)->isEnabled());
+}
+
+TEST_F(DevicePanelTest, DisconnectReleasesAndConnectReopensTheSimulatedDevices) {
+    connectAndWait();
+    QTest::mouseClick(panel->disconnectButton(), Qt::LeftButton);
+    EXPECT_TRUE(panel->devices().empty());
+    EXPECT_EQ(panel->sensorCount(), 0);
+    set.reset();  // the panel released its reference on a worker
+    QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->devices().empty(); }, kDeadlineMs)) << panel->lastError().toStdString();
+    EXPECT_TRUE(panel->devices().simulated);
+    ASSERT_TRUE(test::waitUntil([&] { return panel->sensorCount() == 1 && panel->sensorStatusLabel(0)->text().startsWith("running"); },
+                                kDeadlineMs));
+}
+
+TEST_F(DevicePanelTest, InvalidDeviceConfigurationShowsFileKeyAndReason) {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("DEVICES.json");
+    {
+        QFile f(path);
+        ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+        f.write(R"({"format": "quadscan devices", "version": 1, "stage": {"config": "stage.json"}, "sensors": []})");
+    }
+    // The chooser validates on a worker and shows DeviceConfig's message.
+    QSettings().remove("devices/configs");
+    {
+        ui::DeviceChooserDialog dialog(app::deviceService(params).validate);
+        dialog.show();
+        dialog.addConfig(path);
+        ASSERT_TRUE(test::waitUntil([&] { return !dialog.validating(); }, kDeadlineMs));
+        const QString text = dialog.validationText();
+        EXPECT_TRUE(text.contains(path)) << text.toStdString();
+        EXPECT_TRUE(text.contains("sensors")) << text.toStdString();
+        EXPECT_EQ(dialog.selectedChoice(), path);
+        EXPECT_EQ(ui::DeviceChooserDialog::savedConfigs(), QStringList{path});
+        EXPECT_TRUE(dialog.grab().toImage().save(test::artefactDir() + "/device_chooser.png"));
+    }
+    QSettings().remove("devices/configs");
+    // Opening it from the panel fails with the same message, and nothing crashes.
+    QTest::mouseClick(panel->disconnectButton(), Qt::LeftButton);
+    panel->setChoice(path);
+    QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->lastError().isEmpty(); }, kDeadlineMs));
+    EXPECT_TRUE(panel->lastError().contains(path)) << panel->lastError().toStdString();
+    EXPECT_TRUE(panel->lastError().contains("sensors")) << panel->lastError().toStdString();
+    EXPECT_TRUE(panel->devices().empty());
+    EXPECT_TRUE(panel->connectButton()->isEnabled());
+}
+
+}  // namespace
+}  // namespace qs
