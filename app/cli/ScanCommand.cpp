@@ -8,6 +8,7 @@
 
 #include "core/common/Error.h"
 #include "core/common/Json.h"
+#include "core/preprocess/PreprocessSpec.h"
 #include "core/session/ScanSession.h"
 
 #include <csignal>
@@ -99,10 +100,19 @@ app::SimulatedBackendParams simParams(const Args& a) {
 }
 
 int runScan(const std::vector<std::string>& args) {
-    const Args a(args, {"plan", "devices", "out", "object", "sensors", "noise", "fault", "step"}, {"json", "images"});
+    const Args a(args, {"plan", "devices", "out", "object", "sensors", "noise", "fault", "step", "preprocess"},
+                 {"json", "images"});
     if (!a.positionals().empty()) throw UsageError("unexpected argument '" + a.positionals()[0] + "'");
     const auto out = a.value("out");
     if (!out) throw UsageError("--out SESSION_DIR is required");
+    std::optional<PreprocessParams> pre;
+    if (auto s = a.value("preprocess")) {
+        try {
+            pre = parsePreprocessSpec(*s);
+        } catch (const InvalidArgument& e) {
+            throw UsageError(std::string("option --preprocess: ") + e.what());
+        }
+    }
     // Plan first: a bad plan is reported before any device is touched.
     std::optional<ScanPlan> given;
     if (auto p = a.value("plan")) given = loadScanPlan(*p);
@@ -112,6 +122,8 @@ int runScan(const std::vector<std::string>& args) {
         const double step = a.doubleOr("step", 0.5, 1e-3, 100.0);
         for (auto& p : plan.passes) p.stepMm = p.captureSpacingMm = step;
     }
+    if (pre)  // every pass; recorded in the journal's plan, so resume and process repeat it
+        for (auto& p : plan.passes) p.preprocess = *pre;
     SessionParams sp;
     sp.outputDir = *out;
     ScanSession session(plan, backend.devices(), sp);
@@ -138,7 +150,7 @@ int runResume(const std::vector<std::string>& args) {
 
 QS_CLI_COMMAND("scan",
                "scan [--plan PLAN.json] [--devices sim|DEVICES.json] --out SESSION_DIR [--object NAME|FILE.stl|FILE.ply] "
-               "[--sensors 1|2] [--noise MM] [--step MM] [--fault SPEC] [--images] [--json]",
+               "[--sensors 1|2] [--noise MM] [--step MM] [--preprocess SPEC (every pass, see mesh)] [--fault SPEC] [--images] [--json]",
                runScan);
 QS_CLI_COMMAND("resume",
                "resume SESSION_DIR [--devices sim|DEVICES.json] [--object NAME|FILE] [--sensors 1|2] [--json]  "

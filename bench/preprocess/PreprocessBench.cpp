@@ -2,6 +2,7 @@
 // simulated lines of a sphere cap with 0.02 mm range noise.
 //   BM_Chain2048/<steps>   one 2048-point scanline with its two neighbours; items = points.
 //                          steps: 0 weights, 1 outliers, 2 smoothing, 3 resampling, 4 all
+//   BM_Chain2048_FreeFunction  the same through preprocessScanline (allocating per call)
 //   BM_Pass2M              a 1024-line x 2048-point pass through preprocessPass (all steps)
 #include "core/preprocess/ScanlinePreprocess.h"
 #include "core/sim/ScanSimulator.h"
@@ -31,16 +32,41 @@ qs::PreprocessParams params(int steps) {
     return p;
 }
 
+/// The streaming use: one ScanlinePreprocessor reused line after line (no allocation per line).
 void BM_Chain2048(benchmark::State& state) {
     const qs::ScanPass pass = makePass(3);
-    const qs::PreprocessParams p = params(int(state.range(0)));
+    qs::ScanlinePreprocessor pre(params(int(state.range(0))));
+    for (auto _ : state) {
+        const qs::PreprocessResult& r = pre.process(pass.lines[1], &pass.lines[0], &pass.lines[2]);
+        benchmark::DoNotOptimize(r.line.points.data());
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(pass.lines[1].size()));
+}
+BENCHMARK(BM_Chain2048)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+/// Weights from the line alone (no neighbour lines: no across-line normal search).
+void BM_Weights2048_NoNeighbours(benchmark::State& state) {
+    const qs::ScanPass pass = makePass(3);
+    qs::ScanlinePreprocessor pre(params(0));
+    for (auto _ : state) {
+        const qs::PreprocessResult& r = pre.process(pass.lines[1]);
+        benchmark::DoNotOptimize(r.line.points.data());
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(pass.lines[1].size()));
+}
+BENCHMARK(BM_Weights2048_NoNeighbours)->Unit(benchmark::kMicrosecond);
+
+/// The free function (validates and allocates its buffers per call), whole chain.
+void BM_Chain2048_FreeFunction(benchmark::State& state) {
+    const qs::ScanPass pass = makePass(3);
+    const qs::PreprocessParams p = params(4);
     for (auto _ : state) {
         qs::PreprocessResult r = qs::preprocessScanline(pass.lines[1], p, &pass.lines[0], &pass.lines[2]);
         benchmark::DoNotOptimize(r.line.points.data());
     }
     state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(pass.lines[1].size()));
 }
-BENCHMARK(BM_Chain2048)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Chain2048_FreeFunction)->Unit(benchmark::kMicrosecond);
 
 void BM_Pass2M(benchmark::State& state) {
     const qs::ScanPass src = makePass(1024);

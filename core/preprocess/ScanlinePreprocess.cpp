@@ -1,130 +1,131 @@
 #include "core/preprocess/ScanlinePreprocess.h"
 
 #include "core/common/Error.h"
+#include "core/common/Format.h"
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace qs {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
+using Run = std::pair<std::size_t, std::size_t>;  // [begin, end) in the compacted points
 
 constexpr double kPi = 3.14159265358979323846;
 
+// The smoothing's window loop gets an AVX2 clone next to the baseline SSE2 one (chosen at load
+// time by the CPU), as the build targets plain x86-64.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define QS_SIMD_CLONES __attribute__((noinline, target_clones("avx2", "default")))
+#else
+#define QS_SIMD_CLONES
+#endif
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 void require(bool ok, const std::string& what) {
-    if (!ok) throw InvalidArgument("preprocessScanline: " + what);
-}
-
-void validate(const PreprocessParams& p) {
-    const auto& w = p.weights;
-    require(w.baselinePoints >= 1, "weights.baselinePoints must be >= 1, got " + std::to_string(w.baselinePoints));
-    require(w.viewExponent >= 0 && w.laserExponent >= 0 && w.qualityExponent >= 0,
-            "weights exponents must be >= 0");
-    require(w.edgeMinDeg >= 0 && w.edgeMinDeg < w.edgeFullDeg && w.edgeFullDeg <= 180,
-            "weights need 0 <= edgeMinDeg < edgeFullDeg <= 180, got " + std::to_string(w.edgeMinDeg) + ", " +
-                std::to_string(w.edgeFullDeg));
-    require(w.neighbourWindow >= 0, "weights.neighbourWindow must be >= 0");
-    if (w.cameraDirection) require(w.cameraDirection->allFinite() && w.cameraDirection->norm() > 0, "weights.cameraDirection must be a non-zero finite vector");
-    if (w.cameraPositionMm) require(w.cameraPositionMm->allFinite(), "weights.cameraPositionMm must be finite");
-    const auto& o = p.outliers;
-    require(o.gapMm >= 0 && o.gapFactor > 0, "outliers need gapMm >= 0 and gapFactor > 0");
-    require(o.minRunPoints >= 1, "outliers.minRunPoints must be >= 1, got " + std::to_string(o.minRunPoints));
-    require(o.spikeMm >= 0 && o.spikeFactor > 0, "outliers need spikeMm >= 0 and spikeFactor > 0");
-    const auto& s = p.smoothing;
-    require(s.toleranceMm > 0 && std::isfinite(s.toleranceMm), "smoothing.toleranceMm must be > 0, got " + std::to_string(s.toleranceMm));
-    require(s.rangeSigmaMm >= 0, "smoothing.rangeSigmaMm must be >= 0");
-    require(s.radiusPoints >= 1 && s.iterations >= 1, "smoothing needs radiusPoints >= 1 and iterations >= 1");
-    const auto& r = p.resample;
-    require(r.maxDeviationMm > 0 && std::isfinite(r.maxDeviationMm), "resample.maxDeviationMm must be > 0, got " + std::to_string(r.maxDeviationMm));
-    require(r.spacing >= 0 && std::isfinite(r.spacing), "resample.spacing must be >= 0, got " + std::to_string(r.spacing));
-    require(r.initialSpans >= 1 && r.maxRounds >= 1, "resample needs initialSpans >= 1 and maxRounds >= 1");
-}
-
-double medianSpacing(const std::vector<Vec3>& p) {
-    if (p.size() < 2) return 0.0;
-    std::vector<double> d(p.size() - 1);
-    for (std::size_t i = 0; i + 1 < p.size(); ++i) d[i] = (p[i + 1] - p[i]).norm();
-    auto mid = d.begin() + std::ptrdiff_t(d.size() / 2);
-    std::nth_element(d.begin(), mid, d.end());
-    return *mid;
+    if (!ok) throw InvalidArgument("preprocess: " + what);
 }
 
 /// Runs [begin, end) split where consecutive points are farther apart than gap.
-std::vector<std::pair<std::size_t, std::size_t>> splitRuns(const std::vector<Vec3>& p, double gap) {
-    std::vector<std::pair<std::size_t, std::size_t>> runs;
+void splitRuns(const std::vector<Vec3>& p, double gap, std::vector<Run>& runs) {
+    runs.clear();
+    const double gap2 = gap * gap;
     std::size_t b = 0;
     for (std::size_t i = 1; i <= p.size(); ++i) {
-        if (i == p.size() || (p[i] - p[i - 1]).norm() > gap) {
+        if (i == p.size() || (p[i] - p[i - 1]).squaredNorm() > gap2) {
             if (i > b) runs.emplace_back(b, i);
             b = i;
         }
     }
-    return runs;
 }
 
-Vec3 nearestIn(const Scanline& other, std::size_t i, std::size_t n, const Vec3& p, int window, bool& found) {
-    found = false;
-    const std::size_t m = other.points.size();
-    if (m == 0) return Vec3::Zero();
-    std::size_t c = n > 1 ? std::size_t(std::llround(double(i) * double(m - 1) / double(n - 1))) : 0;
-    // Walk downhill in distance from the proportional index (bounded by the window), then
-    // check +-2 around the end point.
-    auto dist = [&](std::size_t j) {
-        const Vec3 o = other.points[j].cast<double>();
-        return o.allFinite() ? (o - p).squaredNorm() : std::numeric_limits<double>::infinity();
-    };
-    double dc = dist(c);
-    for (int step = 0; step < window; ++step) {
-        const double dl = c > 0 ? dist(c - 1) : std::numeric_limits<double>::infinity();
-        const double dr = c + 1 < m ? dist(c + 1) : std::numeric_limits<double>::infinity();
-        if (dl < dc && dl <= dr) { --c; dc = dl; }
-        else if (dr < dc) { ++c; dc = dr; }
-        else break;
+// ---- quality weights ------------------------------------------------------------------------
+
+/// Nearest finite point of a neighbouring line, tracked along the line: the search starts at the
+/// previous answer (the lines run side by side, so it moves by about one point per step) and walks
+/// downhill in distance, bounded by `window` steps, to a local minimum.
+class NeighbourCursor {
+public:
+    NeighbourCursor(const Scanline* line, int window) : m_line(line), m_window(window) {}
+    bool valid() const { return m_line && !m_line->points.empty(); }
+
+    bool nearest(std::size_t srcIndex, std::size_t srcCount, const Vec3& p, Vec3& q) {
+        const auto& pts = m_line->points;
+        const std::size_t m = pts.size();
+        if (!m_started) {
+            m_c = srcCount > 1 ? std::size_t(std::llround(double(srcIndex) * double(m - 1) / double(srcCount - 1))) : 0;
+            m_c = std::min(m_c, m - 1);
+            m_started = true;
+        }
+        auto dist = [&](std::size_t j) {
+            const Eigen::Vector3f& o = pts[j];
+            const double dx = double(o.x()) - p.x(), dy = double(o.y()) - p.y(), dz = double(o.z()) - p.z();
+            const double d = dx * dx + dy * dy + dz * dz;
+            return std::isfinite(d) ? d : kInf;
+        };
+        std::size_t c = m_c;
+        double dc = dist(c);
+        for (int step = 0; step < m_window; ++step) {
+            const double dl = c > 0 ? dist(c - 1) : kInf;
+            const double dr = c + 1 < m ? dist(c + 1) : kInf;
+            if (dl < dc && dl <= dr) { --c; dc = dl; }
+            else if (dr < dc) { ++c; dc = dr; }
+            else break;
+        }
+        const double best = dc;
+        const std::size_t bj = c;
+        m_c = bj;
+        if (!(best < kInf)) return false;
+        q = pts[bj].cast<double>();
+        return true;
     }
-    const std::size_t lo = c > 2 ? c - 2 : 0;
-    const std::size_t hi = std::min(m - 1, c + 2);
-    double best = std::numeric_limits<double>::infinity();
-    Vec3 q = Vec3::Zero();
-    for (std::size_t j = lo; j <= hi; ++j) {
-        const Vec3 o = other.points[j].cast<double>();
-        if (!o.allFinite()) continue;
-        const double d = (o - p).squaredNorm();
-        if (d < best) { best = d; q = o; found = true; }
-    }
-    return q;
-}
+
+private:
+    const Scanline* m_line;
+    int m_window;
+    std::size_t m_c = 0;
+    bool m_started = false;
+};
 
 void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std::vector<std::size_t>& src,
-                    const std::vector<std::pair<std::size_t, std::size_t>>& runs, const WeightParams& wp,
-                    const Scanline* prev, const Scanline* next, std::vector<float>& w) {
+                    const std::vector<Run>& runs, const WeightParams& wp, const Scanline* prev, const Scanline* next,
+                    std::vector<float>& w) {
     const Vec3 o = line.laserOrigin;
     const Vec3 planeN = line.planeNormal.normalized();
     const Vec3 camDir = wp.cameraDirection ? wp.cameraDirection->normalized() : Vec3::Zero();
     const double edgeMin = wp.edgeMinDeg * kPi / 180.0, edgeFull = wp.edgeFullDeg * kPi / 180.0;
+    // Below edgeMin the edge term is 0: compare cosines and call atan2 only near edges.
+    const double cosEdgeMin = std::cos(edgeMin);
     const std::size_t k = std::size_t(wp.baselinePoints);
+    const bool quality = line.hasQuality() && wp.qualityExponent > 0;
     w.assign(p.size(), 1.0f);
+    NeighbourCursor cp(prev, wp.neighbourWindow), cn(next, wp.neighbourWindow);
+    const bool across = cp.valid() || cn.valid();
+    const std::size_t srcCount = line.points.size();
     for (const auto& [b, e] : runs) {
         for (std::size_t i = b; i < e; ++i) {
             const std::size_t ia = i >= b + k ? i - k : b;
             const std::size_t ib = std::min(e - 1, i + k);
             const Vec3 t = p[ib] - p[ia];
-            if (t.norm() <= 0) continue;  // single-point run: keep weight 1
-            const Vec3 tu = t.normalized();
+            const double tn = t.norm();
+            if (tn <= 0) continue;  // single-point run: keep weight 1
+            const Vec3 tu = t / tn;
             Vec3 n = tu.cross(planeN);
-            if (prev || next) {
-                bool fp = false, fn = false;
-                const Vec3 qp = prev ? nearestIn(*prev, src[i], line.points.size(), p[i], wp.neighbourWindow, fp) : Vec3::Zero();
-                const Vec3 qn = next ? nearestIn(*next, src[i], line.points.size(), p[i], wp.neighbourWindow, fn) : Vec3::Zero();
+            if (across) {
+                Vec3 qp, qn;
+                const bool fp = cp.valid() && cp.nearest(src[i], srcCount, p[i], qp);
+                const bool fn = cn.valid() && cn.nearest(src[i], srcCount, p[i], qn);
                 Vec3 s = Vec3::Zero();
                 if (fp && fn) s = qn - qp;
                 else if (fn) s = qn - p[i];
                 else if (fp) s = p[i] - qp;
                 const Vec3 c = tu.cross(s);
-                if (c.norm() > 1e-9 * std::max(1.0, s.norm())) n = c;
+                if (c.squaredNorm() > 1e-18 * std::max(1.0, s.squaredNorm())) n = c;
             }
             const double nn = n.norm();
             if (nn <= 0) continue;
@@ -137,13 +138,16 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
                                 (wp.laserExponent == 1.0 ? cl : std::pow(cl, wp.laserExponent));
             double edge = 0.0;
             const Vec3 a = p[i] - p[ia], c = p[ib] - p[i];
-            if (a.norm() > 0 && c.norm() > 0) {
-                const double phi = std::atan2(a.cross(c).norm(), a.dot(c));
-                edge = std::clamp((phi - edgeMin) / (edgeFull - edgeMin), 0.0, 1.0);
+            const double aa = a.squaredNorm(), cc = c.squaredNorm();
+            if (aa > 0 && cc > 0) {
+                const double dot = a.dot(c);
+                if (dot < cosEdgeMin * std::sqrt(aa * cc)) {
+                    const double phi = std::atan2(a.cross(c).norm(), dot);
+                    edge = std::clamp((phi - edgeMin) / (edgeFull - edgeMin), 0.0, 1.0);
+                }
             }
             double wi = std::clamp(geom + (1.0 - geom) * edge, 0.0, 1.0);
-            if (line.hasQuality() && wp.qualityExponent > 0)
-            {
+            if (quality) {
                 const double q = std::clamp(double(line.quality[src[i]]), 0.0, 1.0);
                 wi *= wp.qualityExponent == 1.0 ? q : std::pow(q, wp.qualityExponent);
             }
@@ -152,46 +156,155 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
     }
 }
 
-double smooth(std::vector<Vec3>& p, const std::vector<std::pair<std::size_t, std::size_t>>& runs,
-              const LineSmoothingParams& sp, double spacing) {
-    const std::vector<Vec3> orig = p;
-    std::vector<Vec3> cur = p;
+// ---- bounded bilateral smoothing --------------------------------------------------------------
+
+/// Float structure-of-arrays buffers of the smoothing, so the window loops vectorise.
+struct SmoothBuffers {
+    std::vector<float> ox, oy, oz, cx, cy, cz, tx, ty, tz, ax, ay, az, as, aw;
+    void resize(std::size_t n) {
+        for (auto* v : {&ox, &oy, &oz, &cx, &cy, &cz, &tx, &ty, &tz, &ax, &ay, &az, &as, &aw}) v->resize(n);
+    }
+};
+
+/// Unit tangents c[i+1] - c[i-1] of the interior points i in [1, n-1) of a run, and the
+/// accumulators reset (the point itself has weight 1).
+QS_SIMD_CLONES void interiorTangents(std::size_t n, const float* __restrict cx, const float* __restrict cy,
+                                     const float* __restrict cz, float* __restrict tx, float* __restrict ty,
+                                     float* __restrict tz) {
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+        const float x = cx[i + 1] - cx[i - 1], y = cy[i + 1] - cy[i - 1], z = cz[i + 1] - cz[i - 1];
+        const float l2 = x * x + y * y + z * z;
+        const float inv = l2 > 0 ? 1.0f / std::sqrt(l2) : 0.0f;
+        tx[i] = x * inv;
+        ty[i] = y * inv;
+        tz[i] = z * inv;
+    }
+}
+
+/// c += normal part of the weighted mean offset, clipped to tol from the input o.
+QS_SIMD_CLONES void moveClipped(std::size_t n, float* __restrict cx, float* __restrict cy, float* __restrict cz,
+                                const float* __restrict ox, const float* __restrict oy, const float* __restrict oz,
+                                const float* __restrict tx, const float* __restrict ty, const float* __restrict tz,
+                                const float* __restrict ax, const float* __restrict ay, const float* __restrict az,
+                                const float* __restrict as, const float* __restrict aw, float tol) {
+    const float tol2 = tol * tol;
+    for (std::size_t i = 0; i < n; ++i) {
+        const float inv = 1.0f / aw[i];
+        const float dx = cx[i] + (ax[i] - as[i] * tx[i]) * inv - ox[i];
+        const float dy = cy[i] + (ay[i] - as[i] * ty[i]) * inv - oy[i];
+        const float dz = cz[i] + (az[i] - as[i] * tz[i]) * inv - oz[i];
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        const float f = d2 > tol2 ? tol / std::sqrt(d2) : 1.0f;
+        cx[i] = ox[i] + dx * f;
+        cy[i] = oy[i] + dy * f;
+        cz[i] = oz[i] + dz * f;
+    }
+}
+
+/// Window term of the bilateral filter for the pairs (i, i + off), i in [b, e - off) (forward,
+/// off > 0) or (i, i - off), i in [b + off, e) (backward): accumulates w, w d and w s for point i.
+/// Written as element-wise loops over i so that the compiler vectorises them.
+/// One window offset for n consecutive points: c = the points, j = their partners (c + offset),
+/// t = unit tangents; a* accumulate w d, w s and w for each point. Raw pointers (no aliasing)
+/// so that the loop vectorises.
+QS_SIMD_CLONES void accumulatePairs(std::size_t n, const float* __restrict cx, const float* __restrict cy,
+                                               const float* __restrict cz, const float* __restrict jx,
+                                               const float* __restrict jy, const float* __restrict jz,
+                                               const float* __restrict tx, const float* __restrict ty,
+                                               const float* __restrict tz, float* __restrict ax, float* __restrict ay,
+                                               float* __restrict az, float* __restrict as, float* __restrict aw, float iS,
+                                               float iR) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const float dx = jx[i] - cx[i], dy = jy[i] - cy[i], dz = jz[i] - cz[i];
+        const float sd = dx * tx[i] + dy * ty[i] + dz * tz[i];
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        const float h2r = d2 - sd * sd;
+        const float h2 = h2r > 0.0f ? h2r : 0.0f;
+        const float x = sd * sd * iS + h2 * iR;
+        const float wj = 1.0f / (1.0f + x + 0.5f * x * x);  // ~exp(-x), no libm call
+        ax[i] += wj * dx;
+        ay[i] += wj * dy;
+        az[i] += wj * dz;
+        as[i] += wj * sd;
+        aw[i] += wj;
+    }
+}
+
+/// Window term of the bilateral filter for the pairs (i, i + off), i in [b, e - off) (forward,
+/// off > 0) or (i, i - off), i in [b + off, e) (backward).
+void accumulateOffset(SmoothBuffers& s, std::size_t b, std::size_t e, std::ptrdiff_t off, float iS, float iR) {
+    const std::size_t lo = off > 0 ? b : b + std::size_t(-off);
+    const std::size_t hi = off > 0 ? e - std::size_t(off) : e;
+    const std::ptrdiff_t jo = std::ptrdiff_t(lo) + off;
+    accumulatePairs(hi - lo, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.cx.data() + jo, s.cy.data() + jo,
+                    s.cz.data() + jo, s.tx.data() + lo, s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo,
+                    s.ay.data() + lo, s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, iS, iR);
+}
+
+double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
+              SmoothBuffers& s) {
+    const std::size_t n = p.size();
+    s.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        s.ox[i] = s.cx[i] = float(p[i].x());
+        s.oy[i] = s.cy[i] = float(p[i].y());
+        s.oz[i] = s.cz[i] = float(p[i].z());
+    }
     const double sigS = std::max(1e-12, sp.radiusPoints * spacing);
     const double sigR = sp.rangeSigmaMm > 0 ? sp.rangeSigmaMm : 2.0 * sp.toleranceMm;
-    const double iS = 1.0 / (2 * sigS * sigS), iR = 1.0 / (2 * sigR * sigR);
-    const std::size_t r = std::size_t(sp.radiusPoints);
-    const double tol = sp.toleranceMm;
+    const float iS = float(1.0 / (2 * sigS * sigS)), iR = float(1.0 / (2 * sigR * sigR));
+    const std::ptrdiff_t r = sp.radiusPoints;
+    const float tol = float(sp.toleranceMm);
+    bool moved = false;
     for (int it = 0; it < sp.iterations; ++it) {
         for (const auto& [b, e] : runs) {
             if (e - b < 3) continue;
-            for (std::size_t i = b; i < e; ++i) {
-                const std::size_t lo = i >= b + r ? i - r : b, hi = std::min(e - 1, i + r);
-                const Vec3 t = (cur[std::min(e - 1, i + 1)] - cur[i > b ? i - 1 : b]);
-                const double tn = t.norm();
-                if (tn <= 0) { p[i] = cur[i]; continue; }
-                const Vec3 tu = t / tn;
-                Vec3 acc = Vec3::Zero();
-                double ws = 0;
-                for (std::size_t j = lo; j <= hi; ++j) {
-                    const Vec3 d = cur[j] - cur[i];
-                    const double s = d.dot(tu);
-                    const double h2 = std::max(0.0, d.squaredNorm() - s * s);
-                    const double x = s * s * iS + h2 * iR;
-                    const double wj = 1.0 / (1.0 + x + 0.5 * x * x);  // ~exp(-x), no libm call
-                    acc += wj * (d - s * tu);
-                    ws += wj;
-                }
-                Vec3 q = cur[i] + acc / ws;
-                const Vec3 disp = q - orig[i];
-                const double dn = disp.norm();
-                if (dn > tol) q = orig[i] + disp * (tol / dn);
-                p[i] = q;
+            // Unit tangents from the neighbours (one-sided at the run ends).
+            const std::size_t m = e - b;
+            interiorTangents(m, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, s.tx.data() + b, s.ty.data() + b,
+                             s.tz.data() + b);
+            for (std::size_t i : {b, e - 1}) {
+                const std::size_t ip = std::min(e - 1, i + 1), im = i > b ? i - 1 : b;
+                const float x = s.cx[ip] - s.cx[im], y = s.cy[ip] - s.cy[im], z = s.cz[ip] - s.cz[im];
+                const float len = std::sqrt(x * x + y * y + z * z);
+                const float inv = len > 0 ? 1.0f / len : 0.0f;
+                s.tx[i] = x * inv;
+                s.ty[i] = y * inv;
+                s.tz[i] = z * inv;
+            }
+            std::fill(s.ax.begin() + std::ptrdiff_t(b), s.ax.begin() + std::ptrdiff_t(e), 0.0f);
+            std::fill(s.ay.begin() + std::ptrdiff_t(b), s.ay.begin() + std::ptrdiff_t(e), 0.0f);
+            std::fill(s.az.begin() + std::ptrdiff_t(b), s.az.begin() + std::ptrdiff_t(e), 0.0f);
+            std::fill(s.as.begin() + std::ptrdiff_t(b), s.as.begin() + std::ptrdiff_t(e), 0.0f);
+            std::fill(s.aw.begin() + std::ptrdiff_t(b), s.aw.begin() + std::ptrdiff_t(e), 1.0f);  // the point itself
+            for (std::ptrdiff_t k = 1; k <= r && std::size_t(k) < e - b; ++k) {
+                accumulateOffset(s, b, e, k, iS, iR);
+                accumulateOffset(s, b, e, -k, iS, iR);
             }
         }
-        cur = p;
+        // Move along the normal component of the weighted mean offset, clipped to the
+        // tolerance from the input position. Jacobi update: the window loops above used the old
+        // positions of every point.
+        for (const auto& [b, e] : runs) {
+            if (e - b < 3) continue;
+            moveClipped(e - b, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, s.ox.data() + b, s.oy.data() + b,
+                        s.oz.data() + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b, s.ax.data() + b,
+                        s.ay.data() + b, s.az.data() + b, s.as.data() + b, s.aw.data() + b, tol);
+            moved = true;
+        }
     }
+    if (!moved) return 0.0;
     double maxD = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) maxD = std::max(maxD, (p[i] - orig[i]).norm());
+    for (std::size_t i = 0; i < n; ++i) {
+        // The bound holds against the float input; report it in double.
+        const Vec3 q(s.cx[i], s.cy[i], s.cz[i]);
+        const Vec3 o0(s.ox[i], s.oy[i], s.oz[i]);
+        Vec3 d = q - o0;
+        const double dn = d.norm();
+        if (dn > sp.toleranceMm) d *= sp.toleranceMm / dn;  // float rounding at the clip
+        p[i] += d;
+        maxD = std::max(maxD, std::min(dn, sp.toleranceMm));
+    }
     return maxD;
 }
 
@@ -199,18 +312,13 @@ double smooth(std::vector<Vec3>& p, const std::vector<std::pair<std::size_t, std
 
 constexpr int kDeg = 3;
 
-int findSpan(const std::vector<double>& U, int nPoles, double u) {
-    if (u >= U[std::size_t(nPoles)]) return nPoles - 1;
-    auto it = std::upper_bound(U.begin() + kDeg, U.begin() + nPoles + 1, u);
-    return int(it - U.begin()) - 1;
-}
-
-void basis(const std::vector<double>& U, int span, double u, double* N) {
+/// Basis functions N_{s-3..s,3}(u) of span s (The NURBS Book, A2.2).
+inline void basis(const double* U, int span, double u, double* N) {
     double left[kDeg + 1], right[kDeg + 1];
     N[0] = 1.0;
     for (int j = 1; j <= kDeg; ++j) {
-        left[j] = u - U[std::size_t(span + 1 - j)];
-        right[j] = U[std::size_t(span + j)] - u;
+        left[j] = u - U[span + 1 - j];
+        right[j] = U[span + j] - u;
         double saved = 0.0;
         for (int r = 0; r < j; ++r) {
             const double tmp = N[r] / (right[r + 1] + left[j - r]);
@@ -221,69 +329,111 @@ void basis(const std::vector<double>& U, int span, double u, double* N) {
     }
 }
 
-struct Fit {
-    std::vector<double> U;
-    std::vector<Vec3> P;
+/// One span of the curve in power form, C(t) = a + t (b + t (c + t d)), t in [0, 1] over
+/// [U_s, U_s+1]: evaluation and derivatives without basis functions.
+struct SpanPoly {
+    Vec3 a, b, c, d;
+    double u0 = 0, u1 = 0;
+    Vec3 at(double t) const { return a + t * (b + t * (c + t * d)); }
+    Vec3 deriv(double t) const { return b + t * (2.0 * c + t * 3.0 * d); }  // dC/dt
 };
 
-Vec3 evalFit(const Fit& f, double u) {
-    const int n = int(f.P.size());
-    const int s = findSpan(f.U, n, u);
-    double N[kDeg + 1];
-    basis(f.U, s, u, N);
-    Vec3 c = Vec3::Zero();
-    for (int j = 0; j <= kDeg; ++j) c += N[j] * f.P[std::size_t(s - kDeg + j)];
-    return c;
+/// Buffers of the resampling, reused between runs and lines.
+struct FitBuffers {
+    std::vector<double> u, N, U, A, interior, add, spanErr, cum;
+    std::vector<int> span, spanCount;
+    std::vector<Vec3> rhs, P;
+    std::vector<SpanPoly> polys;
+};
+
+/// Spans and basis values of all points (u sorted: one forward pass over the knots).
+void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
+    f.span.resize(m);
+    f.N.resize(4 * m);
+    int s = kDeg;
+    for (std::size_t i = 0; i < m; ++i) {
+        const double ui = f.u[i];
+        while (s < nPoles - 1 && ui >= f.U[std::size_t(s + 1)]) ++s;
+        f.span[i] = s;
+        basis(f.U.data(), s, ui, &f.N[4 * i]);
+    }
 }
 
-/// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed),
-/// banded Cholesky (half-bandwidth = degree).
-void solveFit(Fit& f, const Vec3* p, const double* u, const float* w, std::size_t m) {
+/// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
+/// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
+void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
     const int n = int(f.U.size()) - kDeg - 1;
     const int bw = kDeg + 1;
-    std::vector<double> A(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
-    std::vector<Vec3> rhs(std::size_t(n), Vec3::Zero());
-    double N[kDeg + 1];
+    f.A.assign(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
+    f.rhs.assign(std::size_t(n), Vec3::Zero());
+    double* A = f.A.data();
     for (std::size_t i = 0; i < m; ++i) {
-        const int s = findSpan(f.U, n, u[i]);
-        basis(f.U, s, u[i], N);
+        const int s = f.span[i];
+        const double* N = &f.N[4 * i];
         const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
         for (int a = 0; a <= kDeg; ++a) {
             const int r = s - kDeg + a;
-            rhs[std::size_t(r)] += wi * N[a] * p[i];
-            for (int b = 0; b <= a; ++b) A[std::size_t(r * bw + (a - b))] += wi * N[a] * N[b];
+            const double wa = wi * N[a];
+            f.rhs[std::size_t(r)] += wa * p[i];
+            for (int b = 0; b <= a; ++b) A[r * bw + (a - b)] += wa * N[b];
         }
     }
     double tr = 0;
-    for (int i = 0; i < n; ++i) tr += A[std::size_t(i * bw)];
+    for (int i = 0; i < n; ++i) tr += A[i * bw];
     const double lam = 1e-7 * tr / n;
     for (int i = 0; i + 2 < n; ++i) {  // lam * (P_i - 2 P_i+1 + P_i+2)^2
         const int id[3] = {i, i + 1, i + 2};
         const double c[3] = {1, -2, 1};
         for (int a = 0; a < 3; ++a)
-            for (int b = 0; b <= a; ++b) A[std::size_t(id[a] * bw + (a - b))] += lam * c[a] * c[b];
+            for (int b = 0; b <= a; ++b) A[id[a] * bw + (a - b)] += lam * c[a] * c[b];
     }
-    for (int i = 0; i < n; ++i) A[std::size_t(i * bw)] += 1e-12 * tr / n;
+    for (int i = 0; i < n; ++i) A[i * bw] += 1e-12 * tr / n;
     // Cholesky L L^T in place (L(i, i-k) at A[i*bw + k]).
     for (int i = 0; i < n; ++i) {
         for (int j = std::max(0, i - kDeg); j <= i; ++j) {
-            double s = A[std::size_t(i * bw + (i - j))];
-            for (int k = std::max(0, i - kDeg); k < j; ++k)
-                s -= A[std::size_t(i * bw + (i - k))] * A[std::size_t(j * bw + (j - k))];
-            if (i == j) A[std::size_t(i * bw)] = std::sqrt(std::max(s, 1e-300));
-            else A[std::size_t(i * bw + (i - j))] = s / A[std::size_t(j * bw)];
+            double s = A[i * bw + (i - j)];
+            for (int k = std::max(0, i - kDeg); k < j; ++k) s -= A[i * bw + (i - k)] * A[j * bw + (j - k)];
+            if (i == j) A[i * bw] = std::sqrt(std::max(s, 1e-300));
+            else A[i * bw + (i - j)] = s / A[j * bw];
         }
     }
     f.P.assign(std::size_t(n), Vec3::Zero());
     for (int i = 0; i < n; ++i) {
-        Vec3 s = rhs[std::size_t(i)];
-        for (int k = std::max(0, i - kDeg); k < i; ++k) s -= A[std::size_t(i * bw + (i - k))] * f.P[std::size_t(k)];
-        f.P[std::size_t(i)] = s / A[std::size_t(i * bw)];
+        Vec3 s = f.rhs[std::size_t(i)];
+        for (int k = std::max(0, i - kDeg); k < i; ++k) s -= A[i * bw + (i - k)] * f.P[std::size_t(k)];
+        f.P[std::size_t(i)] = s / A[i * bw];
     }
     for (int i = n - 1; i >= 0; --i) {
         Vec3 s = f.P[std::size_t(i)];
-        for (int k = i + 1; k <= std::min(n - 1, i + kDeg); ++k) s -= A[std::size_t(k * bw + (k - i))] * f.P[std::size_t(k)];
-        f.P[std::size_t(i)] = s / A[std::size_t(i * bw)];
+        for (int k = i + 1; k <= std::min(n - 1, i + kDeg); ++k) s -= A[k * bw + (k - i)] * f.P[std::size_t(k)];
+        f.P[std::size_t(i)] = s / A[i * bw];
+    }
+}
+
+/// Power form of every non-empty span, from 4 points of the span (exact for a cubic).
+void buildPolys(FitBuffers& f) {
+    const int n = int(f.P.size());
+    f.polys.clear();
+    for (int s = kDeg; s < n; ++s) {
+        const double u0 = f.U[std::size_t(s)], u1 = f.U[std::size_t(s + 1)];
+        if (!(u1 > u0)) continue;
+        Vec3 c[4];
+        for (int k = 0; k < 4; ++k) {
+            double N[4];
+            const double uk = k == 3 ? u1 : u0 + (u1 - u0) * k / 3.0;
+            basis(f.U.data(), s, uk, N);
+            c[k] = N[0] * f.P[std::size_t(s - 3)] + N[1] * f.P[std::size_t(s - 2)] + N[2] * f.P[std::size_t(s - 1)] +
+                   N[3] * f.P[std::size_t(s)];
+        }
+        // Interpolating cubic through t = 0, 1/3, 2/3, 1 (inverse Vandermonde).
+        SpanPoly q;
+        q.u0 = u0;
+        q.u1 = u1;
+        q.a = c[0];
+        q.b = -5.5 * c[0] + 9.0 * c[1] - 4.5 * c[2] + c[3];
+        q.c = 9.0 * c[0] - 22.5 * c[1] + 18.0 * c[2] - 4.5 * c[3];
+        q.d = -4.5 * c[0] + 13.5 * c[1] - 13.5 * c[2] + 4.5 * c[3];
+        f.polys.push_back(q);
     }
 }
 
@@ -293,145 +443,287 @@ struct RunFit {
     ResampleStop stop = ResampleStop::Converged;
 };
 
-RunFit resampleRun(const Scanline& line, const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp,
-                   std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW) {
+/// Fits the run and refines the knots; on success f holds the curve (polys built).
+RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp, FitBuffers& f) {
     RunFit res;
-    if (m < std::size_t(kDeg + 1)) {  // too few for a cubic: pass through
-        for (std::size_t i = 0; i < m; ++i) { outP.push_back(p[i]); if (haveW) outW.push_back(w[i]); }
+    f.u.resize(m);
+    f.u[0] = 0.0;
+    for (std::size_t i = 1; i < m; ++i) f.u[i] = f.u[i - 1] + (p[i] - p[i - 1]).norm();
+    const double len = f.u[m - 1];
+    if (!(len > 0)) {
         res.stop = ResampleStop::CannotRefine;
         return res;
     }
-    std::vector<double> u(m, 0.0);
-    for (std::size_t i = 1; i < m; ++i) u[i] = u[i - 1] + (p[i] - p[i - 1]).norm();
-    const double len = u[m - 1];
-    for (auto& x : u) x /= len;
-    u[m - 1] = 1.0;
-    Fit f;
+    for (auto& x : f.u) x /= len;
+    f.u[m - 1] = 1.0;
     const int spans0 = std::max(1, std::min(std::max(rp.initialSpans, int(m / 48)), int(m) - kDeg));
-    std::vector<double> interior;
-    for (int s = 1; s < spans0; ++s) interior.push_back(double(s) / spans0);
-    std::vector<double> dev(m);
+    f.interior.clear();
+    for (int s = 1; s < spans0; ++s) f.interior.push_back(double(s) / spans0);
+    const double dev2 = rp.maxDeviationMm * rp.maxDeviationMm;
     for (int round = 0;; ++round) {
         f.U.assign(kDeg + 1, 0.0);
-        f.U.insert(f.U.end(), interior.begin(), interior.end());
+        f.U.insert(f.U.end(), f.interior.begin(), f.interior.end());
         f.U.insert(f.U.end(), kDeg + 1, 1.0);
-        solveFit(f, p, u.data(), w, m);
-        // Largest deviation per span.
-        const int n = int(f.P.size());
-        std::vector<double> spanErr(std::size_t(n), 0.0);
-        std::vector<int> spanCount(std::size_t(n), 0);
-        res.maxDev = 0;
+        const int n = int(f.U.size()) - kDeg - 1;
+        evalBasis(f, m, n);
+        solveFit(f, p, w, m);
+        // Largest deviation per span, from the basis values already at hand.
+        f.spanErr.assign(std::size_t(n), 0.0);
+        f.spanCount.assign(std::size_t(n), 0);
+        double maxDev2 = 0;
         for (std::size_t i = 0; i < m; ++i) {
-            const double d = (evalFit(f, u[i]) - p[i]).norm();
-            const int s = findSpan(f.U, n, u[i]);
-            spanErr[std::size_t(s)] = std::max(spanErr[std::size_t(s)], d);
-            ++spanCount[std::size_t(s)];
-            res.maxDev = std::max(res.maxDev, d);
+            const int s = f.span[i];
+            const double* N = &f.N[4 * i];
+            const Vec3 c = N[0] * f.P[std::size_t(s - 3)] + N[1] * f.P[std::size_t(s - 2)] +
+                           N[2] * f.P[std::size_t(s - 1)] + N[3] * f.P[std::size_t(s)];
+            const double d2 = (c - p[i]).squaredNorm();
+            f.spanErr[std::size_t(s)] = std::max(f.spanErr[std::size_t(s)], d2);
+            ++f.spanCount[std::size_t(s)];
+            maxDev2 = std::max(maxDev2, d2);
         }
+        res.maxDev = std::sqrt(maxDev2);
         res.poles = n;
-        if (res.maxDev <= rp.maxDeviationMm) { res.stop = ResampleStop::Converged; break; }
+        if (maxDev2 <= dev2) { res.stop = ResampleStop::Converged; break; }
         if (round + 1 >= rp.maxRounds) { res.stop = ResampleStop::MaxRounds; break; }
-        // Knot insertion: split each failing span at the median parameter of its points (so both
-        // halves keep data), as long as the poles stay fewer than the points.
-        std::vector<double> add;
+        // Knot insertion only where the deviation is too large: split each failing span at the
+        // median parameter of its points (so both halves keep data), while poles < points.
+        f.add.clear();
         std::size_t i0 = 0;
-        for (int s = kDeg; s < n && int(add.size()) + n < int(m); ++s) {
-            const int c = spanCount[std::size_t(s)];
-            if (spanErr[std::size_t(s)] > rp.maxDeviationMm && c >= 1) {
-                while (i0 < m && u[i0] < f.U[std::size_t(s)]) ++i0;
-                const double um = c >= 2 ? 0.5 * (u[i0 + std::size_t(c / 2) - 1] + u[i0 + std::size_t(c / 2)])
+        for (int s = kDeg; s < n && int(f.add.size()) + n < int(m); ++s) {
+            const int c = f.spanCount[std::size_t(s)];
+            if (f.spanErr[std::size_t(s)] > dev2 && c >= 1) {
+                while (i0 < m && f.u[i0] < f.U[std::size_t(s)]) ++i0;
+                const double um = c >= 2 ? 0.5 * (f.u[i0 + std::size_t(c / 2) - 1] + f.u[i0 + std::size_t(c / 2)])
                                          : 0.5 * (f.U[std::size_t(s)] + f.U[std::size_t(s + 1)]);
-                if (um > f.U[std::size_t(s)] + 1e-12 && um < f.U[std::size_t(s + 1)] - 1e-12) add.push_back(um);
+                if (um > f.U[std::size_t(s)] + 1e-12 && um < f.U[std::size_t(s + 1)] - 1e-12) f.add.push_back(um);
             }
         }
-        if (add.empty()) { res.stop = ResampleStop::CannotRefine; break; }
-        interior.insert(interior.end(), add.begin(), add.end());
-        std::sort(interior.begin(), interior.end());
+        if (f.add.empty()) { res.stop = ResampleStop::CannotRefine; break; }
+        const std::size_t mid = f.interior.size();
+        f.interior.insert(f.interior.end(), f.add.begin(), f.add.end());
+        std::inplace_merge(f.interior.begin(), f.interior.begin() + std::ptrdiff_t(mid), f.interior.end());
     }
-    if (res.stop != ResampleStop::Converged) {  // keep the deviation promise: pass the run through
-        for (std::size_t i = 0; i < m; ++i) { outP.push_back(p[i]); if (haveW) outW.push_back(w[i]); }
-        res.maxDev = 0.0;
-        return res;
-    }
-    // Dense table of the curve: coordinate (arc length or fan angle) against u.
-    const std::size_t M = std::max<std::size_t>(64, 2 * m);
-    std::vector<double> tu(M), tc(M);
-    std::vector<Vec3> tp(M);
-    const Vec3 d = line.fanDirection.normalized(), side = line.planeNormal.normalized().cross(d);
-    bool angle = rp.mode == ResampleSpacing::ProjectionAngle;
-    for (std::size_t j = 0; j < M; ++j) {
-        tu[j] = double(j) / double(M - 1);
-        tp[j] = evalFit(f, tu[j]);
-    }
-    auto fill = [&](bool useAngle) {
-        for (std::size_t j = 0; j < M; ++j) {
-            if (useAngle) {
-                const Vec3 r = tp[j] - line.laserOrigin;
-                tc[j] = std::atan2(r.dot(side), r.dot(d)) * 180.0 / kPi;
-            } else {
-                tc[j] = j == 0 ? 0.0 : tc[j - 1] + (tp[j] - tp[j - 1]).norm();
-            }
-        }
-    };
-    fill(angle);
-    if (angle) {
-        bool inc = true, dec = true;
-        for (std::size_t j = 1; j < M; ++j) { inc = inc && tc[j] > tc[j - 1]; dec = dec && tc[j] < tc[j - 1]; }
-        if (!inc && !dec) { angle = false; fill(false); }
-        else if (dec) for (auto& x : tc) x = -x;
-    }
-    const double total = tc[M - 1] - tc[0];
-    std::size_t count = m;
-    if (rp.spacing > 0) count = std::max<std::size_t>(2, std::size_t(std::llround(total / rp.spacing)) + 1);
-    std::size_t j = 0;
-    for (std::size_t k = 0; k < count; ++k) {
-        const double target = tc[0] + total * double(k) / double(count - 1);
-        while (j + 2 < M && tc[j + 1] < target) ++j;
-        const double den = tc[j + 1] - tc[j];
-        const double s = den > 0 ? std::clamp((target - tc[j]) / den, 0.0, 1.0) : 0.0;
-        const double uk = tu[j] + s * (tu[j + 1] - tu[j]);
-        outP.push_back(evalFit(f, uk));
-        if (haveW) {  // weight: linear in u between the input points
-            const std::size_t i = std::size_t(std::upper_bound(u.begin(), u.end(), uk) - u.begin());
-            if (i == 0) outW.push_back(w[0]);
-            else if (i >= m) outW.push_back(w[m - 1]);
-            else {
-                const double a = (uk - u[i - 1]) / std::max(1e-300, u[i] - u[i - 1]);
-                outW.push_back(float((1 - a) * w[i - 1] + a * w[i]));
-            }
-        }
-    }
+    if (res.stop == ResampleStop::Converged) buildPolys(f);
     return res;
+}
+
+/// 3-point Gauss-Legendre on [t0, t1] of |C'(t)| of one span (exact for polynomials of degree 5).
+inline double spanLength(const SpanPoly& q, double t0, double t1) {
+    static constexpr double x[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+    static constexpr double wt[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+    const double h = 0.5 * (t1 - t0), c = 0.5 * (t1 + t0);
+    double s = 0;
+    for (int k = 0; k < 3; ++k) s += wt[k] * q.deriv(c + h * x[k]).norm();
+    return s * h;
+}
+
+/// Samples the fitted run at `count` equally spaced coordinates (arc length, or fan angle when
+/// `angle`), appending points and their interpolated weights. Coordinates are tabulated at
+/// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); each target is found by
+/// one forward pass over the table, linear interpolation, then one Newton step.
+void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
+               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
+    constexpr int kSub = 8;
+    const std::size_t S = f.polys.size();
+    const std::size_t T = S * kSub + 1;
+    f.cum.resize(T);
+    const Vec3 dir = line.fanDirection.normalized(), side = line.planeNormal.normalized().cross(dir);
+    auto angleAt = [&](const SpanPoly& q, double t) {
+        const Vec3 r = q.at(t) - line.laserOrigin;
+        return std::atan2(r.dot(side), r.dot(dir));
+    };
+    bool neg = false;  // angle decreasing along the curve: tabulate -angle
+    if (angle) {
+        for (std::size_t s = 0; s < S; ++s)
+            for (int k = 0; k < kSub; ++k) f.cum[s * kSub + std::size_t(k)] = angleAt(f.polys[s], double(k) / kSub);
+        f.cum[T - 1] = angleAt(f.polys[S - 1], 1.0);
+        bool inc = true, dec = true;
+        for (std::size_t j = 1; j < T; ++j) {
+            inc = inc && f.cum[j] > f.cum[j - 1];
+            dec = dec && f.cum[j] < f.cum[j - 1];
+        }
+        if (!inc && !dec) angle = false;  // not monotonic: arc length instead
+        else if (dec) {
+            neg = true;
+            for (auto& x : f.cum) x = -x;
+        }
+    }
+    if (!angle) {
+        f.cum[0] = 0;
+        for (std::size_t s = 0; s < S; ++s)
+            for (int k = 0; k < kSub; ++k) {
+                const std::size_t j = s * kSub + std::size_t(k);
+                f.cum[j + 1] = f.cum[j] + spanLength(f.polys[s], double(k) / kSub, double(k + 1) / kSub);
+            }
+    }
+    const double c0 = f.cum[0], total = f.cum[T - 1] - c0;
+    // spacing: mm (arc length) or degrees (fan angle, tabulated in radians); 0 = keep the count.
+    std::size_t count = m;
+    if (spacing > 0) {
+        const double unit = angle ? spacing * kPi / 180.0 : spacing;
+        count = std::max<std::size_t>(2, std::size_t(std::llround(total / unit)) + 1);
+    }
+    std::size_t j = 0, wi = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        const double target = c0 + total * double(k) / double(count - 1);
+        while (j + 2 < T && f.cum[j + 1] < target) ++j;
+        const std::size_t s = j / kSub;
+        const SpanPoly& q = f.polys[s];
+        const double ta = double(j % kSub) / kSub;
+        const double den = f.cum[j + 1] - f.cum[j];
+        const double a = den > 0 ? std::clamp((target - f.cum[j]) / den, 0.0, 1.0) : 0.0;
+        double t = ta + a / kSub;
+        if (angle && k > 0 && k + 1 < count && den > 0) {  // one Newton step on the angle
+            {
+                const Vec3 r = q.at(t) - line.laserOrigin, dr = q.deriv(t);
+                const double x = r.dot(dir), y = r.dot(side), dx = dr.dot(dir), dy = dr.dot(side);
+                const double sg = neg ? -1.0 : 1.0;
+                const double th = sg * std::atan2(y, x);
+                const double dth = sg * (x * dy - y * dx) / (x * x + y * y);
+                if (dth != 0) t -= (th - target) / dth;
+            }
+            t = std::clamp(t, ta, ta + 1.0 / kSub);
+        }
+        const Vec3 c = k + 1 == count ? f.polys[S - 1].at(1.0) : q.at(t);
+        if (cells) {
+            outP[cells[k]] = c;
+        } else {
+            outP.push_back(c);
+        }
+        if (haveW) {  // weight: linear in u between the input points
+            const double uk = k + 1 == count ? 1.0 : q.u0 + t * (q.u1 - q.u0);
+            while (wi < m && f.u[wi] <= uk) ++wi;
+            float wk;
+            if (wi == 0) wk = w[0];
+            else if (wi >= m) wk = w[m - 1];
+            else {
+                const double b = (uk - f.u[wi - 1]) / std::max(1e-300, f.u[wi] - f.u[wi - 1]);
+                wk = float((1 - b) * w[wi - 1] + b * w[wi]);
+            }
+            if (cells) outW[cells[k]] = wk;
+            else outW.push_back(wk);
+        }
+    }
 }
 
 }  // namespace
 
-PreprocessResult preprocessScanline(const Scanline& line, const PreprocessParams& params, const Scanline* prev,
-                                    const Scanline* next) {
-    validate(params);
+void validatePreprocessParams(const PreprocessParams& p) {
+    const auto& w = p.weights;
+    require(w.baselinePoints >= 1, "weights.baselinePoints must be >= 1, got " + std::to_string(w.baselinePoints));
+    require(w.viewExponent >= 0 && w.laserExponent >= 0 && w.qualityExponent >= 0,
+            "weights exponents must be >= 0, got view " + formatNumber(w.viewExponent, 6) + ", laser " +
+                formatNumber(w.laserExponent, 6) + ", quality " + formatNumber(w.qualityExponent, 6));
+    require(w.edgeMinDeg >= 0 && w.edgeMinDeg < w.edgeFullDeg && w.edgeFullDeg <= 180,
+            "weights need 0 <= edgeMinDeg < edgeFullDeg <= 180, got " + formatNumber(w.edgeMinDeg, 6) + ", " +
+                formatNumber(w.edgeFullDeg, 6));
+    require(w.neighbourWindow >= 0, "weights.neighbourWindow must be >= 0, got " + std::to_string(w.neighbourWindow));
+    if (w.cameraDirection) require(w.cameraDirection->allFinite() && w.cameraDirection->norm() > 0, "weights.cameraDirection must be a non-zero finite vector");
+    if (w.cameraPositionMm) require(w.cameraPositionMm->allFinite(), "weights.cameraPositionMm must be finite");
+    const auto& o = p.outliers;
+    require(o.gapMm >= 0 && o.gapFactor > 0, "outliers need gapMm >= 0 and gapFactor > 0, got " + formatNumber(o.gapMm, 6) +
+                                                 ", " + formatNumber(o.gapFactor, 6));
+    require(o.minRunPoints >= 1, "outliers.minRunPoints must be >= 1, got " + std::to_string(o.minRunPoints));
+    require(o.spikeMm >= 0 && o.spikeFactor > 0, "outliers need spikeMm >= 0 and spikeFactor > 0, got " +
+                                                     formatNumber(o.spikeMm, 6) + ", " + formatNumber(o.spikeFactor, 6));
+    const auto& s = p.smoothing;
+    require(s.toleranceMm > 0 && std::isfinite(s.toleranceMm), "smoothing.toleranceMm must be > 0, got " + formatNumber(s.toleranceMm, 6));
+    require(s.rangeSigmaMm >= 0 && std::isfinite(s.rangeSigmaMm), "smoothing.rangeSigmaMm must be >= 0, got " + formatNumber(s.rangeSigmaMm, 6));
+    require(s.radiusPoints >= 1 && s.iterations >= 1, "smoothing needs radiusPoints >= 1 and iterations >= 1, got " +
+                                                          std::to_string(s.radiusPoints) + ", " + std::to_string(s.iterations));
+    const auto& r = p.resample;
+    require(r.maxDeviationMm > 0 && std::isfinite(r.maxDeviationMm), "resample.maxDeviationMm must be > 0, got " + formatNumber(r.maxDeviationMm, 6));
+    require(r.spacing >= 0 && std::isfinite(r.spacing), "resample.spacing must be >= 0, got " + formatNumber(r.spacing, 6));
+    require(r.initialSpans >= 1 && r.maxRounds >= 1, "resample needs initialSpans >= 1 and maxRounds >= 1, got " +
+                                                         std::to_string(r.initialSpans) + ", " + std::to_string(r.maxRounds));
+}
+
+bool anyPreprocessStep(const PreprocessParams& p) noexcept {
+    return p.weights.enabled || p.outliers.enabled || p.smoothing.enabled || p.resample.enabled;
+}
+
+struct ScanlinePreprocessor::Workspace {
+    std::vector<Vec3> p, outP;
+    std::vector<std::size_t> src, cells;
+    std::vector<float> w, outW;
+    std::vector<double> spacing;
+    std::vector<char> drop;
+    std::vector<Run> runs;
+    SmoothBuffers smooth;
+    FitBuffers fit;
+};
+
+ScanlinePreprocessor::ScanlinePreprocessor(const PreprocessParams& params)
+    : m_params(params), m_ws(std::make_unique<Workspace>()) {
+    validatePreprocessParams(m_params);
+}
+ScanlinePreprocessor::~ScanlinePreprocessor() = default;
+ScanlinePreprocessor::ScanlinePreprocessor(ScanlinePreprocessor&&) noexcept = default;
+ScanlinePreprocessor& ScanlinePreprocessor::operator=(ScanlinePreprocessor&&) noexcept = default;
+
+const PreprocessResult& ScanlinePreprocessor::process(const Scanline& line, const Scanline* prev, const Scanline* next) {
+    return run(line, prev, next, false);
+}
+
+const PreprocessResult& ScanlinePreprocessor::processOrganized(const Scanline& line, const Scanline* prev,
+                                                               const Scanline* next) {
+    return run(line, prev, next, true);
+}
+
+const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Scanline* prev, const Scanline* next,
+                                                  bool organized) {
     if (line.hasQuality() && line.quality.size() != line.points.size())
-        throw InvalidArgument("preprocessScanline: line " + std::to_string(line.id) + " has " +
+        throw InvalidArgument("preprocess: line " + std::to_string(line.id) + " has " +
                               std::to_string(line.quality.size()) + " quality values for " +
                               std::to_string(line.points.size()) + " points");
-    PreprocessResult res;
-    res.line = line;
-    res.line.points.clear();
-    res.line.quality.clear();
+    const PreprocessParams& params = m_params;
+    Workspace& ws = *m_ws;
+    PreprocessResult& res = m_result;
+    // Geometry fields of the line; the point buffers keep their capacity.
+    res.line.id = line.id;
+    res.line.timestampS = line.timestampS;
+    res.line.sensorId = line.sensorId;
+    res.line.stagePose = line.stagePose;
+    res.line.laserOrigin = line.laserOrigin;
+    res.line.fanDirection = line.fanDirection;
+    res.line.planeNormal = line.planeNormal;
+    res.removed.clear();
+    res.maxDisplacementMm = 0.0;
+    res.maxFitDeviationMm = 0.0;
+    res.fitPoles = 0;
+    res.fitStop = ResampleStop::NotRun;
 
     // Finite points with their input indices.
-    std::vector<Vec3> p;
-    std::vector<std::size_t> src;
-    p.reserve(line.points.size());
-    src.reserve(line.points.size());
+    std::vector<Vec3>& p = ws.p;
+    std::vector<std::size_t>& src = ws.src;
+    std::vector<float>& w = ws.w;
+    p.clear();
+    src.clear();
+    w.clear();
     for (std::size_t i = 0; i < line.points.size(); ++i) {
-        const Vec3 q = line.points[i].cast<double>();
-        if (q.allFinite()) { p.push_back(q); src.push_back(i); }
-        else res.removed.push_back({i, RemovalReason::NotFinite});
+        const Eigen::Vector3f& q = line.points[i];
+        if (std::isfinite(q.x()) && std::isfinite(q.y()) && std::isfinite(q.z())) {
+            p.push_back(q.cast<double>());
+            src.push_back(i);
+        } else {
+            res.removed.push_back({i, RemovalReason::NotFinite});
+        }
     }
-    std::vector<float> w;
-    if (line.hasQuality()) for (std::size_t i : src) w.push_back(line.quality[i]);
+    if (line.hasQuality())
+        for (std::size_t i : src) w.push_back(line.quality[i]);
 
-    const double spacing = medianSpacing(p);
+    double spacing = 0.0;
+    if (p.size() >= 2) {
+        // Median of at most kMedianSamples evenly spread segments (the exact median of all of
+        // them costs more than the rest of the outlier step).
+        constexpr std::size_t kMedianSamples = 512;
+        const std::size_t segs = p.size() - 1, stride = (segs + kMedianSamples - 1) / kMedianSamples;
+        ws.spacing.clear();
+        for (std::size_t i = 0; i < segs; i += stride) ws.spacing.push_back((p[i + 1] - p[i]).squaredNorm());
+        auto mid = ws.spacing.begin() + std::ptrdiff_t(ws.spacing.size() / 2);
+        std::nth_element(ws.spacing.begin(), mid, ws.spacing.end());
+        spacing = std::sqrt(*mid);
+    }
     const double gap = params.outliers.gapMm > 0 ? params.outliers.gapMm
                                                  : (spacing > 0 ? params.outliers.gapFactor * spacing : 1e300);
 
@@ -446,50 +738,122 @@ PreprocessResult preprocessScanline(const Scanline& line, const PreprocessParams
     };
     if (params.outliers.enabled && p.size() >= 3) {
         const double spike = params.outliers.spikeMm > 0 ? params.outliers.spikeMm : params.outliers.spikeFactor * spacing;
-        std::vector<char> drop(p.size(), 0);
+        const double spike2 = spike * spike;
+        ws.drop.assign(p.size(), 0);
         bool any = false;
         for (std::size_t i = 1; i + 1 < p.size(); ++i) {
-            const double dp = (p[i] - p[i - 1]).norm(), dn = (p[i] - p[i + 1]).norm();
-            if (dp > spike && dn > spike && (p[i + 1] - p[i - 1]).norm() < 0.5 * std::min(dp, dn)) { drop[i] = 1; any = true; }
+            const double dp = (p[i] - p[i - 1]).squaredNorm(), dn = (p[i] - p[i + 1]).squaredNorm();
+            if (dp > spike2 && dn > spike2 && (p[i + 1] - p[i - 1]).squaredNorm() < 0.25 * std::min(dp, dn)) {
+                ws.drop[i] = 1;
+                any = true;
+            }
         }
-        if (any) keepOnly(drop, RemovalReason::Spike);
-        std::vector<char> iso(p.size(), 0);
+        if (any) keepOnly(ws.drop, RemovalReason::Spike);
+        splitRuns(p, gap, ws.runs);
+        ws.drop.assign(p.size(), 0);
         any = false;
-        for (const auto& [b, e] : splitRuns(p, gap))
-            if (e - b < std::size_t(params.outliers.minRunPoints)) { for (std::size_t i = b; i < e; ++i) iso[i] = 1; any = true; }
-        if (any) keepOnly(iso, RemovalReason::Isolated);
+        for (const auto& [b, e] : ws.runs)
+            if (e - b < std::size_t(params.outliers.minRunPoints)) {
+                for (std::size_t i = b; i < e; ++i) ws.drop[i] = 1;
+                any = true;
+            }
+        if (any) keepOnly(ws.drop, RemovalReason::Isolated);
         std::sort(res.removed.begin(), res.removed.end(),
                   [](const RemovedPoint& a, const RemovedPoint& b) { return a.index < b.index; });
     }
-    const auto runs = splitRuns(p, gap);
+    splitRuns(p, gap, ws.runs);
+    const std::vector<Run>& runs = ws.runs;
 
     if (params.weights.enabled) computeWeights(line, p, src, runs, params.weights, prev, next, w);
-    if (params.smoothing.enabled) res.maxDisplacementMm = smooth(p, runs, params.smoothing, spacing);
+    if (params.smoothing.enabled) res.maxDisplacementMm = smooth(p, runs, params.smoothing, spacing, ws.smooth);
 
     const bool haveW = !w.empty();
+    std::vector<Eigen::Vector3f>& outPts = res.line.points;
+    std::vector<float>& outQ = res.line.quality;
     if (params.resample.enabled) {
-        std::vector<Vec3> outP;
-        std::vector<float> outW;
+        std::vector<Vec3>& outP = ws.outP;
+        std::vector<float>& outW = ws.outW;
+        outP.clear();
+        outW.clear();
+        if (organized) {  // every cell keeps its place; runs are re-distributed over their cells
+            outP.assign(line.points.size(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+            if (haveW) outW.assign(line.points.size(), 0.0f);
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                outP[src[i]] = p[i];
+                if (haveW) outW[src[i]] = w[i];
+            }
+        }
         res.fitStop = ResampleStop::Converged;
         for (const auto& [b, e] : runs) {
-            const RunFit rf = resampleRun(line, p.data() + b, haveW ? w.data() + b : nullptr, e - b, params.resample,
-                                          outP, outW, haveW);
+            const std::size_t m = e - b;
+            RunFit rf;
+            if (m < std::size_t(kDeg + 1)) {
+                rf.stop = ResampleStop::CannotRefine;
+            } else {
+                rf = fitRun(p.data() + b, haveW ? w.data() + b : nullptr, m, params.resample, ws.fit);
+                res.fitStop = std::max(res.fitStop, rf.stop);
+            }
+            if (rf.stop != ResampleStop::Converged) {  // keep the deviation promise: pass the run through
+                rf.maxDev = 0.0;
+                if (!organized)
+                    for (std::size_t i = b; i < e; ++i) {
+                        outP.push_back(p[i]);
+                        if (haveW) outW.push_back(w[i]);
+                    }
+            } else {
+                const bool angle = params.resample.mode == ResampleSpacing::ProjectionAngle;
+                const double runSpacing = organized ? 0.0 : params.resample.spacing;
+                sampleRun(line, haveW ? w.data() + b : nullptr, m, runSpacing, angle, ws.fit, outP, outW, haveW,
+                          organized ? src.data() + b : nullptr);
+            }
             res.maxFitDeviationMm = std::max(res.maxFitDeviationMm, rf.maxDev);
             res.fitPoles += rf.poles;
-            if (e - b >= std::size_t(kDeg + 1)) res.fitStop = std::max(res.fitStop, rf.stop);
         }
-        p.swap(outP);
-        w.swap(outW);
+        outPts.resize(outP.size());
+        for (std::size_t i = 0; i < outP.size(); ++i) outPts[i] = outP[i].cast<float>();
+        outQ.assign(outW.begin(), outW.end());
+    } else if (organized) {
+        outPts.assign(line.points.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+        if (haveW) outQ.assign(line.points.size(), 0.0f);
+        else outQ.clear();
+        for (std::size_t i = 0; i < p.size(); ++i) {
+            outPts[src[i]] = p[i].cast<float>();
+            if (haveW) outQ[src[i]] = w[i];
+        }
+    } else {
+        outPts.resize(p.size());
+        for (std::size_t i = 0; i < p.size(); ++i) outPts[i] = p[i].cast<float>();
+        outQ.assign(w.begin(), w.end());
     }
-    res.line.points.resize(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) res.line.points[i] = p[i].cast<float>();
-    res.line.quality = std::move(w);
+    // An organized line with no finite point still carries a (zero) weight per cell.
+    if (organized && outQ.size() != outPts.size() && (params.weights.enabled || line.hasQuality()))
+        outQ.assign(outPts.size(), 0.0f);
     return res;
+}
+
+PreprocessResult preprocessScanline(const Scanline& line, const PreprocessParams& params, const Scanline* prev,
+                                    const Scanline* next) {
+    ScanlinePreprocessor pre(params);
+    return pre.process(line, prev, next);
+}
+
+void accumulatePreprocessResult(PassPreprocessResult& r, const PreprocessResult& pr) {
+    for (const auto& rp : pr.removed) {
+        if (rp.reason == RemovalReason::Isolated) ++r.removedIsolated;
+        else if (rp.reason == RemovalReason::Spike) ++r.removedSpikes;
+        else ++r.removedNotFinite;
+    }
+    r.maxDisplacementMm = std::max(r.maxDisplacementMm, pr.maxDisplacementMm);
+    r.maxFitDeviationMm = std::max(r.maxFitDeviationMm, pr.maxFitDeviationMm);
+    if (pr.fitStop == ResampleStop::Converged) ++r.linesConverged;
+    else if (pr.fitStop != ResampleStop::NotRun) ++r.linesNotConverged;
 }
 
 PassPreprocessResult preprocessPass(ScanPass& pass, const PreprocessParams& params, ProgressSink* progress) {
     PassPreprocessResult r;
     r.inputPoints = pass.pointCount();
+    ScanlinePreprocessor pre(params);
+    const bool organized = pass.isOrganized();
     std::vector<Scanline> out;
     out.reserve(pass.lines.size());
     const std::size_t n = pass.lines.size();
@@ -497,23 +861,24 @@ PassPreprocessResult preprocessPass(ScanPass& pass, const PreprocessParams& para
         if (isCancelled(progress)) { r.cancelled = true; break; }
         const Scanline* prev = i > 0 ? &pass.lines[i - 1] : nullptr;
         const Scanline* next = i + 1 < n ? &pass.lines[i + 1] : nullptr;
-        PreprocessResult pr = preprocessScanline(pass.lines[i], params, prev, next);
-        for (const auto& rp : pr.removed) {
-            if (rp.reason == RemovalReason::Isolated) ++r.removedIsolated;
-            else if (rp.reason == RemovalReason::Spike) ++r.removedSpikes;
-            else ++r.removedNotFinite;
-        }
-        r.maxDisplacementMm = std::max(r.maxDisplacementMm, pr.maxDisplacementMm);
-        r.maxFitDeviationMm = std::max(r.maxFitDeviationMm, pr.maxFitDeviationMm);
-        if (pr.fitStop == ResampleStop::Converged) ++r.linesConverged;
-        else if (pr.fitStop != ResampleStop::NotRun) ++r.linesNotConverged;
-        out.push_back(std::move(pr.line));
+        if (organized && pass.lines[i].points.size() != std::size_t(pass.gridCols))
+            throw InvalidArgument("preprocessPass: organized pass " + std::to_string(pass.passId) + ", line " +
+                                  std::to_string(i) + " has " + std::to_string(pass.lines[i].points.size()) +
+                                  " points for " + std::to_string(pass.gridCols) + " grid columns");
+        const PreprocessResult& pr = organized ? pre.processOrganized(pass.lines[i], prev, next)
+                                               : pre.process(pass.lines[i], prev, next);
+        accumulatePreprocessResult(r, pr);
+        out.push_back(pr.line);
         if ((i & 63) == 0) reportProgress(progress, double(i) / double(n), "preprocessing");
     }
     if (r.cancelled) return r;  // pass untouched
     pass.lines = std::move(out);
-    pass.gridCols = 0;
     r.outputPoints = pass.pointCount();
+    if (organized) {  // measured points, not cells
+        r.outputPoints = 0;
+        for (const auto& l : pass.lines)
+            for (const auto& q : l.points) r.outputPoints += q.allFinite() ? 1 : 0;
+    }
     reportProgress(progress, 1.0, "preprocessing");
     return r;
 }

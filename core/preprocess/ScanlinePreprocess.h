@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -146,9 +147,47 @@ struct PreprocessResult {
 /// Pre-processes one scanline. prev/next (optional) are the neighbouring scanlines of the pass,
 /// used only for the across-line normal of the weights. Non-finite points are always dropped
 /// (reason NotFinite). Throws qs::InvalidArgument for params outside their documented ranges or a
-/// quality vector whose size differs from the points'.
+/// quality vector whose size differs from the points'. Allocates its buffers per call: for a
+/// stream of lines use ScanlinePreprocessor, which reuses them.
 PreprocessResult preprocessScanline(const Scanline& line, const PreprocessParams& params,
                                     const Scanline* prev = nullptr, const Scanline* next = nullptr);
+
+/// The same steps as preprocessScanline with buffers kept between calls (no allocation per line
+/// once the buffers have grown to the longest line) and the parameters validated once. One
+/// instance per thread; the result reference is valid until the next call.
+///
+/// Organized lines (a ScanPass with gridCols > 0: one point per grid cell, NaN = empty cell) keep
+/// their layout with processOrganized: the output has exactly as many points as the input, a
+/// removed point becomes a NaN cell (quality 0), and resampling re-distributes each run's points
+/// at regular spacing over the same cells (ResampleParams::spacing is ignored; the count is kept).
+class ScanlinePreprocessor {
+public:
+    /// Throws qs::InvalidArgument for params outside their documented ranges.
+    explicit ScanlinePreprocessor(const PreprocessParams& params);
+    ~ScanlinePreprocessor();
+    ScanlinePreprocessor(ScanlinePreprocessor&&) noexcept;
+    ScanlinePreprocessor& operator=(ScanlinePreprocessor&&) noexcept;
+    ScanlinePreprocessor(const ScanlinePreprocessor&) = delete;
+    ScanlinePreprocessor& operator=(const ScanlinePreprocessor&) = delete;
+
+    const PreprocessParams& params() const noexcept { return m_params; }
+    /// As preprocessScanline (points may be dropped or resampled to a new count).
+    const PreprocessResult& process(const Scanline& line, const Scanline* prev = nullptr, const Scanline* next = nullptr);
+    /// Keeps line.points.size() (see the class comment).
+    const PreprocessResult& processOrganized(const Scanline& line, const Scanline* prev = nullptr,
+                                             const Scanline* next = nullptr);
+
+private:
+    struct Workspace;
+    const PreprocessResult& run(const Scanline& line, const Scanline* prev, const Scanline* next, bool organized);
+    PreprocessParams m_params;
+    std::unique_ptr<Workspace> m_ws;
+    PreprocessResult m_result;
+};
+
+/// Throws qs::InvalidArgument naming the first parameter outside its documented range
+/// ("preprocess: smoothing.toleranceMm must be > 0, got -1").
+void validatePreprocessParams(const PreprocessParams& params);
 
 struct PassPreprocessResult {
     std::size_t inputPoints = 0;
@@ -165,8 +204,16 @@ struct PassPreprocessResult {
     bool cancelled = false;
 };
 
-/// Pre-processes every line of a pass in place (neighbours taken from the input). An organized
-/// pass becomes non-organized (gridCols = 0) since removal/resampling changes point counts.
+/// Pre-processes every line of a pass in place (neighbours taken from the input, i.e. the raw
+/// lines i-1 and i+1). An organized pass stays organized (ScanlinePreprocessor::processOrganized:
+/// same gridCols, removed points become NaN cells). Cancelled: the pass is left untouched.
 PassPreprocessResult preprocessPass(ScanPass& pass, const PreprocessParams& params, ProgressSink* progress = nullptr);
+
+/// Adds the counters of one line's result to a pass result (used by preprocessPass and by the
+/// streaming session pipeline, so both report the same figures).
+void accumulatePreprocessResult(PassPreprocessResult& pass, const PreprocessResult& line);
+
+/// True when at least one step is enabled.
+bool anyPreprocessStep(const PreprocessParams& params) noexcept;
 
 }  // namespace qs

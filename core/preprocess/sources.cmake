@@ -1,3 +1,4 @@
 list(APPEND QS_CORE_SOURCES
+  preprocess/PreprocessSpec.cpp
   preprocess/ScanlinePreprocess.cpp
 )

@@ -111,6 +111,11 @@ void validateScanPlan(const ScanPlan& plan) {
             bad("mesher.max_gap_factor", "must be > 1, got " + num(p.mesher.maxGapFactor));
         if (p.mesher.fillGapsKnots < 0)
             bad("mesher.fill_gaps", "must be >= 0, got " + std::to_string(p.mesher.fillGapsKnots));
+        try {
+            validatePreprocessParams(p.preprocess);
+        } catch (const InvalidArgument& e) {
+            bad("preprocess", e.what());
+        }
     }
 }
 
@@ -146,6 +151,16 @@ Json scanPlanToJson(const ScanPlan& plan) {
         j.set("mesher", Json::Object{{"cols", Json(p.mesher.cols)},
                                      {"max_gap_factor", Json(p.mesher.maxGapFactor)},
                                      {"fill_gaps", Json(p.mesher.fillGapsKnots)}});
+        if (anyPreprocessStep(p.preprocess)) {  // plans without pre-processing keep their JSON
+            const PreprocessParams& q = p.preprocess;
+            j.set("preprocess", Json::Object{{"weights", Json(q.weights.enabled)},
+                                             {"outliers", Json(q.outliers.enabled)},
+                                             {"smooth", Json(q.smoothing.enabled)},
+                                             {"smooth_tolerance_mm", Json(q.smoothing.toleranceMm)},
+                                             {"resample", Json(q.resample.enabled)},
+                                             {"resample_spacing_mm", Json(q.resample.spacing)},
+                                             {"max_deviation_mm", Json(q.resample.maxDeviationMm)}});
+        }
         passes.push(j);
     }
     root.set("passes", passes);
@@ -212,6 +227,25 @@ ScanPlan scanPlanFromJson(const Json& json, const std::string& source) {
             p.mesher.maxGapFactor = m.number("max_gap_factor", p.mesher.maxGapFactor);
             p.mesher.fillGapsKnots = int(m.integer("fill_gaps", p.mesher.fillGapsKnots, -2000000000, 2000000000));
             m.rejectUnknown();
+        }
+        if (const Json* pre = r.get("preprocess")) {
+            // The steps of `quadscan-cli mesh --preprocess`, checked here with their JSON keys.
+            JsonFields q(*pre, source, r.child("preprocess"));
+            PreprocessParams& pp = p.preprocess;
+            pp.weights.enabled = q.boolean("weights", false);
+            pp.outliers.enabled = q.boolean("outliers", false);
+            pp.smoothing.enabled = q.boolean("smooth", false);
+            pp.smoothing.toleranceMm = q.number("smooth_tolerance_mm", pp.smoothing.toleranceMm);
+            if (!(pp.smoothing.toleranceMm > 0.0) || !std::isfinite(pp.smoothing.toleranceMm))
+                q.fail("smooth_tolerance_mm", "must be a distance in mm > 0, got " + num(pp.smoothing.toleranceMm));
+            pp.resample.enabled = q.boolean("resample", false);
+            pp.resample.spacing = q.number("resample_spacing_mm", pp.resample.spacing);
+            if (!(pp.resample.spacing >= 0.0) || !std::isfinite(pp.resample.spacing))
+                q.fail("resample_spacing_mm", "must be >= 0 (0 = keep the point count), got " + num(pp.resample.spacing));
+            pp.resample.maxDeviationMm = q.number("max_deviation_mm", pp.resample.maxDeviationMm);
+            if (!(pp.resample.maxDeviationMm > 0.0) || !std::isfinite(pp.resample.maxDeviationMm))
+                q.fail("max_deviation_mm", "must be a distance in mm > 0, got " + num(pp.resample.maxDeviationMm));
+            q.rejectUnknown();
         }
         r.rejectUnknown();
         plan.passes.push_back(p);

@@ -5,6 +5,8 @@
 /// Saved as JSON (see docs/session.md for the schema); loading validates every field and names
 /// the JSON path and value of anything wrong.
 
+#include "core/preprocess/ScanlinePreprocess.h"
+
 #include <map>
 #include <string>
 #include <vector>
@@ -45,6 +47,11 @@ struct PassPlan {
     std::vector<int> sensors{0};      ///< sensor indices (0-based), non-empty, unique
     LaserSettings laser;
     PassMesherSettings mesher;
+    /// Scanline pre-processing before the mesher (core/preprocess; all steps off by default).
+    /// JSON "preprocess": {"weights", "outliers", "smooth", "smooth_tolerance_mm", "resample",
+    /// "resample_spacing_mm", "max_deviation_mm"} (see docs/session.md); the journal keeps the raw
+    /// scanlines, only the meshes see the pre-processed ones.
+    PreprocessParams preprocess;
 
     /// Number of capture positions of the sweep (both ends included).
     int captureCount() const;

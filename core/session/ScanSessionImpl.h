@@ -8,6 +8,7 @@
 #include "core/io/QscanWriter.h"
 #include "core/mesh/MesherParams.h"
 #include "core/mesh/QuadMesher.h"
+#include "core/preprocess/ScanlinePreprocess.h"
 #include "core/session/ScanSession.h"
 
 #include <atomic>
@@ -46,6 +47,12 @@ struct LiveMesh {
 
     const QuadGrid& currentGrid() const { return mesher ? mesher->grid() : grid; }
     const std::vector<Gap>& currentGaps() const { return mesher ? mesher->gaps() : gaps; }
+    /// The pass's pre-processing (null when no step is enabled). Line i is pre-processed when
+    /// line i+1 arrives (its neighbours are the raw lines i-1 and i+1, as in preprocessPass), so
+    /// the mesher lags one line behind the journal; finishMesh flushes the last line.
+    std::unique_ptr<ScanlinePreprocessor> preprocessor;
+    std::optional<Scanline> rawPrev, rawCur;
+    PassPreprocessResult preprocessStats;
     /// Rows changed since the last snapshot (inclusive), empty when rowMin > rowMax.
     int dirtyRowMin = 0;
     int dirtyRowMax = -1;
@@ -160,6 +167,13 @@ struct ScanSession::Impl {
     void publishSnapshot(bool force);
     /// Creates the mesher of a mesh (mesher thread, or recovery before the threads start).
     LiveMesh& ensureMesh(int meshId, int sensor);
+    /// Meshes one raw (journaled) scanline, through the pass's pre-processing when enabled;
+    /// updates the dirty rows and the newest capture time. Caller holds meshMutex.
+    void meshLine(LiveMesh& mesh, Scanline raw);
+    /// Pre-processes and meshes the held-back last line of a pre-processed mesh.
+    void flushPreprocess(LiveMesh& mesh);
+    /// Pushes a (pre-processed) line into the mesher.
+    void pushToMesher(LiveMesh& mesh, const Scanline& line);
     MesherParams mesherParamsFor(int pass) const;
     void finishMesh(LiveMesh& mesh);
 

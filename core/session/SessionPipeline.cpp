@@ -76,11 +76,65 @@ LiveMesh& ScanSession::Impl::ensureMesh(int meshId, int sensor) {
     const int pass = passOfMesh(meshId);
     m.fillGapsKnots = plan.passes[std::size_t(pass)].mesher.fillGapsKnots;
     m.mesher = std::make_unique<QuadMesher>(mesherParamsFor(pass), models[std::size_t(sensor)]);
+    const PreprocessParams& pre = plan.passes[std::size_t(pass)].preprocess;
+    if (anyPreprocessStep(pre)) m.preprocessor = std::make_unique<ScanlinePreprocessor>(pre);
     return m;
+}
+
+void ScanSession::Impl::pushToMesher(LiveMesh& m, const Scanline& line) {
+    if (!m.mesher) return;
+    try {
+        const ChangedRegion ch = m.mesher->push(line);
+        if (!ch.empty()) {
+            if (m.dirtyRowMin > m.dirtyRowMax) {
+                m.dirtyRowMin = ch.rowMin;
+                m.dirtyRowMax = ch.rowMax;
+            } else {
+                m.dirtyRowMin = std::min(m.dirtyRowMin, ch.rowMin);
+                m.dirtyRowMax = std::max(m.dirtyRowMax, ch.rowMax);
+            }
+        }
+    } catch (const InvalidArgument&) {
+        // A line the mesher cannot use (degenerate geometry) stays in the journal; the mesh
+        // simply has no row for it.
+    }
+    newestCaptureS = std::max(newestCaptureS, line.timestampS);
+}
+
+void ScanSession::Impl::meshLine(LiveMesh& m, Scanline raw) {
+    if (!m.preprocessor) {
+        pushToMesher(m, raw);
+        return;
+    }
+    if (m.rawCur) {
+        try {
+            const PreprocessResult& r = m.preprocessor->process(*m.rawCur, m.rawPrev ? &*m.rawPrev : nullptr, &raw);
+            accumulatePreprocessResult(m.preprocessStats, r);
+            pushToMesher(m, r.line);
+        } catch (const InvalidArgument&) {
+            // Same policy as the mesher: the raw line stays in the journal.
+        }
+    }
+    m.rawPrev = std::move(m.rawCur);
+    m.rawCur = std::move(raw);
+}
+
+void ScanSession::Impl::flushPreprocess(LiveMesh& m) {
+    if (m.preprocessor && m.rawCur) {
+        try {
+            const PreprocessResult& r = m.preprocessor->process(*m.rawCur, m.rawPrev ? &*m.rawPrev : nullptr, nullptr);
+            accumulatePreprocessResult(m.preprocessStats, r);
+            pushToMesher(m, r.line);
+        } catch (const InvalidArgument&) {
+        }
+    }
+    m.rawPrev.reset();
+    m.rawCur.reset();
 }
 
 void ScanSession::Impl::finishMesh(LiveMesh& m) {
     if (m.finished || !m.mesher) return;
+    flushPreprocess(m);
     m.mesher->finish();
     m.gaps = m.mesher->takeGaps();
     m.grid = m.mesher->takeGrid();
@@ -101,22 +155,7 @@ void ScanSession::Impl::runMesher() {
             std::lock_guard<std::mutex> lock(meshMutex);
             LiveMesh& m = ensureMesh(item->meshId, item->sensor);
             if (item->kind == PipelineItem::Kind::Line && m.mesher) {
-                try {
-                    const ChangedRegion ch = m.mesher->push(item->line);
-                    if (!ch.empty()) {
-                        if (m.dirtyRowMin > m.dirtyRowMax) {
-                            m.dirtyRowMin = ch.rowMin;
-                            m.dirtyRowMax = ch.rowMax;
-                        } else {
-                            m.dirtyRowMin = std::min(m.dirtyRowMin, ch.rowMin);
-                            m.dirtyRowMax = std::max(m.dirtyRowMax, ch.rowMax);
-                        }
-                    }
-                } catch (const InvalidArgument&) {
-                    // A line the mesher cannot use (degenerate geometry) stays in the journal;
-                    // the mesh simply has no row for it.
-                }
-                newestCaptureS = std::max(newestCaptureS, item->line.timestampS);
+                meshLine(m, std::move(item->line));
             } else if (item->kind == PipelineItem::Kind::EndOfPass) {
                 finishMesh(m);
             }

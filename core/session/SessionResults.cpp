@@ -44,12 +44,9 @@ void ScanSession::Impl::recoverJournal() {
         LiveMesh& m = ensureMesh(meshId, sensor);
         for (const Scanline& line : jp.lines) {
             if (!recorded[meshId].insert(line.id).second) continue;  // defensive: never mesh a line twice
-            try {
-                m.mesher->push(line);
-            } catch (const InvalidArgument&) {
-            }
             ++recoveredLines;
             pointsJournaled += line.points.size();
+            meshLine(m, line);  // through the pass's pre-processing, as when it was scanned
         }
     }
     linesJournaled = recoveredLines;

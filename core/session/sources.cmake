@@ -1,4 +1,5 @@
 list(APPEND QS_CORE_SOURCES
+  session/JournalProcessing.cpp
   session/ScanPlan.cpp
   session/ScanSession.cpp
   session/SessionController.cpp

@@ -111,15 +111,22 @@ TEST(PreprocessRealData, BunnyRowsAsScanlines) {
         EXPECT_LE(r.linesConverged + r.linesNotConverged, pass.lines.size());
         EXPECT_LE(r.linesNotConverged, pass.lines.size() / 100);  // passed through unchanged
         EXPECT_LE(r.maxFitDeviationMm, 0.1);
-        EXPECT_FALSE(pass.isOrganized());
+        // The pass stays organized: one point per cell, removed points are NaN cells (weight 0).
+        const int cols = pass.gridCols;
+        ASSERT_TRUE(pass.isOrganized());
+        std::size_t outFinite = 0;
         for (const auto& l : pass.lines) {
+            ASSERT_EQ(l.points.size(), std::size_t(cols));
             ASSERT_EQ(l.quality.size(), l.points.size());
             for (std::size_t i = 0; i < l.points.size(); ++i) {
-                ASSERT_TRUE(l.points[i].allFinite());
                 ASSERT_GE(l.quality[i], 0.0f);
                 ASSERT_LE(l.quality[i], 1.0f);
+                if (l.points[i].allFinite()) ++outFinite;
+                else ASSERT_EQ(l.quality[i], 0.0f);
             }
         }
+        EXPECT_EQ(outFinite, r.outputPoints);
+        EXPECT_EQ(outFinite, finite - r.removedIsolated - r.removedSpikes);
     }
 }
 

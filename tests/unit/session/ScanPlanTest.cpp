@@ -76,3 +76,54 @@ TEST(ScanPlan, BadPlansNameFileFieldAndValue) {
     EXPECT_NE(errorOf(R"({"passes":[{"step_mm":1e-9}]})").find("captures, more than"), std::string::npos);
     EXPECT_THROW(loadScanPlan("/nonexistent/plan.json"), FormatError);
 }
+
+TEST(ScanPlan, PreprocessSettingsRoundTripPerPass) {
+    PlanGeneratorParams g;
+    g.rotations = 2;
+    ScanPlan plan = generateScanPlan(g);
+    PreprocessParams& pp = plan.passes[1].preprocess;
+    pp.weights.enabled = pp.outliers.enabled = pp.smoothing.enabled = pp.resample.enabled = true;
+    pp.smoothing.toleranceMm = 0.08;
+    pp.resample.spacing = 0.25;
+    pp.resample.maxDeviationMm = 0.03;
+    const std::string path = testing::TempDir() + "/plan_preprocess.json";
+    saveScanPlan(path, plan);
+    const ScanPlan back = loadScanPlan(path);
+    EXPECT_EQ(scanPlanToJson(back), scanPlanToJson(plan));
+    EXPECT_FALSE(anyPreprocessStep(back.passes[0].preprocess));  // pass 0 has none (and no JSON key)
+    EXPECT_EQ(scanPlanToJson(back).at("passes")[0].find("preprocess"), nullptr);
+    const PreprocessParams& q = back.passes[1].preprocess;
+    EXPECT_TRUE(q.weights.enabled && q.outliers.enabled && q.smoothing.enabled && q.resample.enabled);
+    EXPECT_DOUBLE_EQ(q.smoothing.toleranceMm, 0.08);
+    EXPECT_DOUBLE_EQ(q.resample.spacing, 0.25);
+    EXPECT_DOUBLE_EQ(q.resample.maxDeviationMm, 0.03);
+    std::remove(path.c_str());
+}
+
+TEST(ScanPlan, BadPreprocessValuesNameFileKeyAndReason) {
+    EXPECT_EQ(errorOf(R"({"passes":[{"preprocess":{"smooth":true,"smooth_tolerance_mm":-1}}]})"),
+              "plan.json: passes[0].preprocess.smooth_tolerance_mm: must be a distance in mm > 0, got -1");
+    EXPECT_EQ(errorOf(R"({"passes":[{},{"preprocess":{"max_deviation_mm":0}}]})"),
+              "plan.json: passes[1].preprocess.max_deviation_mm: must be a distance in mm > 0, got 0");
+    EXPECT_EQ(errorOf(R"({"passes":[{"preprocess":{"resample_spacing_mm":-0.5}}]})"),
+              "plan.json: passes[0].preprocess.resample_spacing_mm: must be >= 0 (0 = keep the point count), got -0.5");
+    EXPECT_EQ(errorOf(R"({"passes":[{"preprocess":{"weights":"yes"}}]})"),
+              "plan.json: passes[0].preprocess.weights: expected true or false, got \"yes\"");
+    EXPECT_EQ(errorOf(R"({"passes":[{"preprocess":{"smoothing":true}}]})"),
+              "plan.json: passes[0].preprocess.smoothing: unknown key");
+    EXPECT_EQ(errorOf(R"({"passes":[{"preprocess":[1]}]})"),
+              "plan.json: passes[0].preprocess: expected an object, got an array");
+    // A plan built in code is checked by validateScanPlan with the core parameter names.
+    PlanGeneratorParams g;
+    g.rotations = 1;
+    ScanPlan plan = generateScanPlan(g);
+    plan.passes[0].preprocess.smoothing.radiusPoints = 0;
+    try {
+        validateScanPlan(plan);
+        ADD_FAILURE() << "no error";
+    } catch (const InvalidArgument& e) {
+        EXPECT_NE(std::string(e.what()).find("passes[0].preprocess: preprocess: smoothing needs radiusPoints >= 1"),
+                  std::string::npos)
+            << e.what();
+    }
+}

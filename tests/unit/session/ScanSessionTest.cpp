@@ -7,6 +7,7 @@
 #include "core/io/QscanReader.h"
 #include "core/scene/TriangleMesh.h"
 #include "core/scene/TriangleMeshIo.h"
+#include "core/session/JournalProcessing.h"
 #include "core/session/ScanSession.h"
 
 #include <gtest/gtest.h>
@@ -442,4 +443,84 @@ TEST(ScanSession, PauseDuringAContinuousSweepLosesNoCapture) {
     ASSERT_EQ(j.passes.size(), 1u);
     ASSERT_EQ(j.passes[0].lines.size(), std::size_t(p.captureCount()));
     for (std::size_t i = 0; i < j.passes[0].lines.size(); ++i) EXPECT_EQ(j.passes[0].lines[i].id, std::int64_t(i));
+}
+
+TEST(ScanSession, PreprocessInThePlanWeightsKnotsAndEqualsProcessOfTheJournal) {
+    app::SimulatedBackendParams bp;
+    bp.object = "sphere";
+    bp.sensors = 1;
+    bp.noiseMm = 0.01;
+    app::SimulatedBackend backend(bp);
+    ScanPlan plan = coarsePlan(backend, 2.0);
+    PreprocessParams& pp = plan.passes[0].preprocess;
+    pp.weights.enabled = pp.outliers.enabled = pp.smoothing.enabled = pp.resample.enabled = true;
+    pp.smoothing.toleranceMm = 0.05;
+    pp.resample.maxDeviationMm = 0.05;
+    SessionParams sp;
+    sp.outputDir = freshDir("preprocess");
+    ScanSession session(plan, backend.devices(), sp);
+    session.start();
+    ASSERT_TRUE(session.waitFinished(in(120))) << "scan did not finish";
+    ASSERT_EQ(session.state(), SessionState::Completed) << session.transitions().back().reason;
+    const auto meshes = session.meshes();
+    ASSERT_EQ(meshes.size(), 1u);
+    const QuadGrid& g = meshes[0].grid;
+    EXPECT_EQ(g.rows(), plan.passes[0].captureCount());
+    // Weights: the sphere (r = 50 mm, centre at the origin) seen from above. Where the normal
+    // is along the viewing direction the weight is ~1; towards the limb (grazing incidence) it
+    // falls. The weights reach the knots through Scanline::quality.
+    double wTop = 0, wGrazing = 1;
+    std::size_t nTop = 0, nGrazing = 0, valid = 0;
+    for (std::size_t i = 0; i < g.knotCount(); ++i) {
+        if (!g.validity()[i]) continue;
+        ++valid;
+        const Eigen::Vector3d p = g.positions()[i].cast<double>();
+        const double w = g.weights()[i];
+        EXPECT_GE(w, 0.0);
+        EXPECT_LE(w, 1.0);
+        const double cosNormalUp = p.z() / p.norm();  // normal . z on the sphere
+        if (cosNormalUp > 0.97) { wTop += w; ++nTop; }
+        if (cosNormalUp < 0.5) { wGrazing = std::min(wGrazing, w); ++nGrazing; }
+    }
+    ASSERT_GT(nTop, 10u);
+    ASSERT_GT(nGrazing, 10u);
+    wTop /= double(nTop);
+    std::printf("[ info ] %zu knots: mean weight on top %.3f, min weight at grazing incidence %.3f\n", valid, wTop, wGrazing);
+    // The sensor's extraction quality folds in, so the top is not 1 everywhere.
+    EXPECT_GT(wTop, 0.7);
+    EXPECT_LT(wGrazing, 0.5 * wTop);
+    const QscanReadResult j = readQscan(session.journalPath());
+    ASSERT_EQ(j.scanlineCount(), std::size_t(g.rows()));
+    // quadscan-cli process re-runs the recorded pre-processing from them: the same mesh.
+    const std::optional<ScanPlan> recorded = readJournalPlan(j, session.journalPath());
+    ASSERT_TRUE(recorded.has_value());
+    EXPECT_TRUE(recorded->passes[0].preprocess.weights.enabled);
+    const std::vector<JournalMesh> again = processJournal(j, recorded, JournalProcessParams{});
+    ASSERT_EQ(again.size(), 1u);
+    EXPECT_TRUE(again[0].preprocessed);
+    const QuadGrid& h = again[0].mesh.grid;
+    ASSERT_EQ(h.rows(), g.rows());
+    ASSERT_EQ(h.cols(), g.cols());
+    EXPECT_EQ(h.validity(), g.validity());
+    EXPECT_EQ(h.positions(), g.positions());
+    EXPECT_EQ(h.weights(), g.weights());
+    // The journal keeps the raw scanlines: meshed without pre-processing they give the sensor's
+    // quality only, which is higher than the geometric weight at grazing incidence.
+    JournalProcessParams none;
+    none.preprocess = PreprocessParams{};
+    const QuadGrid raw = processJournal(j, recorded, none).at(0).mesh.grid;
+    ASSERT_EQ(raw.rows(), g.rows());
+    double rawGrazing = 0, preGrazing = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < raw.knotCount(); ++i) {
+        if (!raw.validity()[i] || !g.validity()[i]) continue;
+        const Eigen::Vector3d p = raw.positions()[i].cast<double>();
+        if (p.z() / p.norm() >= 0.5) continue;
+        rawGrazing += raw.weights()[i];
+        preGrazing += g.weights()[i];
+        ++n;
+    }
+    ASSERT_GT(n, 10u);
+    std::printf("[ info ] grazing knots: mean weight raw %.3f, pre-processed %.3f\n", rawGrazing / double(n), preGrazing / double(n));
+    EXPECT_LT(preGrazing, 0.8 * rawGrazing);
 }
