@@ -2,6 +2,8 @@
 // surface (core/sim castingPart), single thread.
 //   BM_BatchMeshPass        batch projection + gap report + quad faces, items = input points
 //                           (warm heap: freed memory stays mapped, as in a long-running app)
+//   BM_BatchMeshPassReused  the same through meshPass(pass, params, result) reusing the previous
+//                           run's grid and face storage (no allocation, no page faults)
 //   BM_BatchMeshPassCold    the same with the heap returned to the OS after every run: every run
 //                           pays first-touch page faults for its ~75 MB of output
 // main() sets M_MMAP_THRESHOLD/M_TRIM_THRESHOLD so that the glibc heap keeps freed blocks.
@@ -101,6 +103,20 @@ void BM_BatchMeshPass(benchmark::State& state) {
     state.counters["points"] = double(pass.pointCount());
 }
 BENCHMARK(BM_BatchMeshPass)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_BatchMeshPassReused(benchmark::State& state) {
+    const qs::ScanPass& pass = freeform2000x1000();
+    qs::MesherParams params;
+    params.cols = 2000;
+    qs::MeshResult r;  // grid and face storage reused from run to run (meshPass overload)
+    for (auto _ : state) {
+        qs::meshPass(pass, params, r);
+        benchmark::DoNotOptimize(r.grid.positions().data());
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(pass.pointCount()));
+    state.counters["quads"] = double(r.quads.size());
+}
+BENCHMARK(BM_BatchMeshPassReused)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_BatchMeshPassCold(benchmark::State& state) {
     const qs::ScanPass& pass = freeform2000x1000();

@@ -1,8 +1,14 @@
 // Live preview under streaming: 2000 scanlines/s into a 2000 x 2000-knot mesh, published at
-// 30 snapshots/s (67 rows each), as the session does. Measures one incremental update
-// (applySnapshot: mirror + the touched row chunks) and one streaming frame (update + render,
-// GPU finished), with median and p99 of the frame time as counters.
+// 30 snapshots/s (67 rows each), as the session does, in a 1280 x 1024 window. Measures
+//  - one incremental update (applySnapshot: mirror + the touched row bands; the frames between
+//    updates are rendered untimed so the level of detail is the GUI's),
+//  - one streaming frame (update + render with the streaming level of detail, GPU finished),
+//  - one idle frame of the finished mesh (idle level of detail, bands in view),
+//  - the live-curvature worker's throughput on the streamed rows.
+// Counters: median_ms / p99_ms of the wall time per iteration, cpu_ms (process CPU time per
+// iteration, including the llvmpipe rasteriser threads), knots drawn, bands uploaded per frame.
 // Needs a display: xvfb-run -a -s "-screen 0 1280x1024x24" build/bench/ui/bench_ui
+#include "ui/views/PreviewCurvatureWorker.h"
 #include "ui/views/PreviewView.h"
 
 #include <QApplication>
@@ -13,7 +19,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <ctime>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 namespace {
@@ -24,12 +33,14 @@ constexpr int kRowsPerSnapshot = 67;  // 2000 lines/s at 30 snapshots/s
 
 qs::SessionSnapshot rowsSnapshot(int rowStart, int rowCount) {
     qs::SessionSnapshot s;
+    s.progress.scanlinesTotal = kRows;
     qs::MeshRowsUpdate u;
     u.meshId = 0;
     u.rows = rowStart + rowCount;
     u.cols = kCols;
     u.rowStart = rowStart;
     u.rowCount = rowCount;
+    u.finished = rowStart + rowCount == kRows;
     const std::size_t n = std::size_t(rowCount) * kCols;
     u.positions.resize(n);
     u.valid.assign(n, 1);
@@ -61,14 +72,32 @@ double percentile(std::vector<double> v, double q) {
     return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
 }
 
-void streamLoop(benchmark::State& state, bool render) {
+double processCpuMs() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
+std::unique_ptr<qs::ui::PreviewView> makeView() {
     auto view = std::make_unique<qs::ui::PreviewView>();
-    view->resize(1024, 768);
+    view->resize(1280, 1024);
     view->show();
     view->setSynchronousRendering(true);
     QApplication::processEvents();
+    return view;
+}
+
+void report(benchmark::State& state, const std::vector<double>& ms, const std::vector<double>& cpu) {
+    state.counters["median_ms"] = percentile(ms, 0.5);
+    state.counters["p99_ms"] = percentile(ms, 0.99);
+    state.counters["cpu_median_ms"] = percentile(cpu, 0.5);
+}
+
+void streamLoop(benchmark::State& state, bool render) {
+    auto view = makeView();
     std::size_t next = 0;
-    std::vector<double> ms;
+    std::vector<double> ms, cpu;
+    double knots = 0, uploads = 0;
     for (auto _ : state) {
         if (next == stream().snapshots.size()) {
             // Mesh complete: start a new one (outside the timing).
@@ -77,21 +106,97 @@ void streamLoop(benchmark::State& state, bool render) {
             next = 0;
             state.ResumeTiming();
         }
+        const double c0 = processCpuMs();
         const auto t0 = std::chrono::steady_clock::now();
         view->applySnapshot(stream().snapshots[next++]);
         if (render) view->renderNow();
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        cpu.push_back(processCpuMs() - c0);
+        if (!render) {
+            // The frames between updates keep the level of detail as in the GUI (not timed).
+            state.PauseTiming();
+            view->renderNow();
+            state.ResumeTiming();
+        }
+        knots += double(view->frameStats().drawnKnots);
+        uploads += double(view->frameStats().lastUploads);
     }
-    state.counters["median_ms"] = percentile(ms, 0.5);
-    state.counters["p99_ms"] = percentile(ms, 0.99);
+    report(state, ms, cpu);
     state.counters["rows_per_update"] = kRowsPerSnapshot;
+    if (render) {
+        state.counters["knots_drawn"] = knots / double(ms.size());
+        state.counters["bands_uploaded"] = uploads / double(ms.size());
+        const QSize vp = view->viewportSize();
+        state.counters["viewport_px"] = double(vp.width()) * vp.height();
+    }
 }
 
 void BM_PreviewIncrementalUpdate(benchmark::State& state) { streamLoop(state, false); }
 void BM_PreviewStreamingFrame(benchmark::State& state) { streamLoop(state, true); }
 
+// The finished mesh, idle: the bands in view refined to one knot per pixel, then re-rendered.
+void BM_PreviewIdleFrame(benchmark::State& state) {
+    auto view = makeView();
+    for (const auto& s : stream().snapshots) view->applySnapshot(s);
+    view->setLodParams(qs::ui::PreviewLodParams{1.0, 1.0 / 64.0, 0});  // idle at once
+    for (int i = 0; i < 100 && view->frameStats().drawnKnots == 0; ++i) view->renderNow();
+    for (int i = 0; i < 100; ++i) {  // until refined
+        const std::size_t before = view->frameStats().drawnKnots;
+        view->renderNow();
+        if (view->frameStats().drawnKnots == before && view->frameStats().lastUploads == 0) break;
+    }
+    std::vector<double> ms, cpu;
+    for (auto _ : state) {
+        const double c0 = processCpuMs();
+        const auto t0 = std::chrono::steady_clock::now();
+        view->renderNow();
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        cpu.push_back(processCpuMs() - c0);
+    }
+    report(state, ms, cpu);
+    state.counters["knots_drawn"] = double(view->frameStats().drawnKnots);
+}
+
+// Live curvature of one snapshot's rows (67 changed rows + 2 x 2 rows of window border + 2 x 2
+// rows of context, 2000 columns) on the worker thread.
+void BM_PreviewCurvatureJob(benchmark::State& state) {
+    std::mutex m;
+    std::condition_variable cv;
+    std::size_t done = 0;
+    qs::ui::PreviewCurvatureWorker worker([&](qs::ui::CurvatureRows) {
+        std::lock_guard<std::mutex> lock(m);
+        ++done;
+        cv.notify_all();
+    });
+    const auto& u = stream().snapshots[5].meshes[0];
+    qs::ui::CurvatureJob job;
+    job.firstRow = 0;
+    job.rowLo = 4;
+    job.rowHi = job.rowLo + kRowsPerSnapshot + 3;
+    job.rows = qs::QuadGrid(job.rowHi + 5, kCols);
+    for (int r = 0; r < job.rows.rows(); ++r)
+        for (int c = 0; c < kCols; ++c) job.rows.setKnot(r, c, u.positions[std::size_t(r % u.rowCount) * kCols + std::size_t(c)] + Eigen::Vector3f(0, 0.05f * float(r / u.rowCount) * 67.0f, 0));
+    std::vector<double> ms;
+    for (auto _ : state) {
+        const auto t0 = std::chrono::steady_clock::now();
+        std::unique_lock<std::mutex> lock(m);
+        const std::size_t target = done + 1;
+        lock.unlock();
+        worker.submit(job);
+        lock.lock();
+        cv.wait(lock, [&] { return done >= target; });
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    state.counters["median_ms"] = percentile(ms, 0.5);
+    state.counters["rows"] = job.rowHi - job.rowLo + 1;
+    state.counters["knots_per_s"] = double(worker.knotsFitted()) / (worker.busyMs() * 1e-3);
+    state.counters["knots_per_cpu_s"] = double(worker.knotsFitted()) / (worker.cpuMs() * 1e-3);
+}
+
 BENCHMARK(BM_PreviewIncrementalUpdate)->Unit(benchmark::kMillisecond)->Iterations(300);
 BENCHMARK(BM_PreviewStreamingFrame)->Unit(benchmark::kMillisecond)->Iterations(300);
+BENCHMARK(BM_PreviewIdleFrame)->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK(BM_PreviewCurvatureJob)->Unit(benchmark::kMillisecond)->Iterations(10);
 
 }  // namespace
 

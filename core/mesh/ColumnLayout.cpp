@@ -78,27 +78,45 @@ ColumnLayout ColumnLayout::fromPass(const ScanPass& pass, const MesherParams& pa
         const Eigen::Vector3d d = line.fanDirection.normalized();
         const Eigen::Vector3d u = line.planeNormal.cross(d).normalized();
         const double ox = line.laserOrigin.x(), oy = line.laserOrigin.y(), oz = line.laserOrigin.z();
-        // Extremes of b / a compared by cross multiplication (a > 0): no division per point.
-        double aLo = 0.0, bLo = 0.0, aHi = 0.0, bHi = 0.0;
-        bool any = false;
-        for (const auto& pf : line.points) {
-            const double vx = double(pf.x()) - ox, vy = double(pf.y()) - oy, vz = double(pf.z()) - oz;
-            const double a = vx * d.x() + vy * d.y() + vz * d.z();
-            const double b = vx * u.x() + vy * u.y() + vz * u.z();
+        // Extremes of tan(theta) = b / a. Four independent accumulators and selects instead of
+        // branches: the divisions pipeline, and the minimum of the rounded quotients is the
+        // rounded quotient of the extreme point (rounding is monotonic).
+        constexpr int kLanes = 4;
+        const double inf = std::numeric_limits<double>::infinity();
+        double lo[kLanes] = {inf, inf, inf, inf};
+        double hi[kLanes] = {-inf, -inf, -inf, -inf};
+        const double dx = d.x(), dy = d.y(), dz = d.z(), ux = u.x(), uy = u.y(), uz = u.z();
+        const Eigen::Vector3f* pts = line.points.data();
+        const std::size_t n = line.points.size();
+        auto tanOf = [&](std::size_t i, double& ql, double& qh) {
+            const double vx = double(pts[i].x()) - ox, vy = double(pts[i].y()) - oy, vz = double(pts[i].z()) - oz;
+            const double a = vx * dx + vy * dy + vz * dz;
+            const double b = vx * ux + vy * uy + vz * uz;
             // Behind the laser, NaN or infinite: unusable (as in the mesher).
-            if (!(a > 0.0) || !(std::abs(b) <= std::numeric_limits<double>::max())) continue;
-            if (!any) {
-                aLo = aHi = a;
-                bLo = bHi = b;
-                any = true;
-                continue;
+            const bool ok = a > 0.0 && std::abs(b) <= std::numeric_limits<double>::max();
+            const double q = b / (ok ? a : 1.0);
+            ql = ok ? q : inf;
+            qh = ok ? q : -inf;
+        };
+        std::size_t i = 0;
+        for (; i + kLanes <= n; i += kLanes) {
+            for (int j = 0; j < kLanes; ++j) {
+                double ql, qh;
+                tanOf(i + std::size_t(j), ql, qh);
+                lo[j] = ql < lo[j] ? ql : lo[j];
+                hi[j] = qh > hi[j] ? qh : hi[j];
             }
-            if (b * aLo < bLo * a) { aLo = a; bLo = b; }
-            if (b * aHi > bHi * a) { aHi = a; bHi = b; }
         }
-        if (!any) continue;
-        tMin = std::min(tMin, bLo / aLo);
-        tMax = std::max(tMax, bHi / aHi);
+        for (; i < n; ++i) {
+            double ql, qh;
+            tanOf(i, ql, qh);
+            lo[0] = ql < lo[0] ? ql : lo[0];
+            hi[0] = qh > hi[0] ? qh : hi[0];
+        }
+        for (int j = 0; j < kLanes; ++j) {
+            tMin = std::min(tMin, lo[j]);
+            tMax = std::max(tMax, hi[j]);
+        }
     }
     if (!(tMin <= tMax))
         throw InvalidArgument("mesher: the pass has no usable point (all NaN or behind the laser origin)");

@@ -11,24 +11,41 @@ namespace qs {
 
 std::vector<std::array<std::uint32_t, 4>> quadFaces(const QuadGrid& grid) {
     std::vector<std::array<std::uint32_t, 4>> quads;
+    quadFaces(grid, quads);
+    return quads;
+}
+
+void quadFaces(const QuadGrid& grid, std::vector<std::array<std::uint32_t, 4>>& quads) {
+    quads.clear();
     const int rows = grid.rows(), cols = grid.cols();
-    if (rows < 2 || cols < 2) return quads;
+    if (rows < 2 || cols < 2) return;
     const std::uint8_t* v = grid.validity().data();
-    // Reserve the upper bound (address space only; untouched pages cost nothing) and write each
-    // face once: no counting pass, no zero fill of 16-byte faces that are overwritten anyway.
+    // Reserve the upper bound (address space only; untouched pages cost nothing). Faces are
+    // written per run of fully valid cells (one size change per run, a branch-free inner loop):
+    // a scanned surface has few, long runs per row.
     quads.reserve(std::size_t(rows - 1) * std::size_t(cols - 1));
+    auto cellValid = [](const std::uint8_t* a, const std::uint8_t* b, int c) {
+        return (a[c] & a[c + 1] & b[c] & b[c + 1]) != 0;
+    };
     for (int r = 0; r + 1 < rows; ++r) {
         const std::uint32_t base = std::uint32_t(grid.index(r, 0));
         const std::uint8_t* a = v + base;
         const std::uint8_t* b = a + cols;
-        for (int c = 0; c + 1 < cols; ++c) {
-            if (a[c] & a[c + 1] & b[c] & b[c + 1]) {
-                const std::uint32_t i = base + std::uint32_t(c);
-                quads.push_back({i, i + 1, i + std::uint32_t(cols) + 1, i + std::uint32_t(cols)});
+        int c = 0;
+        while (c + 1 < cols) {
+            while (c + 1 < cols && !cellValid(a, b, c)) ++c;
+            const int c0 = c;
+            while (c + 1 < cols && cellValid(a, b, c)) ++c;
+            if (c == c0) continue;
+            const std::size_t old = quads.size();
+            quads.resize(old + std::size_t(c - c0));
+            std::array<std::uint32_t, 4>* q = quads.data() + old;
+            for (int k = c0; k < c; ++k) {
+                const std::uint32_t i = base + std::uint32_t(k);
+                q[k - c0] = {i, i + 1, i + std::uint32_t(cols) + 1, i + std::uint32_t(cols)};
             }
         }
     }
-    return quads;
 }
 
 std::vector<std::array<std::uint32_t, 3>> triangulateGrid(const QuadGrid& grid, const TriangulationParams& params) {

@@ -25,6 +25,8 @@ struct TriangulationParams {
 /// Quad faces over cells whose 4 knots are valid; knot indices (row-major) in the order
 /// (r, c), (r, c+1), (r+1, c+1), (r+1, c). O(knots).
 std::vector<std::array<std::uint32_t, 4>> quadFaces(const QuadGrid& grid);
+/// Same into `quads` (cleared first; its capacity is reused).
+void quadFaces(const QuadGrid& grid, std::vector<std::array<std::uint32_t, 4>>& quads);
 
 /// Triangles of knot indices: each fully valid cell is split along its shorter diagonal; no
 /// triangle uses an invalid knot or an edge failing the shadowed-edge / length tests. Winding as

@@ -9,8 +9,16 @@ namespace qs {
 
 MeshResult meshPass(const ScanPass& pass, const MesherParams& params, ProgressSink* progress) {
     MeshResult result;
-    result.layout = ColumnLayout::fromPass(pass, params);
-    QuadMesher mesher(params, result.layout);
+    meshPass(pass, params, result, progress);
+    return result;
+}
+
+void meshPass(const ScanPass& pass, const MesherParams& params, MeshResult& result, ProgressSink* progress) {
+    ColumnLayout layout = ColumnLayout::fromPass(pass, params);
+    QuadMesher mesher(params, layout, std::move(result.grid));
+    std::vector<std::array<std::uint32_t, 4>> quadStorage = std::move(result.quads);
+    result = MeshResult{};
+    result.layout = layout;
     // Every row is written once anyway: reserve without pre-touching.
     mesher.reserve(int(pass.lines.size()), false);
     const std::size_t n = pass.lines.size();
@@ -29,7 +37,7 @@ MeshResult meshPass(const ScanPass& pass, const MesherParams& params, ProgressSi
     result.stats = mesher.stats();
     result.gaps = mesher.takeGaps();
     result.grid = mesher.takeGrid();
-    if (result.stop == MeshResult::Stop::Cancelled) return result;
+    if (result.stop == MeshResult::Stop::Cancelled) return;
     reportProgress(progress, 1.0, "meshing");
 
     if (params.fillGapsMaxKnots > 0) {
@@ -42,11 +50,13 @@ MeshResult meshPass(const ScanPass& pass, const MesherParams& params, ProgressSi
         result.smoothing = smoothGrid(result.grid, params.smoothing, progress);
         if (result.smoothing.cancelled) {
             result.stop = MeshResult::Stop::Cancelled;
-            return result;
+            return;
         }
     }
-    if (params.buildQuads) result.quads = quadFaces(result.grid);
-    return result;
+    if (params.buildQuads) {
+        result.quads = std::move(quadStorage);
+        quadFaces(result.grid, result.quads);
+    }
 }
 
 }  // namespace qs

@@ -37,5 +37,11 @@ struct MeshResult {
 /// Meshes `pass` (Teutsch et al. 2005, 3.3). Throws InvalidArgument for an empty pass or
 /// unusable parameters, naming the value. Progress stages: "meshing", "smoothing".
 MeshResult meshPass(const ScanPass& pass, const MesherParams& params, ProgressSink* progress = nullptr);
+/// Same into `result`, reusing the storage of its grid and face list from a previous call
+/// (repeated passes of similar size then neither allocate nor take first-touch page faults);
+/// every field of `result` is overwritten. Same exceptions; on an exception `result` is left
+/// valid but unspecified.
+void meshPass(const ScanPass& pass, const MesherParams& params, MeshResult& result,
+              ProgressSink* progress = nullptr);
 
 }  // namespace qs

@@ -3,6 +3,7 @@
 #include "core/common/Error.h"
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 
 namespace qs {
@@ -19,11 +20,30 @@ void QuadGrid::resizeRows(int rows) {
     if (rows < 0) throw InvalidArgument("QuadGrid::resizeRows: rows must be >= 0, got " + std::to_string(rows));
     m_rows = rows;
     const std::size_t n = knotCount();
-    m_pos.resize(n, Eigen::Vector3f::Zero());
+    const std::size_t old = m_pos.size();
+    // Eigen's default constructor leaves the coordinates uninitialised: fill the new knots with
+    // one memset (all-zero bytes are 0.0f) instead of an element-by-element copy of Zero().
+    m_pos.resize(n);
+    if (n > old) std::memset(static_cast<void*>(m_pos.data() + old), 0, (n - old) * sizeof(Eigen::Vector3f));
     m_weight.resize(n, 0.0f);
     m_valid.resize(n, 0);
-    m_gapId.resize(n, -1);
+    const std::size_t oldIds = m_gapId.size();
+    m_gapId.resize(n);
+    if (n > oldIds) std::memset(m_gapId.data() + oldIds, 0xff, (n - oldIds) * sizeof(std::int32_t));  // -1
     m_rowInfo.resize(std::size_t(rows));
+}
+
+void QuadGrid::reset(int cols) {
+    if (cols < 0) throw InvalidArgument("QuadGrid::reset: cols must be >= 0, got " + std::to_string(cols));
+    m_rows = 0;
+    m_cols = cols;
+    m_pos.clear();
+    m_weight.clear();
+    m_valid.clear();
+    m_gapId.clear();
+    m_rowInfo.clear();
+    m_thetaMinRad = m_thetaStepRad = 0.0;
+    m_hasAngles = false;
 }
 
 void QuadGrid::reserveRows(int rows, bool pretouch) {

@@ -45,6 +45,10 @@ public:
 
     /// Appends or removes rows at the end; new knots are invalid. Throws for a negative count.
     void resizeRows(int rows);
+    /// Empties the grid (0 rows, `cols` columns, no column angles) but keeps the allocated and
+    /// already touched storage, so that refilling it (QuadMesher adopting this grid, meshPass
+    /// with a reused MeshResult) neither allocates nor page-faults. Throws for cols < 0.
+    void reset(int cols);
     /// Reserves storage for `rows` rows so that growing up to that size never reallocates nor
     /// page-faults (the memory is touched once here; streaming: keeps push() latency flat).
     /// No effect when rows <= rows(). pretouch = false only reserves (a batch run that fills every

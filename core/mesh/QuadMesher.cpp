@@ -42,10 +42,14 @@ QuadMesher::QuadMesher(const MesherParams& params, const SensorModel& sensor)
     : QuadMesher(params, ColumnLayout::fromSensor(sensor, params)) {}
 
 QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout)
+    : QuadMesher(params, layout, QuadGrid()) {}
+
+QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout, QuadGrid&& storage)
     : m_params(params), m_layout(layout), m_gaps(params.fillGapsMaxKnots) {
     checkParams(params);
     m_layout.validate();
-    m_grid = QuadGrid(0, m_layout.cols);
+    m_grid = std::move(storage);
+    m_grid.reset(m_layout.cols);
     if (params.reserveRows > 0) m_grid.reserveRows(params.reserveRows);
     if (m_layout.mode == ColumnLayout::Mode::Angular) {
         const int cols = m_layout.cols;
@@ -169,7 +173,10 @@ struct KnotSink {
         const double f1 = B[i1] - A[i1] * t;
         const double den = f0 - f1;
         double s = den != 0.0 ? f0 / den : 0.0;
-        s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+        // Clamp to [0, 1] (s is finite: a, b and t are); written as selects so that the
+        // compiler emits maxsd/minsd instead of branches.
+        s = s < 0.0 ? 0.0 : s;
+        s = s > 1.0 ? 1.0 : s;
         const Eigen::Vector3f& p0 = pts[i0];
         const Eigen::Vector3f& p1 = pts[i1];
         const double x = double(p0.x()) + s * (double(p1.x()) - double(p0.x()));
@@ -232,18 +239,39 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     double* A = m_a.data();
     double* B = m_b.data();
     std::size_t skipped = 0;
+    // Signs of theta_i - theta_{i-1} (cross products as in pass 2): a line with one strictly
+    // monotonic run and no skipped point takes the fast path below.
+    std::size_t rising = 0, falling = 0;
+    double aPrev = 1.0, bPrev = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         const double vx = double(pts[i].x()) - ox, vy = double(pts[i].y()) - oy, vz = double(pts[i].z()) - oz;
         const double a = vx * dx + vy * dy + vz * dz;
         const double b = vx * ux + vy * uy + vz * uz;
         // NaN fails both tests; points behind the laser have no theta in (-90, 90) deg.
         const bool ok = a > 0.0 && std::abs(b) <= std::numeric_limits<double>::max();
-        A[i] = ok ? a : -1.0;
-        B[i] = ok ? b : 0.0;
+        const double ac = ok ? a : -1.0, bc = ok ? b : 0.0;
+        A[i] = ac;
+        B[i] = bc;
         skipped += ok ? 0 : 1;
+        const double cross = aPrev * bc - bPrev * ac;
+        rising += cross > 0.0 ? 1 : 0;
+        falling += cross < 0.0 ? 1 : 0;
+        aPrev = ac;
+        bPrev = bc;
     }
     // After pass 1 the line is in cache: the spacing samples cost no memory traffic.
     const double maxGap2 = maxGapSquared(line);
+    // i = 0 compared against (1, 0) counts once in one of the two: discount it.
+    const std::size_t segs = n > 0 ? n - 1 : 0;
+    if (skipped == 0 && n >= 2) {
+        const double cross0 = 1.0 * B[0] - 0.0 * A[0];
+        const std::size_t r = rising - (cross0 > 0.0 ? 1 : 0), f = falling - (cross0 < 0.0 ? 1 : 0);
+        if (r == segs || f == segs) {
+            projectSingleRun(line, row, maxGap2, r == segs ? 1 : -1);
+            m_stats.runs += 1;
+            return;
+        }
+    }
 
     // Pass 2: walk the columns along the line. ip = previous point, is = start of the last
     // segment. All state is in plain locals (no lambda captures) so that it stays in registers.
@@ -316,6 +344,65 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     m_stats.pointsSkipped += skipped;
     m_stats.runs += runs;
     m_stats.overlapKnots += overlaps;
+}
+
+void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2, int dir) {
+    // The common case, one strictly monotonic run with every point usable, in two phases that
+    // give exactly the knots of the general walk in projectAngular:
+    //  A. the same column walk, but it only records which segment owns each column (0 = the
+    //     segment is not bridged); its loop exits are data-dependent branches, so the body is
+    //     kept tiny;
+    //  B. one independent knot per column (no loop-carried dependency: the divisions of
+    //     neighbouring knots overlap, and the only branch, bridged or not, is predictable).
+    // No z-buffer: a single run writes each column at most once. The closing step of the general
+    // walk (closeRun) adds nothing here: its test is that of the last segment's loop.
+    const int cols = m_layout.cols;
+    const std::size_t base = m_grid.index(row, 0);
+    const double* tk = m_tan.data();
+    const double tol = m_endTolTan;
+    const double* A = m_a.data();
+    const double* B = m_b.data();
+    const Eigen::Vector3f* pts = line.points.data();
+    const std::size_t n = line.points.size();
+    m_seg.resize(std::size_t(cols));
+    std::int32_t* seg = m_seg.data();
+
+    int kLo = 0, kHi = -1;  // visited columns [kLo, kHi]
+    const double t0 = B[0] / A[0];
+    if (dir > 0) {
+        int k = int(std::lower_bound(tk, tk + cols, t0 - tol) - tk);
+        kLo = k;
+        for (std::size_t i = 1; i < n; ++i) {
+            const float ex = pts[i].x() - pts[i - 1].x(), ey = pts[i].y() - pts[i - 1].y(),
+                        ez = pts[i].z() - pts[i - 1].z();
+            const bool bridge = double(ex) * ex + double(ey) * ey + double(ez) * ez <= maxGap2;
+            const std::int32_t owner = bridge ? std::int32_t(i) : 0;
+            const double a = A[i], b = B[i];
+            for (; k < cols && a * (tk[k] - tol) <= b; ++k) seg[k] = owner;
+        }
+        kHi = k - 1;
+    } else {
+        int k = int(std::upper_bound(tk, tk + cols, t0 + tol) - tk) - 1;
+        kHi = k;
+        for (std::size_t i = 1; i < n; ++i) {
+            const float ex = pts[i].x() - pts[i - 1].x(), ey = pts[i].y() - pts[i - 1].y(),
+                        ez = pts[i].z() - pts[i - 1].z();
+            const bool bridge = double(ex) * ex + double(ey) * ey + double(ez) * ez <= maxGap2;
+            const std::int32_t owner = bridge ? std::int32_t(i) : 0;
+            const double a = A[i], b = B[i];
+            for (; k >= 0 && a * (tk[k] + tol) >= b; --k) seg[k] = owner;
+        }
+        kLo = k + 1;
+    }
+
+    const bool hasQ = !line.quality.empty();
+    KnotSink sink{m_grid.positions().data() + base, m_grid.weights().data() + base,
+                  m_grid.validity().data() + base, pts, A, B, hasQ ? line.quality.data() : nullptr,
+                  line.laserOrigin.x(), line.laserOrigin.y(), line.laserOrigin.z(), false, 0};
+    for (int k = kLo; k <= kHi; ++k) {
+        const std::int32_t i = seg[k];
+        if (i > 0) sink.emit(std::size_t(i - 1), std::size_t(i), k, tk[k]);
+    }
 }
 
 void QuadMesher::mapOrganized(const Scanline& line, int row) {

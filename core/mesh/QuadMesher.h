@@ -56,6 +56,9 @@ public:
     QuadMesher(const MesherParams& params, const SensorModel& sensor);
     /// Mesher with an explicit column layout (meshPass uses ColumnLayout::fromPass).
     QuadMesher(const MesherParams& params, const ColumnLayout& layout);
+    /// Same, building into the storage of `storage` (its contents are discarded, its capacity
+    /// and touched pages are kept: see QuadGrid::reset). Repeated passes then do not allocate.
+    QuadMesher(const MesherParams& params, const ColumnLayout& layout, QuadGrid&& storage);
 
     /// Appends the row of `line` and returns the changed region (the new row, plus the rows of
     /// gaps completed by it). Throws InvalidArgument when the line's geometry is unusable
@@ -83,6 +86,7 @@ public:
 
 private:
     void projectAngular(const Scanline& line, int row);
+    void projectSingleRun(const Scanline& line, int row, double maxGap2, int dir);
     void mapOrganized(const Scanline& line, int row);
     double maxGapSquared(const Scanline& line);
 
@@ -100,6 +104,8 @@ private:
     std::vector<double> m_samples;
     /// Scratch: plane coordinates of the points of the line being pushed.
     std::vector<double> m_a, m_b;
+    /// Scratch of projectSingleRun: the segment (end point index, 0 = none) owning each column.
+    std::vector<std::int32_t> m_seg;
 };
 
 }  // namespace qs

@@ -1,5 +1,6 @@
 list(APPEND QS_UI_SOURCES
   common/GridPolyData.cpp
+  common/CurvatureColorScale.cpp
   common/PreviewColors.cpp
   common/SessionObserverAdapter.cpp
 )

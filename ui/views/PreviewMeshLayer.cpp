@@ -3,11 +3,11 @@
 #include "core/analysis/MeshCurvature.h"
 #include "core/common/Error.h"
 #include "ui/common/PreviewColors.h"
+#include "ui/views/PreviewLod.h"
 
 #include <vtkActor.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
-#include <vtkLookupTable.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -16,6 +16,7 @@
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 #include <vtkTypeInt32Array.h>
+#include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
 #include <limits>
@@ -25,11 +26,6 @@
 
 namespace qs::ui {
 namespace {
-
-struct Chunk {
-    vtkSmartPointer<vtkPolyData> poly;
-    vtkSmartPointer<vtkActor> actor;
-};
 
 void setColor(vtkProperty* p, const Rgb& c) { p->SetColor(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0); }
 
@@ -57,159 +53,216 @@ void setCells(vtkPolyData* poly, const std::vector<vtkTypeInt32>& conn, int perC
         poly->SetPolys(cellArray);
 }
 
+// Grows `v` to at least n elements (never shrinks: a band's buffers are allocated once per
+// stride it is drawn with and reused by every later rebuild).
+template <typename T>
+T* ensure(std::vector<T>& v, std::size_t n) {
+    if (v.size() < n) v.resize(n);
+    return v.data();
+}
+
+bool isCurvatureMode(PreviewColorMode m) { return m == PreviewColorMode::Gaussian || m == PreviewColorMode::Mean; }
+
+// A band of kChunkRows rows. The buffers come first so that they outlive the VTK arrays that
+// point into them (SetArray with save = 1: VTK never frees them).
+struct Chunk {
+    std::vector<float> xyzBuf;
+    std::vector<std::uint8_t> rgbBuf;
+    std::vector<vtkTypeInt32> connBuf, offsetBuf;
+    vtkSmartPointer<vtkFloatArray> xyz;
+    vtkSmartPointer<vtkUnsignedCharArray> rgb;
+    vtkSmartPointer<vtkTypeInt32Array> offsets, conn;
+    vtkSmartPointer<vtkCellArray> cells;
+    vtkSmartPointer<vtkPolyData> poly;
+    vtkSmartPointer<vtkActor> actor;
+    int stride = 0;       // drawn with (0: not built)
+    int target = 1;       // wanted
+    bool stale = false;   // colours (or geometry) out of date
+    bool modified = false;  // modified since the last render: VTK re-uploads it
+    std::size_t drawn = 0;
+    double bounds[6] = {0, -1, 0, -1, 0, -1};
+};
+
 }  // namespace
 
 struct PreviewMeshLayer::Impl {
     vtkRenderer* renderer = nullptr;
     Rgb color{};
-    std::vector<Chunk> chunks;
+    std::vector<std::unique_ptr<Chunk>> chunks;
     vtkSmartPointer<vtkPolyData> gapFill, gapOutline;
     vtkSmartPointer<vtkActor> gapFillActor, gapOutlineActor;
     int reservedRows = 0;
     bool haveReference = false;
     Eigen::Vector3f reference = Eigen::Vector3f::Zero();  // stand-in position of invalid knots
     double bounds[6] = {0, -1, 0, -1, 0, -1};
-    std::vector<vtkTypeInt32> scratch;
     std::vector<int> sampleRows, sampleCols;
     std::vector<std::uint8_t> bandValid;
-    int stride = 1;
-    bool liveCurvature = false;
-    std::vector<float> mean;  // per knot, NaN where undefined (live curvature colouring)
-    vtkSmartPointer<vtkLookupTable> lut;
-    std::size_t knotBudget = PreviewMeshLayer::kDefaultKnotBudget;
+    int stride = 1;  // streaming stride: new bands and every band's target
+    PreviewColorMode mode = PreviewColorMode::Pass;
+    CurvatureColorScale scale{-0.05, 0.05};
+    // Live curvature, per knot (NaN: undefined or not computed yet).
+    std::vector<float> gaussian, mean;
+    int staleLo = 0, staleHi = -1;  // rows whose values are out of date
+    bool jobOut = false;
+    std::size_t rowsComputed = 0;
 
     Chunk& chunk(std::size_t k) {
         while (chunks.size() <= k) {
-            Chunk c;
-            c.poly = vtkSmartPointer<vtkPolyData>::New();
+            auto c = std::make_unique<Chunk>();
+            c->poly = vtkSmartPointer<vtkPolyData>::New();
+            c->xyz = vtkSmartPointer<vtkFloatArray>::New();
+            c->xyz->SetNumberOfComponents(3);
             auto points = vtkSmartPointer<vtkPoints>::New();
-            points->SetDataTypeToFloat();
-            c.poly->SetPoints(points);
+            points->SetData(c->xyz);
+            c->poly->SetPoints(points);
+            c->rgb = vtkSmartPointer<vtkUnsignedCharArray>::New();
+            c->rgb->SetNumberOfComponents(3);
+            c->rgb->SetName("colors");
+            c->offsets = vtkSmartPointer<vtkTypeInt32Array>::New();
+            c->conn = vtkSmartPointer<vtkTypeInt32Array>::New();
+            c->cells = vtkSmartPointer<vtkCellArray>::New();
+            c->poly->SetPolys(c->cells);
             auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-            mapper->SetInputData(c.poly);
+            mapper->SetInputData(c->poly);
             mapper->ScalarVisibilityOff();
-            mapper->SetLookupTable(lut);
-            mapper->SetUseLookupTableScalarRange(true);
+            // Direct RGB bytes: no lookup-table pass over the scalars.
+            mapper->SetColorModeToDirectScalars();
             mapper->SetScalarModeToUsePointData();
-            c.actor = vtkSmartPointer<vtkActor>::New();
-            c.actor->SetMapper(mapper);
-            setColor(c.actor->GetProperty(), color);
-            c.actor->GetProperty()->SetSpecular(0.15);
-            renderer->AddActor(c.actor);
-            chunks.push_back(c);
+            c->actor = vtkSmartPointer<vtkActor>::New();
+            c->actor->SetMapper(mapper);
+            c->target = stride;
+            applyMode(*c);
+            renderer->AddActor(c->actor);
+            chunks.push_back(std::move(c));
         }
-        return chunks[k];
+        return *chunks[k];
     }
 
-    // Level of detail: every `stride`-th row and column of the chunk (plus its last ones). A
-    // coarse cell is drawn only when every knot it covers is valid, so it never hides a gap.
-    void rebuildChunk(const QuadGrid& grid, int k) {
-        Chunk& c = chunk(std::size_t(k));
-        const int first = k * kChunkRows;
-        const int rows = std::min(kChunkRows + 1, grid.rows() - first);
-        const int cols = grid.cols();
-        if (rows <= 0) return;
-        sampleRows.clear();
-        for (int r = 0; r < rows - 1; r += stride) sampleRows.push_back(r);
-        sampleRows.push_back(rows - 1);
-        sampleCols.clear();
-        for (int col = 0; col < cols - 1; col += stride) sampleCols.push_back(col);
-        sampleCols.push_back(cols - 1);
-        const int sr = int(sampleRows.size()), sc = int(sampleCols.size());
-        vtkPoints* points = c.poly->GetPoints();
-        points->SetNumberOfPoints(vtkIdType(sr) * sc);
-        float* xyz = vtkFloatArray::SafeDownCast(points->GetData())->GetPointer(0);
-        const auto& pos = grid.positions();
-        const auto& valid = grid.validity();
-        std::size_t out = 0;
-        for (int r : sampleRows) {
-            const std::size_t rowBase = grid.index(first + r, 0);
-            for (int col : sampleCols) {
-                const std::size_t i = rowBase + std::size_t(col);
-                const Eigen::Vector3f& p = valid[i] ? pos[i] : reference;
-                xyz[out++] = p.x();
-                xyz[out++] = p.y();
-                xyz[out++] = p.z();
-            }
-        }
-        scratch.clear();
-        bandValid.resize(std::size_t(cols));
-        for (int br = 0; br + 1 < sr; ++br) {
-            // bandValid[col]: knots (r0..r1, col) all valid.
-            const int r0 = sampleRows[std::size_t(br)], r1 = sampleRows[std::size_t(br) + 1];
-            std::fill(bandValid.begin(), bandValid.end(), std::uint8_t(1));
-            for (int r = r0; r <= r1; ++r) {
-                const std::uint8_t* v = &valid[grid.index(first + r, 0)];
-                for (int col = 0; col < cols; ++col) bandValid[std::size_t(col)] &= v[col];
-            }
-            for (int bc = 0; bc + 1 < sc; ++bc) {
-                const int c0 = sampleCols[std::size_t(bc)], c1 = sampleCols[std::size_t(bc) + 1];
-                bool ok = true;
-                for (int col = c0; col <= c1 && ok; ++col) ok = bandValid[std::size_t(col)] != 0;
-                if (!ok) continue;
-                const vtkTypeInt32 i0 = vtkTypeInt32(br * sc + bc);
-                scratch.insert(scratch.end(), {i0, i0 + 1, i0 + 1 + sc, i0 + sc});
-            }
-        }
-        setCells(c.poly, scratch, 4, false);
-        auto* mapper = vtkPolyDataMapper::SafeDownCast(c.actor->GetMapper());
-        if (liveCurvature && mean.size() == grid.knotCount()) {
-            auto h = vtkSmartPointer<vtkFloatArray>::New();
-            h->SetName("H");
-            h->SetNumberOfValues(vtkIdType(sr) * sc);
-            vtkIdType n = 0;
-            for (int r : sampleRows)
-                for (int col : sampleCols) h->SetValue(n++, mean[grid.index(first + r, col)]);
-            c.poly->GetPointData()->SetScalars(h);
-            mapper->ScalarVisibilityOn();
+    void applyMode(Chunk& c) const {
+        vtkProperty* p = c.actor->GetProperty();
+        if (isCurvatureMode(mode)) {
+            // No specular: a lit pixel keeps the hue of its colour (CurvatureColorScale::valueOf).
+            p->SetColor(1.0, 1.0, 1.0);
+            p->SetSpecular(0.0);
         } else {
-            c.poly->GetPointData()->SetScalars(nullptr);
-            mapper->ScalarVisibilityOff();
+            setColor(p, mode == PreviewColorMode::Gaps ? kGapsModeMeshColor : color);
+            p->SetSpecular(0.15);
         }
-        points->Modified();
-        c.poly->Modified();
     }
 
-    // Mesh-quadric mean curvature of rows [lo, hi]: the window reaches `radius` rows beyond, so
-    // a sub-grid with that margin gives exactly the values of the whole grid there.
-    void updateCurvature(const QuadGrid& grid, int lo, int hi) {
-        if (mean.size() != grid.knotCount()) mean.resize(grid.knotCount(), std::numeric_limits<float>::quiet_NaN());
-        const MeshCurvatureParams params;
-        const int a = std::max(0, lo - params.radius), b = std::min(grid.rows() - 1, hi + params.radius);
-        if (b < a) return;
-        QuadGrid sub(b - a + 1, grid.cols());
-        const std::size_t base = grid.index(a, 0), n = sub.knotCount();
-        std::copy_n(grid.positions().begin() + std::ptrdiff_t(base), n, sub.positions().begin());
-        std::copy_n(grid.weights().begin() + std::ptrdiff_t(base), n, sub.weights().begin());
-        std::copy_n(grid.validity().begin() + std::ptrdiff_t(base), n, sub.validity().begin());
-        const CurvatureField f = meshCurvature(sub, params);
-        for (int r = std::max(lo, 0); r <= std::min(hi, grid.rows() - 1); ++r)
-            for (int c = 0; c < grid.cols(); ++c) {
-                const std::size_t i = f.index(r - a, c);
-                mean[grid.index(r, c)] = f.valid[i] ? f.mean[i] : std::numeric_limits<float>::quiet_NaN();
-            }
+    static void chunkRange(int lo, int hi, int& first, int& last) {
+        // Row r is in band r / R and, as the shared last row, in band r / R - 1.
+        first = std::max(0, (lo - 1) / kChunkRows);
+        last = hi / kChunkRows;
     }
 
-    /// Smallest stride in 1, 2, 4, 8, 16 that keeps the drawn knots within the budget.
-    int strideFor(int rows, int cols) const {
-        int s = 1;
-        while (s < 16 && double(rows / s + 1) * double(cols / s + 1) > double(knotBudget)) s *= 2;
-        return s;
-    }
-
+    void rebuildChunk(const QuadGrid& grid, int k, int chunkStride);
     void rebuildGaps(const QuadGrid& grid, const std::vector<Gap>& gaps);
 };
 
-PreviewMeshLayer::PreviewMeshLayer(vtkRenderer* renderer, int pass, int sensor)
-    : m_impl(std::make_unique<Impl>()), m_pass(pass), m_sensor(sensor) {
+// Level of detail: every `stride`-th row and column of the band (plus its last ones). A coarse
+// cell is drawn only when every knot it covers is valid, so it never hides a gap.
+void PreviewMeshLayer::Impl::rebuildChunk(const QuadGrid& grid, int k, int chunkStride) {
+    Chunk& c = chunk(std::size_t(k));
+    const int first = k * kChunkRows;
+    const int rows = std::min(kChunkRows + 1, grid.rows() - first);
+    const int cols = grid.cols();
+    if (rows <= 0) return;
+    sampleRows.clear();
+    for (int r = 0; r < rows - 1; r += chunkStride) sampleRows.push_back(r);
+    sampleRows.push_back(rows - 1);
+    sampleCols.clear();
+    for (int col = 0; col < cols - 1; col += chunkStride) sampleCols.push_back(col);
+    sampleCols.push_back(cols - 1);
+    const int sr = int(sampleRows.size()), sc = int(sampleCols.size());
+    // Capacity for a full band at this stride: the growing last band never reallocates.
+    const std::size_t fullRows = std::size_t(kChunkRows / chunkStride + 2);
+    const std::size_t capPoints = std::max(fullRows, std::size_t(sr)) * std::size_t(sc);
+    const std::size_t capCells = capPoints;
+    float* xyz = ensure(c.xyzBuf, 3 * capPoints);
+    const auto& pos = grid.positions();
+    const auto& valid = grid.validity();
+    std::size_t out = 0;
+    for (int r : sampleRows) {
+        const std::size_t rowBase = grid.index(first + r, 0);
+        for (int col : sampleCols) {
+            const std::size_t i = rowBase + std::size_t(col);
+            const Eigen::Vector3f& p = valid[i] ? pos[i] : reference;
+            xyz[out++] = p.x();
+            xyz[out++] = p.y();
+            xyz[out++] = p.z();
+        }
+    }
+    const vtkIdType nPoints = vtkIdType(sr) * sc;
+    c.xyz->SetArray(xyz, 3 * nPoints, 1);
+    vtkTypeInt32* conn = ensure(c.connBuf, 4 * capCells);
+    std::size_t nConn = 0;
+    bandValid.resize(std::size_t(cols));
+    for (int br = 0; br + 1 < sr; ++br) {
+        // bandValid[col]: knots (r0..r1, col) all valid.
+        const int r0 = sampleRows[std::size_t(br)], r1 = sampleRows[std::size_t(br) + 1];
+        std::fill(bandValid.begin(), bandValid.end(), std::uint8_t(1));
+        for (int r = r0; r <= r1; ++r) {
+            const std::uint8_t* v = &valid[grid.index(first + r, 0)];
+            for (int col = 0; col < cols; ++col) bandValid[std::size_t(col)] &= v[col];
+        }
+        for (int bc = 0; bc + 1 < sc; ++bc) {
+            const int c0 = sampleCols[std::size_t(bc)], c1 = sampleCols[std::size_t(bc) + 1];
+            bool ok = true;
+            for (int col = c0; col <= c1 && ok; ++col) ok = bandValid[std::size_t(col)] != 0;
+            if (!ok) continue;
+            const vtkTypeInt32 i0 = vtkTypeInt32(br * sc + bc);
+            conn[nConn++] = i0;
+            conn[nConn++] = i0 + 1;
+            conn[nConn++] = i0 + 1 + sc;
+            conn[nConn++] = i0 + sc;
+        }
+    }
+    const std::size_t nCells = nConn / 4;
+    if (c.offsetBuf.size() < capCells + 1) {
+        ensure(c.offsetBuf, capCells + 1);
+        for (std::size_t i = 0; i < c.offsetBuf.size(); ++i) c.offsetBuf[i] = vtkTypeInt32(4 * i);
+    }
+    c.offsets->SetArray(c.offsetBuf.data(), vtkIdType(nCells + 1), 1);
+    c.conn->SetArray(conn, vtkIdType(nConn), 1);
+    c.cells->SetData(c.offsets, c.conn);
+
+    auto* mapper = vtkPolyDataMapper::SafeDownCast(c.actor->GetMapper());
+    const std::vector<float>& values = mode == PreviewColorMode::Gaussian ? gaussian : mean;
+    if (isCurvatureMode(mode)) {
+        std::uint8_t* rgb = ensure(c.rgbBuf, 3 * capPoints);
+        const bool have = values.size() == grid.knotCount();
+        std::size_t o = 0;
+        for (int r : sampleRows)
+            for (int col : sampleCols) {
+                const Rgb v = scale.color(have ? double(values[grid.index(first + r, col)]) : std::nan(""));
+                rgb[o++] = v[0];
+                rgb[o++] = v[1];
+                rgb[o++] = v[2];
+            }
+        c.rgb->SetArray(rgb, 3 * nPoints, 1);
+        c.poly->GetPointData()->SetScalars(c.rgb);
+        mapper->ScalarVisibilityOn();
+    } else {
+        c.poly->GetPointData()->SetScalars(nullptr);
+        mapper->ScalarVisibilityOff();
+    }
+    applyMode(c);
+    c.xyz->Modified();
+    c.poly->GetPoints()->Modified();
+    c.cells->Modified();
+    c.poly->Modified();
+    c.stride = chunkStride;
+    c.stale = false;
+    c.modified = true;
+    c.drawn = std::size_t(nPoints);
+}
+
+PreviewMeshLayer::PreviewMeshLayer(vtkRenderer* renderer, int meshId, int pass, int sensor)
+    : m_impl(std::make_unique<Impl>()), m_meshId(meshId), m_pass(pass), m_sensor(sensor) {
     if (!renderer) throw InvalidArgument("PreviewMeshLayer: renderer is null");
     m_impl->renderer = renderer;
     m_impl->color = passColor(pass, sensor);
-    m_impl->lut = vtkSmartPointer<vtkLookupTable>::New();
-    m_impl->lut->SetHueRange(0.667, 0.0);
-    m_impl->lut->SetTableRange(-0.05, 0.05);
-    m_impl->lut->SetNanColor(0.5, 0.5, 0.5, 1.0);
-    m_impl->lut->Build();
     auto makeOverlay = [&](vtkSmartPointer<vtkPolyData>& poly, vtkSmartPointer<vtkActor>& actor,
                            const Rgb& c, bool lines) {
         poly = vtkSmartPointer<vtkPolyData>::New();
@@ -231,31 +284,23 @@ PreviewMeshLayer::PreviewMeshLayer(vtkRenderer* renderer, int pass, int sensor)
 }
 
 PreviewMeshLayer::~PreviewMeshLayer() {
-    for (auto& c : m_impl->chunks) m_impl->renderer->RemoveActor(c.actor);
+    for (auto& c : m_impl->chunks) m_impl->renderer->RemoveActor(c->actor);
     m_impl->renderer->RemoveActor(m_impl->gapFillActor);
     m_impl->renderer->RemoveActor(m_impl->gapOutlineActor);
 }
 
-void PreviewMeshLayer::setLiveCurvature(bool on, double rangePerMm) {
+void PreviewMeshLayer::reserveRows(int rows) {
+    if (rows < 0) throw InvalidArgument("preview: mesh " + std::to_string(m_meshId) + " cannot reserve " + std::to_string(rows) + " rows");
     Impl& d = *m_impl;
-    d.lut->SetTableRange(-rangePerMm, rangePerMm);
-    d.lut->Build();
-    if (on == d.liveCurvature) return;
-    d.liveCurvature = on;
-    if (on && m_grid.rows() > 0) d.updateCurvature(m_grid, 0, m_grid.rows() - 1);
-    if (d.haveReference)
-        for (int k = 0; k * kChunkRows < m_grid.rows(); ++k) d.rebuildChunk(m_grid, k);
-}
-
-const std::vector<float>& PreviewMeshLayer::liveMeanCurvature() const noexcept { return m_impl->mean; }
-
-void PreviewMeshLayer::setKnotBudget(std::size_t knots) { m_impl->knotBudget = std::max<std::size_t>(knots, 1); }
-int PreviewMeshLayer::stride() const noexcept { return m_impl->stride; }
-
-bool PreviewMeshLayer::bounds(double out[6]) const {
-    if (m_impl->bounds[0] > m_impl->bounds[1]) return false;
-    std::copy(m_impl->bounds, m_impl->bounds + 6, out);
-    return true;
+    if (rows <= d.reservedRows) return;
+    d.reservedRows = rows;
+    if (m_grid.cols() > 0) {
+        m_grid.reserveRows(rows, false);
+        if (!d.mean.empty()) {
+            d.mean.reserve(std::size_t(rows) * std::size_t(m_grid.cols()));
+            d.gaussian.reserve(d.mean.capacity());
+        }
+    }
 }
 
 void PreviewMeshLayer::apply(const MeshRowsUpdate& u) {
@@ -266,61 +311,81 @@ void PreviewMeshLayer::apply(const MeshRowsUpdate& u) {
                               std::to_string(u.positions.size()) + " knots for rows " +
                               std::to_string(u.rowStart) + "+" + std::to_string(u.rowCount) + " x " +
                               std::to_string(u.cols) + " columns");
-    if (m_grid.cols() == 0 && m_grid.rows() == 0) m_grid = QuadGrid(0, u.cols);
+    Impl& d = *m_impl;
+    if (m_grid.cols() == 0 && m_grid.rows() == 0) {
+        m_grid = QuadGrid(0, u.cols);
+        if (d.reservedRows > 0) m_grid.reserveRows(d.reservedRows, false);
+    }
     if (m_grid.cols() != u.cols)
         throw InvalidArgument("preview: mesh " + std::to_string(u.meshId) + " changed from " +
                               std::to_string(m_grid.cols()) + " to " + std::to_string(u.cols) + " columns");
-    Impl& d = *m_impl;
     if (u.rows > m_grid.rows()) {
-        // Amortised doubling, without pre-touching the reservation (that would cost a pass over
-        // the whole reserved grid on the GUI thread).
+        // Without a reservation (reserveRows), amortised doubling; the memory is not pre-touched
+        // (that would cost a pass over the whole reservation on the GUI thread).
         if (u.rows > d.reservedRows) {
             d.reservedRows = std::max({u.rows, 2 * d.reservedRows, 8 * kChunkRows});
             m_grid.reserveRows(d.reservedRows, false);
         }
         m_grid.resizeRows(u.rows);
+        if (!d.mean.empty() || isCurvatureMode(d.mode)) {
+            d.mean.resize(m_grid.knotCount(), std::numeric_limits<float>::quiet_NaN());
+            d.gaussian.resize(m_grid.knotCount(), std::numeric_limits<float>::quiet_NaN());
+        }
+    }
+    if (u.rowCount > 0) {
+        int firstChunk = 0, lastChunk = 0;
+        Impl::chunkRange(u.rowStart, u.rowStart + u.rowCount - 1, firstChunk, lastChunk);
+        d.chunk(std::size_t(lastChunk));
     }
     const std::size_t base = m_grid.index(u.rowStart, 0);
-    for (std::size_t i = 0; i < expected; ++i) {
-        m_grid.positions()[base + i] = u.positions[i];
-        m_grid.validity()[base + i] = u.valid[i];
-        m_grid.gapIds()[base + i] = u.gapIds[i];
-        if (!u.valid[i]) continue;
-        const Eigen::Vector3f& p = u.positions[i];
-        if (!d.haveReference) {
-            d.haveReference = true;
-            d.reference = p;
-            for (int a = 0; a < 3; ++a) d.bounds[2 * a] = d.bounds[2 * a + 1] = p[a];
-        }
-        for (int a = 0; a < 3; ++a) {
-            d.bounds[2 * a] = std::min(d.bounds[2 * a], double(p[a]));
-            d.bounds[2 * a + 1] = std::max(d.bounds[2 * a + 1], double(p[a]));
+    std::copy(u.positions.begin(), u.positions.end(), m_grid.positions().begin() + std::ptrdiff_t(base));
+    std::copy(u.valid.begin(), u.valid.end(), m_grid.validity().begin() + std::ptrdiff_t(base));
+    std::copy(u.gapIds.begin(), u.gapIds.end(), m_grid.gapIds().begin() + std::ptrdiff_t(base));
+    for (int r = 0; r < u.rowCount; ++r) {
+        const int row = u.rowStart + r;
+        Chunk* owners[2] = {&d.chunk(std::size_t(row / kChunkRows)),
+                            row % kChunkRows == 0 && row > 0 ? &d.chunk(std::size_t(row / kChunkRows - 1)) : nullptr};
+        for (int c = 0; c < u.cols; ++c) {
+            const std::size_t i = std::size_t(r) * std::size_t(u.cols) + std::size_t(c);
+            if (!u.valid[i]) continue;
+            const Eigen::Vector3f& p = u.positions[i];
+            if (!d.haveReference) {
+                d.haveReference = true;
+                d.reference = p;
+                for (int a = 0; a < 3; ++a) d.bounds[2 * a] = d.bounds[2 * a + 1] = p[a];
+            }
+            for (Chunk* ch : owners) {
+                if (!ch) continue;
+                if (ch->bounds[0] > ch->bounds[1])
+                    for (int a = 0; a < 3; ++a) ch->bounds[2 * a] = ch->bounds[2 * a + 1] = p[a];
+                for (int a = 0; a < 3; ++a) {
+                    ch->bounds[2 * a] = std::min(ch->bounds[2 * a], double(p[a]));
+                    ch->bounds[2 * a + 1] = std::max(ch->bounds[2 * a + 1], double(p[a]));
+                }
+            }
         }
     }
+    for (const auto& ch : d.chunks)
+        if (ch->bounds[0] <= ch->bounds[1])
+            for (int a = 0; a < 3; ++a) {
+                d.bounds[2 * a] = std::min(d.bounds[2 * a], ch->bounds[2 * a]);
+                d.bounds[2 * a + 1] = std::max(d.bounds[2 * a + 1], ch->bounds[2 * a + 1]);
+            }
     m_lastChunksRebuilt = 0;
-    // Live curvature: the changed rows and the rows whose window reaches them.
-    int lo = u.rowStart, hi = u.rowStart + u.rowCount - 1;
-    if (d.liveCurvature && u.rowCount > 0) {
-        const int radius = MeshCurvatureParams{}.radius;
-        lo = std::max(0, lo - radius);
-        hi = std::min(m_grid.rows() - 1, hi + radius);
-        d.updateCurvature(m_grid, lo, hi);
-    }
-    const int stride = d.strideFor(m_grid.rows(), m_grid.cols());
-    if (stride != d.stride && d.haveReference) {
-        // Coarser level of detail as the mesh grows (at most four times per mesh): all chunks.
-        d.stride = stride;
-        for (int k = 0; k * kChunkRows < m_grid.rows(); ++k) {
-            d.rebuildChunk(m_grid, k);
+    if (u.rowCount > 0 && d.haveReference) {
+        const int lo = u.rowStart, hi = u.rowStart + u.rowCount - 1;
+        int firstChunk = 0, lastChunk = 0;
+        Impl::chunkRange(lo, hi, firstChunk, lastChunk);
+        for (int k = firstChunk; k <= lastChunk; ++k) {
+            d.rebuildChunk(m_grid, k, d.chunk(std::size_t(k)).target);
             ++m_lastChunksRebuilt;
         }
-    } else if (u.rowCount > 0 && d.haveReference) {
-        // Row r is in chunk r / R and, as the shared last row, in chunk r / R - 1.
-        const int firstChunk = std::max(0, (lo - 1) / kChunkRows);
-        const int lastChunk = hi / kChunkRows;
-        for (int k = firstChunk; k <= lastChunk; ++k) {
-            d.rebuildChunk(m_grid, k);
-            ++m_lastChunksRebuilt;
+        if (!d.mean.empty() && isCurvatureMode(d.mode)) {
+            // Values change where the fit window reaches a changed row.
+            const int radius = MeshCurvatureParams{}.radius;
+            const int a = std::max(0, lo - radius), b = std::min(m_grid.rows() - 1, hi + radius);
+            d.staleLo = d.staleLo > d.staleHi ? a : std::min(d.staleLo, a);
+            d.staleHi = std::max(d.staleHi, b);
         }
     }
     m_finished = u.finished;
@@ -328,6 +393,164 @@ void PreviewMeshLayer::apply(const MeshRowsUpdate& u) {
         m_gaps = u.gaps;
         d.rebuildGaps(m_grid, m_gaps);
     }
+}
+
+bool PreviewMeshLayer::bounds(double out[6]) const {
+    if (m_impl->bounds[0] > m_impl->bounds[1]) return false;
+    std::copy(m_impl->bounds, m_impl->bounds + 6, out);
+    return true;
+}
+
+int PreviewMeshLayer::chunkCount() const noexcept { return int(m_impl->chunks.size()); }
+
+bool PreviewMeshLayer::chunkBounds(int k, double out[6]) const {
+    if (k < 0 || k >= chunkCount()) return false;
+    const Chunk& c = *m_impl->chunks[std::size_t(k)];
+    if (c.bounds[0] > c.bounds[1]) return false;
+    std::copy(c.bounds, c.bounds + 6, out);
+    return true;
+}
+
+std::size_t PreviewMeshLayer::chunkKnots(int k) const {
+    if (k < 0 || k >= chunkCount()) return 0;
+    const int rows = std::clamp(m_grid.rows() - k * kChunkRows, 0, kChunkRows + 1);
+    return std::size_t(rows) * std::size_t(m_grid.cols());
+}
+
+int PreviewMeshLayer::chunkStride(int k) const {
+    return k < 0 || k >= chunkCount() ? 0 : m_impl->chunks[std::size_t(k)]->stride;
+}
+
+namespace {
+int checkedStride(int stride) {
+    if (stride < 1 || stride > kMaxPreviewStride || (stride & (stride - 1)) != 0)
+        throw InvalidArgument("preview: level-of-detail stride " + std::to_string(stride) +
+                              " is not a power of two in 1.." + std::to_string(kMaxPreviewStride));
+    return stride;
+}
+}  // namespace
+
+void PreviewMeshLayer::setStride(int stride) {
+    m_impl->stride = checkedStride(stride);
+    for (auto& c : m_impl->chunks) c->target = stride;
+}
+
+void PreviewMeshLayer::setChunkTarget(int k, int stride) {
+    checkedStride(stride);
+    if (k >= 0 && k < chunkCount()) m_impl->chunks[std::size_t(k)]->target = stride;
+}
+
+int PreviewMeshLayer::streamingStride() const noexcept { return m_impl->stride; }
+
+int PreviewMeshLayer::refine(int maxChunks) {
+    Impl& d = *m_impl;
+    if (!d.haveReference) return 0;
+    // Stale colours (new curvature values: a few bands per result) are redrawn at once; stride
+    // changes (up to every band) at most maxChunks per call.
+    int done = 0, strideChanges = 0;
+    for (int k = 0; k < chunkCount(); ++k) {
+        Chunk& c = *d.chunks[std::size_t(k)];
+        if (k * kChunkRows >= m_grid.rows() || (c.stride == c.target && !c.stale)) continue;
+        if (c.stride != c.target) {
+            if (strideChanges == maxChunks) continue;
+            ++strideChanges;
+        }
+        d.rebuildChunk(m_grid, k, c.target);
+        ++done;
+    }
+    return done;
+}
+
+std::size_t PreviewMeshLayer::drawnKnots() const {
+    std::size_t n = 0;
+    for (const auto& c : m_impl->chunks) n += c->drawn;
+    return n;
+}
+
+void PreviewMeshLayer::setColorMode(PreviewColorMode mode, const CurvatureColorScale& scale) {
+    Impl& d = *m_impl;
+    const bool wasCurvature = isCurvatureMode(d.mode);
+    d.mode = mode;
+    d.scale = scale;
+    if (isCurvatureMode(mode) && !wasCurvature) {
+        // Values were not kept up to date while off: recompute every row.
+        const std::size_t n = m_grid.knotCount();
+        d.mean.assign(n, std::numeric_limits<float>::quiet_NaN());
+        d.gaussian.assign(n, std::numeric_limits<float>::quiet_NaN());
+        if (d.reservedRows > 0 && m_grid.cols() > 0) {
+            d.mean.reserve(std::size_t(d.reservedRows) * std::size_t(m_grid.cols()));
+            d.gaussian.reserve(d.mean.capacity());
+        }
+        d.staleLo = 0;
+        d.staleHi = m_grid.rows() - 1;
+    }
+    for (auto& c : d.chunks) {
+        c->stale = true;
+        d.applyMode(*c);
+    }
+}
+
+PreviewColorMode PreviewMeshLayer::colorMode() const noexcept { return m_impl->mode; }
+
+std::optional<CurvatureJob> PreviewMeshLayer::takeCurvatureJob(std::uint64_t generation) {
+    Impl& d = *m_impl;
+    if (!isCurvatureMode(d.mode) || d.jobOut || d.staleLo > d.staleHi || m_grid.rows() == 0) return std::nullopt;
+    const int radius = MeshCurvatureParams{}.radius;
+    CurvatureJob job;
+    job.meshId = m_meshId;
+    job.generation = generation;
+    job.rowLo = std::max(0, d.staleLo);
+    job.rowHi = std::min(d.staleHi, m_grid.rows() - 1);
+    job.firstRow = std::max(0, job.rowLo - radius);
+    const int lastRow = std::min(m_grid.rows() - 1, job.rowHi + radius);
+    job.rows = QuadGrid(lastRow - job.firstRow + 1, m_grid.cols());
+    const std::size_t base = m_grid.index(job.firstRow, 0), n = job.rows.knotCount();
+    std::copy_n(m_grid.positions().begin() + std::ptrdiff_t(base), n, job.rows.positions().begin());
+    std::copy_n(m_grid.weights().begin() + std::ptrdiff_t(base), n, job.rows.weights().begin());
+    std::copy_n(m_grid.validity().begin() + std::ptrdiff_t(base), n, job.rows.validity().begin());
+    d.staleLo = 0;
+    d.staleHi = -1;
+    d.jobOut = true;
+    return job;
+}
+
+void PreviewMeshLayer::dropCurvatureJob(int rowLo, int rowHi) {
+    Impl& d = *m_impl;
+    d.jobOut = false;
+    d.staleLo = d.staleLo > d.staleHi ? rowLo : std::min(d.staleLo, rowLo);
+    d.staleHi = std::max(d.staleHi, rowHi);
+}
+
+void PreviewMeshLayer::applyCurvature(const CurvatureRows& rows) {
+    Impl& d = *m_impl;
+    d.jobOut = false;
+    if (rows.cols != m_grid.cols() || rows.rowLo < 0 || rows.rowHi >= m_grid.rows() || d.mean.size() != m_grid.knotCount())
+        return;  // the mesh was replaced meanwhile
+    const std::size_t base = m_grid.index(rows.rowLo, 0);
+    std::copy(rows.gaussian.begin(), rows.gaussian.end(), d.gaussian.begin() + std::ptrdiff_t(base));
+    std::copy(rows.mean.begin(), rows.mean.end(), d.mean.begin() + std::ptrdiff_t(base));
+    d.rowsComputed += std::size_t(rows.rowHi - rows.rowLo + 1);
+    int first = 0, last = 0;
+    Impl::chunkRange(rows.rowLo, rows.rowHi, first, last);
+    for (int k = first; k <= last && k < chunkCount(); ++k) d.chunks[std::size_t(k)]->stale = true;
+}
+
+bool PreviewMeshLayer::curvaturePending() const noexcept {
+    return isCurvatureMode(m_impl->mode) && (m_impl->jobOut || m_impl->staleLo <= m_impl->staleHi);
+}
+
+std::size_t PreviewMeshLayer::curvatureRowsComputed() const noexcept { return m_impl->rowsComputed; }
+const std::vector<float>& PreviewMeshLayer::liveGaussianCurvature() const noexcept { return m_impl->gaussian; }
+const std::vector<float>& PreviewMeshLayer::liveMeanCurvature() const noexcept { return m_impl->mean; }
+
+int PreviewMeshLayer::chunksToUpload() const noexcept {
+    int n = 0;
+    for (const auto& c : m_impl->chunks) n += c->modified;
+    return n;
+}
+
+void PreviewMeshLayer::markRendered() noexcept {
+    for (auto& c : m_impl->chunks) c->modified = false;
 }
 
 // Gap knots have no measured position: they are placed on the straight line between the valid

@@ -1,6 +1,8 @@
 list(APPEND QS_UI_SOURCES
   views/CurvatureInspector.cpp
   views/CurvatureView.cpp
+  views/PreviewCurvatureWorker.cpp
+  views/PreviewLod.cpp
   views/PreviewMeshLayer.cpp
   views/PreviewView.cpp
 )

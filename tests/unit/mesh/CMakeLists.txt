@@ -6,4 +6,5 @@ qs_add_test(test_mesh
     SmoothingTest.cpp
     TriangulationTest.cpp
     RealDataTest.cpp
+    MesherEquivalenceTest.cpp
   LIBS qs_core)

@@ -138,6 +138,8 @@ TEST(PreviewView, LiveCurvatureOfChangedRowsEqualsTheWholeMeshCurvature) {
     view.show();
     view.setLiveCurvature(true);
     for (const auto& s : snapshots) view.applySnapshot(*s);
+    // Computed on the preview's worker thread: wait for the last rows.
+    ASSERT_TRUE(test::waitUntil([&] { return !view.liveCurvaturePending(); }, 30000));
     const QuadGrid* grid = view.meshGrid(0);
     const std::vector<float>* live = view.liveMeanCurvature(0);
     ASSERT_TRUE(grid && live);
