@@ -27,7 +27,8 @@ void checkParams(const IcpParams& p, const Eigen::Isometry3d& initial) {
     if (p.sourceStride < 1) bad("sourceStride must be >= 1, got " + std::to_string(p.sourceStride));
     if (p.coarseStride < 1) bad("coarseStride must be >= 1, got " + std::to_string(p.coarseStride));
     if (!(p.minFitness >= 0.0 && p.minFitness <= 1.0)) bad("minFitness must be in [0, 1], got " + std::to_string(p.minFitness));
-    if (!(p.rotationToleranceRad >= 0.0 && p.translationToleranceMm >= 0.0 && p.relativeStep >= 0.0))
+    if (!(p.rotationToleranceRad >= 0.0 && p.translationToleranceMm >= 0.0 && p.relativeStep >= 0.0 &&
+          p.coarseRelativeStep >= 0.0))
         bad("convergence tolerances must be >= 0");
     if (!initial.matrix().allFinite()) bad("the initial transform has non-finite entries");
 }
@@ -69,6 +70,7 @@ RegistrationResult runIcp(const std::vector<SourcePoint>& src, const std::vector
     // Coarse to fine: every coarseStride-th point until the coarse problem has converged, then all.
     std::size_t stride = std::size_t(params.coarseStride);
     if (src.size() < 64 * stride) stride = 1;
+    double previousStep = -1.0;  // step of the previous iteration in this phase (mm), < 0 = none
     for (int it = 0; it < params.maxIterations; ++it) {
         if (isCancelled(progress)) {
             res.stop = RegistrationResult::Stop::Cancelled;
@@ -150,10 +152,11 @@ RegistrationResult runIcp(const std::vector<SourcePoint>& src, const std::vector
                 Eigen::Matrix<double, 6, 1> jac;
                 jac.head<3>() = pr.p.cross(pr.n);
                 jac.tail<3>() = pr.n;
-                a.selfadjointView<Eigen::Lower>().rankUpdate(jac, w);
-                b += w * pr.r * jac;
+                // Fixed-size outer product: unrolled, unlike a rankUpdate through the generic product.
+                const Eigen::Matrix<double, 6, 1> wj = w * jac;
+                a.noalias() += wj * jac.transpose();
+                b += pr.r * wj;
             }
-            a = a.selfadjointView<Eigen::Lower>();
             // Pseudo-inverse: directions the geometry does not constrain (a plane's in-plane motion)
             // stay at the current estimate instead of drifting.
             Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(a);
@@ -210,11 +213,20 @@ RegistrationResult runIcp(const std::vector<SourcePoint>& src, const std::vector
         // below what the data resolve (with noise the pairs keep flickering at that level).
         const double relLimit = params.relativeStep * rms;
         const bool relSmall = stepT <= relLimit && stepRot * radius <= relLimit;
-        if ((smallStep || relSmall) && stride > 1) {
+        const double coarseLimit = std::max(params.coarseRelativeStep, params.relativeStep) * rms;
+        const bool coarseSmall = stepT <= coarseLimit && stepRot * radius <= coarseLimit;
+        // Stalled: below coarseRelativeStep x RMS and no longer shrinking (less than halved): the nearest
+        // knots flicker and the steps jitter at a level far below the sampling error. A converging
+        // Gauss-Newton step jumps most of the remaining misalignment, which is of the order of the RMS.
+        const double step = std::max(stepT, stepRot * radius);
+        const bool stalled = coarseSmall && previousStep >= 0.0 && step >= 0.5 * previousStep;
+        previousStep = step;
+        if ((smallStep || coarseSmall) && stride > 1) {
             stride = 1;
+            previousStep = -1.0;
             continue;
         }
-        if (smallStep || relSmall) {
+        if (smallStep || relSmall || stalled) {
             res.stop = RegistrationResult::Stop::Converged;
             reportProgress(progress, 1.0, "registering");
             return res;
@@ -330,18 +342,22 @@ RegistrationResult registerGrids(const QuadGrid& source, const QuadGrid& target,
     }
     const std::vector<Eigen::Vector3f> tgtNrm = gridNormals(target);
 
-    // Coarse (row, col) lookup: a voxel hash of the target knots, voxels of 1.5 knot spacings; each voxel
-    // remembers one knot, the seed of the window walk on the grid.
-    const double h = 1.5 * knotSpacing(target);
+    // Coarse (row, col) lookup: a voxel hash of every second target knot in rows and columns, voxels of
+    // 3 knot spacings; each voxel remembers one knot, the seed of the window walk on the grid. It is only
+    // needed where no neighbouring source point has a match yet (see match below).
+    const double h = 3.0 * knotSpacing(target);
     const double inv = 1.0 / h;
+    const double seedFar2 = (2.0 * h) * (2.0 * h);
     std::unordered_map<std::int64_t, std::uint32_t> voxels;
-    voxels.reserve(target.validCount() / 8 + 16);
+    voxels.reserve(target.validCount() / 16 + 16);
     auto cell = [&](const Eigen::Vector3f& p, int axis) { return std::int64_t(std::floor(double(p[axis]) * inv)); };
-    for (std::size_t i = 0; i < target.knotCount(); ++i) {
-        if (!target.validity()[i]) continue;
-        const Eigen::Vector3f& p = target.positions()[i];
-        voxels.emplace(voxelKey(cell(p, 0), cell(p, 1), cell(p, 2)), std::uint32_t(i));
-    }
+    for (int r = 0; r < target.rows(); r += 2)
+        for (int c = 0; c < target.cols(); c += 2) {
+            const std::size_t i = target.index(r, c);
+            if (!target.validity()[i]) continue;
+            const Eigen::Vector3f& p = target.positions()[i];
+            voxels.emplace(voxelKey(cell(p, 0), cell(p, 1), cell(p, 2)), std::uint32_t(i));
+        }
     const int cols = target.cols();
     const int w = params.searchWindow;
     const auto& tp = target.positions();
@@ -381,10 +397,19 @@ RegistrationResult registerGrids(const QuadGrid& source, const QuadGrid& target,
         return best;
     };
 
+    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+    std::size_t lastMatched = std::numeric_limits<std::size_t>::max();
     auto match = [&](std::size_t i, const Eigen::Vector3f& p, std::uint32_t* j) -> float {
         float d2 = kInf;
         std::uint32_t seed = previous[i];
-        if (seed == std::numeric_limits<std::uint32_t>::max()) {
+        // No warm start yet: start from the match of the source point handled just before (the previous
+        // valid knot of the row, or a coarse-phase neighbour), which is a few target knots away on a
+        // grid; fall back to the voxel lookup when that walk ends far from p (a row start, a gap).
+        if (seed == kNone && lastMatched != std::numeric_limits<std::size_t>::max() && previous[lastMatched] != kNone) {
+            const std::uint32_t best = walk(previous[lastMatched], p, &d2);
+            if (d2 <= seedFar2) seed = best;
+        }
+        if (seed == kNone) {
             const std::int64_t x = cell(p, 0), y = cell(p, 1), z = cell(p, 2);
             auto it = voxels.find(voxelKey(x, y, z));
             if (it != voxels.end()) {
@@ -407,6 +432,7 @@ RegistrationResult registerGrids(const QuadGrid& source, const QuadGrid& target,
         }
         const std::uint32_t best = walk(seed, p, &d2);
         previous[i] = best;
+        lastMatched = i;
         *j = best;
         // The closest knot on the target's border stands for all the surface beyond it: no pair.
         return params.rejectBoundary && border[best] ? kInf : d2;

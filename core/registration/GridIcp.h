@@ -42,6 +42,8 @@ struct IcpParams {
     double rotationToleranceRad = 1e-9;
     double translationToleranceMm = 1e-7;
     double relativeStep = 0.05;
+    /// Also converged when a step is below coarseRelativeStep times the RMS residual and not less than half
+    /// the previous step (the iteration has stalled at the level where nearest-knot pairs flicker).
     /// Below this fraction of source points with an accepted pair the result is NoOverlap.
     double minFitness = 0.05;
     /// Grid variant: half width (knots) of the window searched around each grid seed, >= 1.
@@ -53,6 +55,11 @@ struct IcpParams {
     /// than 64 x coarseStride points) until that converges, then on all of them. Result fields refer
     /// to the full set whenever the full phase was reached.
     int coarseStride = 8;
+    /// Coarse to fine: the coarse phase ends when one step is below this fraction of the RMS residual
+    /// (same measure as relativeStep; >= relativeStep makes sense). The coarse subset only has to bring
+    /// the full set into the basin; on a sampled surface its steps flicker at a few % of the RMS (nearest
+    /// knots jump), so waiting there for relativeStep costs iterations and no accuracy.
+    double coarseRelativeStep = 0.25;
     /// Use every n-th valid source knot (>= 1); 1 = all.
     int sourceStride = 1;
 };
