@@ -11,8 +11,10 @@
 #include "ui/devices/DevicePanel.h"
 #include "ui/devices/ProfilePlotWidget.h"
 #include "ui/devices/StageControlsWidget.h"
+#include "ui/windows/MainWindow.h"
 
 #include <QFile>
+#include <QDockWidget>
 #include <QLabel>
 #include <QPushButton>
 #include <QSettings>
@@ -107,6 +109,25 @@ TEST_F(DevicePanelTest, JogByStepsMovesTheStageAndTheLabelShowsIt) {
     EXPECT_TRUE(panel->lastError().contains("X")) << panel->lastError().toStdString();
     EXPECT_TRUE(panel->lastError().contains("400")) << panel->lastError().toStdString();
     EXPECT_EQ(stage().positionLabel(0)->text(), "305.000 mm");
+}
+
+TEST_F(DevicePanelTest, HoldToJogMovesWhilePressedAndStopsOnRelease) {
+    connectAndWait();
+    auto* hold = stage().findChild<QPushButton*>("holdPlus_Y");
+    ASSERT_NE(hold, nullptr);
+    ASSERT_TRUE(test::waitUntil([&] { return hold->isEnabled(); }, kDeadlineMs));
+    QTest::mousePress(hold, Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return panel->stageStatus().axes[1].position > 5.0; }, kDeadlineMs));
+    QTest::mouseRelease(hold, Qt::LeftButton);
+    // A decelerating stop well before the soft limit (+400 mm); then the axis stands still.
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->stageStatus().axes[1].moving; }, kDeadlineMs));
+    const double stopped = panel->stageStatus().axes[1].position;
+    EXPECT_GT(stopped, 5.0);
+    EXPECT_LT(stopped, 400.0);
+    const std::uint64_t generation = panel->stageStatus().generation;
+    ASSERT_TRUE(test::waitUntil([&] { return panel->stageStatus().generation > generation + 2; }, kDeadlineMs));
+    EXPECT_DOUBLE_EQ(panel->stageStatus().axes[1].position, stopped);
+    EXPECT_TRUE(panel->lastError().isEmpty()) << panel->lastError().toStdString();
 }
 
 TEST_F(DevicePanelTest, HomeSetsHomedAndZero) {
@@ -240,6 +261,58 @@ TEST_F(DevicePanelTest, InvalidDeviceConfigurationShowsFileKeyAndReason) {
     EXPECT_TRUE(panel->lastError().contains("sensors")) << panel->lastError().toStdString();
     EXPECT_TRUE(panel->devices().empty());
     EXPECT_TRUE(panel->connectButton()->isEnabled());
+}
+
+// The panel and a scan share one device set: while the session scans, the panel is read-only
+// and takes no profiles; afterwards it is interactive again and restarts the sensor.
+TEST(DevicePanelSession, AScanOwnsTheDevicesAndHandsThemBack) {
+    app::SimulatedBackendParams p;
+    p.sensors = 1;
+    p.noiseMm = 0.0;
+    const app::CurrentDevices devices(app::DeviceSet::simulated(p));
+    QTemporaryDir root;
+    const QString dir = root.path();
+    ui::MainWindow window(
+        [devices, dir]() {
+            SessionParams sp;
+            sp.outputDir = (dir + "/session").toStdString();
+            ScanPlan plan = devices->defaultPlan();
+            plan.passes[0].endMm = plan.passes[0].startMm + 4.0;  // 9 lines: a short scan
+            return std::make_unique<ScanSession>(plan, devices->devices(), sp);
+        },
+        QStringLiteral("test devices"));
+    app::wireDevices(window, devices);
+    window.resize(1260, 960);
+    window.show();
+    ui::DevicePanel* panel = window.devicePanel();
+    auto* dock = qobject_cast<QDockWidget*>(panel->parentWidget());
+    ASSERT_NE(dock, nullptr);
+    dock->show();
+    dock->raise();
+    ASSERT_EQ(panel->devices().owner, devices.get());
+    panel->connectDevices();
+    ASSERT_TRUE(test::waitUntil([&] { return panel->sensorCount() == 1 && panel->sensorStatusLabel(0)->text().startsWith("running"); },
+                                kDeadlineMs));
+    ASSERT_TRUE(test::waitUntil([&] { return panel->stageControls()->jogButton(0, 1)->isEnabled(); }, kDeadlineMs));
+
+    window.controller()->start();
+    EXPECT_TRUE(panel->sessionOwnsDevices());
+    EXPECT_FALSE(panel->stageControls()->jogButton(0, 1)->isEnabled());
+    EXPECT_FALSE(panel->stageControls()->homeButton()->isEnabled());
+    EXPECT_FALSE(panel->connectButton()->isEnabled());
+    ASSERT_TRUE(test::waitUntil(
+        [&] {
+            const SessionState s = window.controller()->state();
+            return s == SessionState::Completed || s == SessionState::Faulted || s == SessionState::Aborted;
+        },
+        180000));
+    ASSERT_EQ(window.controller()->state(), SessionState::Completed)
+        << (window.controller()->transitions().empty() ? std::string() : window.controller()->transitions().back().reason);
+    EXPECT_FALSE(panel->sessionOwnsDevices());
+    EXPECT_TRUE(test::waitUntil([&] { return panel->stageControls()->jogButton(0, 1)->isEnabled(); }, kDeadlineMs));
+    EXPECT_TRUE(test::waitUntil([&] { return panel->sensorStatusLabel(0)->text().startsWith("running"); }, kDeadlineMs))
+        << panel->sensorStatusLabel(0)->text().toStdString();
+    ASSERT_FALSE(window.controller()->session()->meshes().empty());
 }
 
 }  // namespace
