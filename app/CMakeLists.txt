@@ -20,8 +20,34 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/sources.cmake)
 endif()
 list(TRANSFORM QS_CLI_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 
+# qs_exchange (exchange engineer): CAD exchange through OpenCASCADE -- STEP export and STEP/IGES
+# read-back of NURBS surfaces. OCCT is optional: without it (or with -DQS_WITH_OCCT=OFF) the library
+# still builds and its STEP functions throw "built without OpenCASCADE" (IGES is written by core).
+option(QS_WITH_OCCT "Use OpenCASCADE for STEP export when it is installed" ON)
+set(QS_EXCHANGE_SOURCES "")
+include(${CMAKE_CURRENT_SOURCE_DIR}/exchange/sources.cmake)
+list(TRANSFORM QS_EXCHANGE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+add_library(qs_exchange STATIC ${QS_EXCHANGE_SOURCES})
+target_include_directories(qs_exchange PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(qs_exchange PUBLIC qs_core PRIVATE qs_warnings)
+if(QS_WITH_OCCT)
+  # DataExchange's imported targets reference Visualization/ApplicationFramework ones (TKXCAF -> TKV3d...),
+  # so those components must be loaded too, although only TKSTEP/TKIGES and their deps are linked.
+  find_package(OpenCASCADE QUIET COMPONENTS FoundationClasses ModelingData ModelingAlgorithms Visualization
+                                            ApplicationFramework DataExchange)
+endif()
+if(QS_WITH_OCCT AND OpenCASCADE_FOUND)
+  target_include_directories(qs_exchange SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_link_libraries(qs_exchange PRIVATE TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKTopAlgo TKXSBase
+                                            TKSTEPBase TKSTEP TKIGES)
+  target_compile_definitions(qs_exchange PRIVATE QS_HAVE_OCCT=1)
+  message(STATUS "qs_exchange: OpenCASCADE ${OpenCASCADE_VERSION} found, STEP export enabled")
+else()
+  message(STATUS "qs_exchange: built without OpenCASCADE, STEP export disabled")
+endif()
+
 add_executable(quadscan-cli ${QS_CLI_SOURCES})
-target_link_libraries(quadscan-cli PRIVATE qs_core qs_warnings)
+target_link_libraries(quadscan-cli PRIVATE qs_core qs_exchange qs_warnings)
 if(QS_BUILD_HARDWARE)
   target_link_libraries(quadscan-cli PRIVATE qs_hardware qs_app_wiring)
   target_compile_definitions(quadscan-cli PRIVATE QS_HAVE_HARDWARE=1)

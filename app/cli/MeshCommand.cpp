@@ -103,6 +103,10 @@ int run(const std::vector<std::string>& args) {
             throw UsageError(input + " is a mesh PLY: gap filling, smoothing and --preprocess need the scan it was meshed from");
         meshMs = msSince(t1);
     } else {
+        if (in.hasCloud)
+            throw FormatError(input, "", std::string("a ") + in.formatName() + " (" + std::to_string(in.cloud.pointCount()) +
+                                             " points) is an unstructured cloud/mesh: it has no scanline or grid structure to "
+                                             "mesh into a regular quad grid (mesh reads scans: raw-scan/range-grid PLY, PCD, .qscan)");
         if (in.passes.empty()) throw FormatError(input, "", "the file holds no pass to mesh");
         if (a.has("pass")) {
             const int id = a.intOr("pass", 0, -1'000'000'000, 1'000'000'000);

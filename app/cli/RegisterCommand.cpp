@@ -23,16 +23,35 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// Any input `mesh` reads, as a grid (scans are meshed with default parameters, first pass).
-QuadGrid loadGrid(const std::string& path, const ReadOptions& ro) {
+/// Any input `mesh` reads, as a grid (scans are meshed with default parameters, first pass), or the
+/// points of an unstructured cloud/mesh (PLY, STL, OBJ, XYZ), which only --method kdtree can use.
+struct RegisterInput {
+    QuadGrid grid;
+    bool unstructured = false;
+    std::vector<Eigen::Vector3f> cloud;
+    std::string format;
+};
+
+RegisterInput loadInput(const std::string& path, const ReadOptions& ro) {
     LoadedInput in = loadAnyInput(path, ro);
-    if (in.hasMesh) return std::move(in.mesh.grid);
+    RegisterInput r;
+    r.format = in.formatName();
+    if (in.hasCloud) {
+        if (in.cloud.points.empty()) throw FormatError(path, "", "the " + r.format + " holds no point to register");
+        r.unstructured = true;
+        r.cloud = std::move(in.cloud.points);
+        return r;
+    }
+    if (in.hasMesh) {
+        r.grid = std::move(in.mesh.grid);
+        return r;
+    }
     if (in.passes.empty() || in.passes[0].lines.empty()) throw FormatError(path, "", "the file holds no scanline to register");
     MesherParams mp;
     mp.fillGapsMaxKnots = 0;
-    QuadGrid g = meshPass(in.passes[0], mp).grid;
-    if (g.validCount() == 0) throw FormatError(path, "", "the scan has no valid point to register");
-    return g;
+    r.grid = meshPass(in.passes[0], mp).grid;
+    if (r.grid.validCount() == 0) throw FormatError(path, "", "the scan has no valid point to register");
+    return r;
 }
 
 std::vector<Eigen::Vector3f> validPoints(const QuadGrid& g) {
@@ -60,12 +79,17 @@ int run(const std::vector<std::string>& args) {
     const Eigen::Isometry3d init = a.has("init") ? readRigidTransform(*a.value("init")) : Eigen::Isometry3d::Identity();
     const bool json = a.flag("json");
 
-    const QuadGrid source = loadGrid(srcPath, ro);
-    const QuadGrid target = loadGrid(tgtPath, ro);
+    const RegisterInput source = loadInput(srcPath, ro);
+    const RegisterInput target = loadInput(tgtPath, ro);
+    for (const RegisterInput* in : {&source, &target})
+        if (method == "grid" && in->unstructured)
+            throw UsageError((in == &source ? srcPath : tgtPath) + " is an unstructured " + in->format +
+                             " (no scan grid to search in): register it with --method kdtree");
     ProgressBar bar(!json);
+    const auto points = [](const RegisterInput& in) { return in.unstructured ? in.cloud : validPoints(in.grid); };
     const auto t0 = Clock::now();
-    const RegistrationResult r = method == "grid" ? registerGrids(source, target, init, p, &bar)
-                                                  : registerClouds(validPoints(source), validPoints(target), init, p, &bar);
+    const RegistrationResult r = method == "grid" ? registerGrids(source.grid, target.grid, init, p, &bar)
+                                                  : registerClouds(points(source), points(target), init, p, &bar);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     bar.finish();
     if (auto out = a.value("out")) writeRigidTransform(*out, r.transform);

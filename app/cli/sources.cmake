@@ -12,6 +12,8 @@ list(APPEND QS_CLI_SOURCES
   cli/FitCommand.cpp
   cli/CurvatureCommand.cpp
   cli/RegisterCommand.cpp
+  cli/ExportCommand.cpp
+  cli/ReportCommand.cpp
   cli/TransformFile.cpp
   cli/MergeCommand.cpp
 )

@@ -2,13 +2,17 @@
 
 #include "core/common/Error.h"
 #include "core/io/FileBytes.h"
+#include "core/io/ObjReader.h"
 #include "core/io/Pcd.h"
+#include "core/io/PlyCloud.h"
 #include "core/io/PlyHeader.h"
 #include "core/io/QscanFormat.h"
 #include "core/io/QscanReader.h"
 #include "core/io/RangeGridPly.h"
 #include "core/io/RawScanPly.h"
+#include "core/io/StlReader.h"
 #include "core/io/TextCursor.h"
+#include "core/io/XyzReader.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -60,6 +64,14 @@ std::string describePly(const PlyHeader& h) {
     return s.empty() ? "no elements" : s;
 }
 
+LoadedInput cloudInput(InputFormat format, CloudMesh cloud) {
+    LoadedInput in;
+    in.format = format;
+    in.hasCloud = true;
+    in.cloud = std::move(cloud);
+    return in;
+}
+
 }  // namespace
 
 const char* inputFormatName(InputFormat f) noexcept {
@@ -69,6 +81,10 @@ const char* inputFormatName(InputFormat f) noexcept {
         case InputFormat::Pcd: return "PCD";
         case InputFormat::Qscan: return "qscan";
         case InputFormat::MeshPly: return "mesh PLY";
+        case InputFormat::PlyCloud: return "PLY point cloud/mesh";
+        case InputFormat::Stl: return "STL";
+        case InputFormat::Obj: return "OBJ";
+        case InputFormat::Xyz: return "XYZ/CSV";
     }
     return "?";
 }
@@ -101,21 +117,27 @@ LoadedInput parseAnyInput(std::string_view bytes, const std::string& name, const
             in.passes.push_back(parseRangeGridPly(bytes, name, options));
             return in;
         }
-        throw FormatError(name, "header",
-                          "PLY with " + describePly(h) +
-                              " is none of QuadScan's PLY inputs: a raw-scan PLY needs element scanline, a Stanford "
-                              "range grid element range_grid, a mesh PLY \"comment quadscan mesh rows R cols C\" (a plain "
-                              "point-cloud PLY has no scanline structure to mesh)");
+        if (h.find("vertex") < 0)
+            throw FormatError(name, "header",
+                              "PLY with " + describePly(h) +
+                                  " is none of QuadScan's PLY inputs: a raw-scan PLY needs element scanline, a Stanford "
+                                  "range grid element range_grid, a mesh PLY \"comment quadscan mesh rows R cols C\", a "
+                                  "point cloud or triangle mesh element vertex with x y z");
+        return cloudInput(InputFormat::PlyCloud, parsePlyCloud(bytes, name));
     }
     if (isPcd(bytes)) {
         in.format = InputFormat::Pcd;
         in.passes.push_back(parsePcd(bytes, name, options));
         return in;
     }
+    if (looksLikeBinaryStl(bytes) || looksLikeAsciiStl(bytes)) return cloudInput(InputFormat::Stl, parseStl(bytes, name));
+    if (looksLikeObj(bytes)) return cloudInput(InputFormat::Obj, parseObj(bytes, name));
+    if (looksLikeXyz(bytes)) return cloudInput(InputFormat::Xyz, parseXyz(bytes, name));
     throw FormatError(name, "byte offset 0",
-                      bytes.empty() ? std::string("empty file: expected a raw-scan/range-grid/mesh PLY, PCD or .qscan")
+                      bytes.empty() ? std::string("empty file: expected a PLY, PCD, .qscan, STL, OBJ or XYZ/CSV file")
                                     : "unknown content starting with \"" + printable(bytes) +
-                                          "\": expected a raw-scan/range-grid/mesh PLY, a PCD or a .qscan journal");
+                                          "\": expected a PLY, a PCD, a .qscan journal, an STL, an OBJ or an XYZ/CSV "
+                                          "point cloud");
 }
 
 LoadedInput loadAnyInput(const std::string& path, const ReadOptions& options) {

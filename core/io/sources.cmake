@@ -1,18 +1,24 @@
 list(APPEND QS_CORE_SOURCES
   io/Crc32.cpp
   io/FileBytes.cpp
+  io/IgesWriter.cpp
   io/InputLoader.cpp
   io/Lzf.cpp
   io/MeshObj.cpp
   io/MeshPly.cpp
   io/MeshStl.cpp
+  io/ObjReader.cpp
   io/Pcd.cpp
   io/PlyBodyReader.cpp
+  io/PlyCloud.cpp
   io/PlyHeader.cpp
   io/QscanReader.cpp
   io/QscanWriter.cpp
   io/RangeGridPly.cpp
   io/RawScanPly.cpp
+  io/ScalarFieldPly.cpp
+  io/StlReader.cpp
   io/TextCursor.cpp
   io/TriangleMeshWriters.cpp
+  io/XyzReader.cpp
 )

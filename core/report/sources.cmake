@@ -1,3 +1,4 @@
 list(APPEND QS_CORE_SOURCES
   report/GapReport.cpp
+  report/HtmlReport.cpp
 )

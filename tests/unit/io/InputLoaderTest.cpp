@@ -70,9 +70,11 @@ TEST(InputLoader, DetectsEveryFormatByContentNotName) {
 }
 
 TEST(InputLoader, PlainPointCloudPlyAndUnknownContentGiveClearErrors) {
-    const std::string ciclop = dataPath("scans/ciclop_laser_plane_on_pattern.ply");
-    expectError([&] { (void)loadAnyInput(ciclop); },
-                {ciclop, "element vertex (5975 rows: x y z red green blue)", "element face (0 rows", "no scanline structure"});
+    // A plain point-cloud PLY is read by the exchange reader (core/io/PlyCloud.h), without scan structure.
+    const LoadedInput ciclop = loadAnyInput(dataPath("scans/ciclop_laser_plane_on_pattern.ply"));
+    EXPECT_EQ(ciclop.format, InputFormat::PlyCloud);
+    EXPECT_TRUE(ciclop.passes.empty());
+    EXPECT_EQ(ciclop.cloud.pointCount(), 5975u);
     const std::string junk = tempPath("junk.ply");
     writeFileBytes(junk, std::string("GIF89a\x01\x02", 8));
     expectError([&] { (void)loadAnyInput(junk); }, {junk, "byte offset 0", "unknown content starting with \"GIF89a\\x01\\x02\""});

@@ -1,0 +1,3 @@
+list(APPEND QS_EXCHANGE_SOURCES
+  exchange/OcctExport.cpp
+)
