@@ -14,6 +14,7 @@
 #include <QLabel>
 #include <QPointer>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QTabWidget>
 #include <QTimer>
 #include <QVBoxLayout>
@@ -48,7 +49,17 @@ DevicePanel::DevicePanel(SessionController* session, QWidget* parent)
     : QWidget(parent), m_choice(simulatedChoice()), m_openLane(std::make_unique<DeviceLane>()),
       m_stageLane(std::make_unique<DeviceLane>()) {
     m_clock.start();
-    auto* layout = new QVBoxLayout(this);
+    // Everything sits in a scroll area: the panel's minimum size stays small, so its dock does
+    // not widen the dock area it shares with the gap list.
+    auto* outer = new QVBoxLayout(this);
+    outer->setContentsMargins(0, 0, 0, 0);
+    auto* scroll = new QScrollArea(this);
+    scroll->setWidgetResizable(true);
+    scroll->setFrameShape(QFrame::NoFrame);
+    auto* content = new QWidget(scroll);
+    scroll->setWidget(content);
+    outer->addWidget(scroll);
+    auto* layout = new QVBoxLayout(content);
 
     auto* top = new QHBoxLayout();
     m_description = new QLabel(tr("no devices"), this);
