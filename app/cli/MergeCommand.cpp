@@ -14,6 +14,7 @@
 #include "core/registration/GridIcp.h"
 
 #include <chrono>
+#include <ctime>
 #include <iostream>
 
 namespace qs::cli {
@@ -34,7 +35,7 @@ std::vector<std::string> splitList(const std::string& text) {
 }
 
 int run(const std::vector<std::string>& args) {
-    const Args a(args, {"out", "transforms", "overlap", "normal-angle", "seam-gap"}, {"register", "ascii", "json"});
+    const Args a(args, {"out", "transforms", "overlap", "normal-angle", "seam-gap"}, {"register", "close-gaps", "ascii", "json"});
     const std::vector<std::string>& paths = a.positionals();
     if (paths.empty()) throw UsageError("merge needs at least one INPUT");
     const auto out = a.value("out");
@@ -44,6 +45,7 @@ int run(const std::vector<std::string>& args) {
     mp.overlapDistanceMm = a.doubleOr("overlap", mp.overlapDistanceMm, 1e-9, 1e9);
     mp.normalAngleDeg = a.doubleOr("normal-angle", mp.normalAngleDeg, 1e-6, 90.0);
     mp.seamMaxGapMm = a.doubleOr("seam-gap", mp.seamMaxGapMm, 1e-9, 1e9);
+    mp.closeGapsWithNurbs = a.flag("close-gaps");
     const bool json = a.flag("json");
 
     std::vector<Eigen::Isometry3d> poses(paths.size(), Eigen::Isometry3d::Identity());
@@ -85,8 +87,11 @@ int run(const std::vector<std::string>& args) {
     }
 
     const auto t0 = Clock::now();
+    const std::clock_t c0 = std::clock();
     const MergeResult m = mergeMeshes(inputs, mp, &bar);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    // CPU time as well: on a shared machine the wall time mostly measures the other processes.
+    const double cpuMs = 1000.0 * double(std::clock() - c0) / double(CLOCKS_PER_SEC);
     bar.finish();
     if (m.stop != MergeResult::Stop::Completed) {
         std::cerr << "merge: " << mergeStopName(m.stop) << "\n";
@@ -102,6 +107,8 @@ int run(const std::vector<std::string>& args) {
     scalars[2].type = VertexScalar::Type::UInt8;
     scalars[2].values.assign(m.synthetic.begin(), m.synthetic.end());
     writeTriangleMesh(m.mesh, *out, scalars, a.flag("ascii"));
+    for (std::size_t i = 0; i < m.parts.size(); ++i)
+        if (m.parts[i].gapFitFailed) std::cerr << "merge: " << paths[i] << ": gap closing skipped: " << m.parts[i].gapFitMessage << "\n";
 
     if (json) {
         Json parts = Json::array();
@@ -113,7 +120,8 @@ int run(const std::vector<std::string>& args) {
                                     {"overlap_fraction", Json(s.overlapFraction)},
                                     {"duplicates_removed", Json(s.duplicatesRemoved)},
                                     {"triangles_kept", Json(s.keptTriangles)},
-                                    {"flipped", Json(s.flipped)}});
+                                    {"flipped", Json(s.flipped)},
+                                    {"gap_knots_filled", Json(s.gapKnotsFilled)}});
         }
         Json j = Json::object();
         j.set("out", *out);
@@ -127,8 +135,12 @@ int run(const std::vector<std::string>& args) {
         j.set("seam_triangles", m.seamTriangles);
         j.set("boundary_edges", m.boundaryEdges);
         j.set("holes_left", m.holes);
+        std::size_t synthetic = 0;
+        for (std::uint8_t f : m.synthetic) synthetic += f;
+        j.set("synthetic_vertices", synthetic);
         j.set("stop_reason", mergeStopName(m.stop));
         j.set("time_ms", ms);
+        j.set("cpu_ms", cpuMs);
         std::cout << j.dump() << std::endl;
     } else {
         std::cerr << "merge: " << inputs.size() << " parts -> " << m.mesh.vertices.size() << " vertices, "
@@ -142,7 +154,7 @@ int run(const std::vector<std::string>& args) {
 
 QS_CLI_COMMAND("merge",
                "merge INPUT... --out MERGED.ply|.stl|.obj [--transforms T1.txt,T2.txt,...] [--register] [--overlap MM] "
-               "[--normal-angle DEG] [--seam-gap MM] [--ascii] [--json]",
+               "[--normal-angle DEG] [--seam-gap MM] [--close-gaps] [--ascii] [--json]",
                run);
 
 }  // namespace qs::cli

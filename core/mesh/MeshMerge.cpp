@@ -4,11 +4,13 @@
 #include "core/common/Format.h"
 #include "core/mesh/MeshBoundary.h"
 #include "core/mesh/TriangleHashGrid.h"
+#include "core/nurbs/LeastSquaresFit.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -41,6 +43,7 @@ void checkParams(const MergeParams& p) {
     if (!(p.overlapDistanceMm > 0.0) || !std::isfinite(p.overlapDistanceMm)) bad("overlapDistanceMm", p.overlapDistanceMm, "> 0");
     if (!(p.normalAngleDeg > 0.0 && p.normalAngleDeg <= 90.0)) bad("normalAngleDeg", p.normalAngleDeg, "in (0, 90]");
     if (!(p.seamMaxGapMm > 0.0) || !std::isfinite(p.seamMaxGapMm)) bad("seamMaxGapMm", p.seamMaxGapMm, "> 0");
+    if (p.maxGapKnots < 1) bad("maxGapKnots", p.maxGapKnots, ">= 1");
     if (p.weightWindowKnots < 0 || p.weightWindowKnots > 64) bad("weightWindowKnots", p.weightWindowKnots, "in [0, 64]");
     if (!(p.weightTieTolerance >= 0.0 && p.weightTieTolerance < 1.0)) bad("weightTieTolerance", p.weightTieTolerance, "in [0, 1)");
     if (!(p.maxScaleRatio == 0.0 || (p.maxScaleRatio > 1.0 && std::isfinite(p.maxScaleRatio))))
@@ -83,8 +86,7 @@ Eigen::Vector3d faceNormal(const std::vector<Eigen::Vector3f>& v, const Tri& t) 
     return (v[t[1]].cast<double>() - a).cross(v[t[2]].cast<double>() - a);
 }
 
-void preparePart(Part& part, const MergeInput& in, std::size_t i, const MergeParams& params) {
-    const QuadGrid& g = in.grid;
+void preparePart(Part& part, const QuadGrid& g, const Eigen::Isometry3d& pose, std::size_t i, const MergeParams& params) {
     part.grid = &g;
     // The shadowed-edge test needs the rows' laser origins; a grid read from a mesh file or a range
     // image has none (lineId -1), and the test against a made-up origin would cut healthy edges.
@@ -108,7 +110,7 @@ void preparePart(Part& part, const MergeInput& in, std::size_t i, const MergePar
         if (!p.allFinite())
             throw InvalidArgument("mergeMeshes: input " + std::to_string(i) + ": knot " + std::to_string(k) +
                                   " is valid but not finite");
-        const Eigen::Vector3d w = in.pose * p.cast<double>();
+        const Eigen::Vector3d w = pose * p.cast<double>();
         part.world[k] = w.cast<float>();
         part.box.extend(w);
     }
@@ -151,6 +153,52 @@ void checkUnits(const std::vector<Part>& parts, double maxRatio) {
     check([](const Part& p) { return p.box.diagonal().norm(); }, "bounding-box diagonal");
 }
 
+/// The part's grid with its small gaps evaluated on a least-squares surface where no other part
+/// measured the surface (nullopt when nothing was filled).
+std::optional<QuadGrid> closeGapsFromSurface(const std::vector<Part>& parts, std::size_t i, const Eigen::Isometry3d& pose,
+                                             const MergeParams& params, MergePartStats& stats) {
+    const QuadGrid& g = *parts[i].grid;
+    std::vector<std::size_t> gapSize;
+    for (std::size_t k = 0; k < g.knotCount(); ++k) {
+        const std::int32_t id = g.gapIds()[k];
+        if (id < 0 || g.validity()[k]) continue;
+        if (gapSize.size() <= std::size_t(id)) gapSize.resize(std::size_t(id) + 1, 0);
+        ++gapSize[std::size_t(id)];
+    }
+    bool any = false;
+    for (std::size_t n : gapSize) any = any || (n > 0 && n <= std::size_t(params.maxGapKnots));
+    if (!any) return std::nullopt;
+    SurfaceFit fit;
+    try {
+        fit = fitLeastSquares(g, LsqFitParams{});
+    } catch (const InvalidArgument& e) {
+        stats.gapFitFailed = true;
+        stats.gapFitMessage = e.what();
+        return std::nullopt;
+    }
+    QuadGrid out = g;
+    for (int r = 0; r < g.rows(); ++r)
+        for (int c = 0; c < g.cols(); ++c) {
+            const std::int32_t id = g.gapId(r, c);
+            if (id < 0 || g.valid(r, c) || gapSize[std::size_t(id)] > std::size_t(params.maxGapKnots)) continue;
+            const double u = fit.rowParams[std::size_t(r)], v = fit.colParams[std::size_t(c)];
+            // Not restricted to fit.spanValidAt: the smoothness term bridges spans without data, and
+            // the gap id already says the knot lies inside the scanned region.
+            SurfaceDerivatives d;
+            if (!fit.surface.evaluate(u, v, d, 0) || !d.valid || !d.p.allFinite()) continue;
+            const Eigen::Vector3d w = pose * d.p;
+            bool covered = false;
+            for (std::size_t j = 0; j < parts.size() && !covered; ++j)
+                covered = j != i && parts[j].box.exteriorDistance(w) <= params.overlapDistanceMm &&
+                          parts[j].index->closest(w, params.overlapDistanceMm).found;
+            if (covered) continue;
+            out.setKnot(r, c, d.p.cast<float>(), 0.0f);  // keeps its gap id: flagged synthetic
+            ++stats.gapKnotsFilled;
+        }
+    if (stats.gapKnotsFilled == 0) return std::nullopt;
+    return out;
+}
+
 /// Marks duplicates: knots of each part that another part measured better; returns the winding votes
 /// (sum of the signs of normal dot products) per ordered pair.
 std::vector<long long> findOverlaps(std::vector<Part>& parts, const MergeParams& params, ProgressSink* progress,
@@ -164,7 +212,7 @@ std::vector<long long> findOverlaps(std::vector<Part>& parts, const MergeParams&
             cancelled = true;
             return votes;
         }
-        reportProgress(progress, 0.1 + 0.7 * double(i) / double(np), "merging");
+        reportProgress(progress, 0.2 + 0.6 * double(i) / double(np), "merging");
         Part& a = parts[i];
         for (std::size_t k = 0; k < a.world.size(); ++k) {
             if (!a.used[k]) continue;
@@ -376,12 +424,30 @@ MergeResult mergeMeshes(const std::vector<MergeInput>& inputs, const MergeParams
     for (std::size_t i = 0; i < np; ++i) {
         if (isCancelled(progress)) return cancelledResult();
         reportProgress(progress, 0.1 * double(i) / double(np), "merging");
-        preparePart(parts[i], inputs[i], i, params);
+        preparePart(parts[i], inputs[i].grid, inputs[i].pose, i, params);
     }
     checkUnits(parts, params.maxScaleRatio);
-    for (Part& p : parts) {
+    auto buildIndex = [&](Part& p) {
         const double cell = 2.0 * std::max(params.overlapDistanceMm, p.medianEdgeMm);
         p.index = std::make_unique<TriangleHashGrid>(p.world, p.tris, cell);
+    };
+    for (Part& p : parts) buildIndex(p);
+    r.parts.resize(np);
+    std::vector<QuadGrid> filled(np);  // storage of the gap-closed grids (parts point into it)
+    if (params.closeGapsWithNurbs) {
+        // Coverage is judged against the other parts as measured (all decided before any is changed).
+        std::vector<std::optional<QuadGrid>> closed(np);
+        for (std::size_t i = 0; i < np; ++i) {
+            if (isCancelled(progress)) return cancelledResult();
+            reportProgress(progress, 0.1 + 0.1 * double(i) / double(np), "merging");
+            closed[i] = closeGapsFromSurface(parts, i, inputs[i].pose, params, r.parts[i]);
+        }
+        for (std::size_t i = 0; i < np; ++i) {
+            if (!closed[i]) continue;
+            filled[i] = std::move(*closed[i]);
+            preparePart(parts[i], filled[i], inputs[i].pose, i, params);
+            buildIndex(parts[i]);
+        }
     }
     bool cancelled = false;
     const std::vector<long long> votes = findOverlaps(parts, params, progress, cancelled);
@@ -390,7 +456,6 @@ MergeResult mergeMeshes(const std::vector<MergeInput>& inputs, const MergeParams
 
     // Kept triangles and their vertices.
     reportProgress(progress, 0.8, "merging");
-    r.parts.resize(np);
     for (std::size_t i = 0; i < np; ++i) {
         const Part& p = parts[i];
         MergePartStats& s = r.parts[i];

@@ -55,6 +55,14 @@ struct MergeParams {
     /// Parts whose median edge length or bounding-box diagonal differ by more than this factor (> 1)
     /// are taken to be in different units and rejected (InvalidArgument). 0 = no check. Default 100.
     double maxScaleRatio = 100.0;
+    /// Optional gap closing (the paper's future work): gaps of a part (invalid knots with gap id >= 0,
+    /// i.e. inside its scanned region) of at most maxGapKnots knots are evaluated on a least-squares
+    /// B-spline surface fitted to the part's grid (fitLeastSquares, weight 0 at the gap, default
+    /// LsqFitParams); each such knot whose surface point has no other part's surface within
+    /// overlapDistanceMm becomes a vertex with weight 0 and synthetic = 1. Off by default.
+    bool closeGapsWithNurbs = false;
+    /// Largest gap (knots, >= 1) closed with the surface. Default 2000.
+    int maxGapKnots = 2000;
     /// Triangulation of each part on its grid. The shadowed-edge test is skipped for a grid with a row
     /// of unknown laser geometry (GridRowInfo::lineId < 0: grids read from mesh files, range images).
     TriangulationParams triangulation{};
@@ -75,6 +83,11 @@ struct MergePartStats {
     double overlapFraction = 0.0;
     /// The part's winding was reversed to agree with part 0.
     bool flipped = false;
+    /// Knots filled from the NURBS surface (closeGapsWithNurbs), and whether the fit failed (then
+    /// nothing was filled; gapFitMessage says why).
+    std::size_t gapKnotsFilled = 0;
+    bool gapFitFailed = false;
+    std::string gapFitMessage;
 };
 
 struct MergeResult {

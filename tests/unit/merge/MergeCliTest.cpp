@@ -88,7 +88,9 @@ TEST(MergeCli, MergesTwoSensorsIntoOnePlyWithScalars) {
     EXPECT_GT(j.at("duplicates_removed").asInt(), 0);
     EXPECT_GT(j.at("seam_triangles").asInt(), 0);
     EXPECT_EQ(j.at("holes_left").asInt(), 0);
+    EXPECT_EQ(j.at("synthetic_vertices").asInt(), 0);
     EXPECT_GE(j.at("time_ms").asNumber(), 0.0);
+    EXPECT_GE(j.at("cpu_ms").asNumber(), 0.0);
     ASSERT_EQ(j.at("part_stats").size(), 2u);
     EXPECT_EQ(j.at("part_stats")[0].at("duplicates_removed").asInt(), 0);
     EXPECT_NEAR(j.at("part_stats")[1].at("overlap_fraction").asNumber(), 0.24, 0.03);

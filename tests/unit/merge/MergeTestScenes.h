@@ -32,8 +32,9 @@ inline SimSensorParams sideSensor(double xMm, int points) {
 
 /// The grid the mesher makes of one sensor's pass (world frame, mm).
 inline QuadGrid sensorGrid(const SyntheticSurface& surface, double xMm, int points = 256, int lines = 160,
-                           double stepMm = 0.5) {
+                           double stepMm = 0.5, const std::vector<PlantedHole>& holes = {}) {
     SimScanParams sp;
+    sp.holes = holes;
     sp.lines = lines;
     sp.stepMm = {0.0, stepMm, 0.0};
     return meshPass(simulateScan(surface, sideSensor(xMm, points), sp), MesherParams{}).grid;

@@ -220,6 +220,46 @@ TEST(MeshMerge, PosesBringPartsIntoTheCommonFrame) {
     EXPECT_EQ(apart.seamTriangles, 0u);
 }
 
+TEST(MeshMerge, ClosesUncoveredGapsWithTheNurbsSurface) {
+    // Sensor A's strip has two planted holes: one at x = -60 that only A sees, one at x = 0 inside the
+    // overlap, which sensor B covers. B has none.
+    const SyntheticSurface object = bumpyObject();
+    std::vector<PlantedHole> holes(2);
+    holes[0].centerMm = {-60.0, 40.0, object.heightAt(-60.0, 40.0)};
+    holes[0].radiusMm = 3.0;
+    holes[1].centerMm = {0.0, 30.0, object.heightAt(0.0, 30.0)};
+    holes[1].radiusMm = 3.0;
+    for (auto& h : holes) h.normal = {0.0, 0.0, 1.0};
+    const auto in = pair(sensorGrid(object, -kSensorXMm, 256, 160, 0.5, holes), sensorGrid(object, kSensorXMm));
+    const MergeResult plain = mergeMeshes(in, MergeParams{});
+    MergeParams p;
+    p.closeGapsWithNurbs = true;
+    const MergeResult closed = mergeMeshes(in, p);
+    ASSERT_FALSE(closed.parts[0].gapFitFailed) << closed.parts[0].gapFitMessage;
+    EXPECT_GT(closed.parts[0].gapKnotsFilled, 20u);
+    EXPECT_EQ(closed.parts[1].gapKnotsFilled, 0u);
+    // Without gap closing the hole at x = -60 stays open; with it, it is closed by synthetic vertices
+    // on the surface (the height field to 0.05 mm), all inside that hole: the covered one is left to B.
+    EXPECT_EQ(plain.holes, 1u);
+    EXPECT_EQ(closed.holes, 0u);
+    EXPECT_GT(countLayers(plain.mesh, -64.0, -56.0, 36.0, 44.0).zero, 0);
+    EXPECT_EQ(countLayers(closed.mesh, -64.0, -56.0, 36.0, 44.0).zero, 0);
+    EXPECT_EQ(countLayers(closed.mesh, -4.0, 4.0, 26.0, 34.0).zero, 0);
+    EXPECT_EQ(countLayers(closed.mesh, -4.0, 4.0, 26.0, 34.0).multiple, 0);
+    std::size_t synthetic = 0;
+    for (std::size_t v = 0; v < closed.mesh.vertices.size(); ++v) {
+        if (!closed.synthetic[v]) continue;
+        ++synthetic;
+        const Eigen::Vector3d q = closed.mesh.vertices[v].cast<double>();
+        EXPECT_LT(std::abs(q.z() - object.heightAt(q.x(), q.y())), 0.05) << q.transpose();
+        EXPECT_LT((q.head<2>() - holes[0].centerMm.head<2>()).norm(), 3.6) << q.transpose();
+        EXPECT_EQ(closed.weight[v], 0.0f);
+        EXPECT_EQ(closed.part[v], 0u);
+    }
+    EXPECT_EQ(synthetic, closed.parts[0].gapKnotsFilled);
+    for (std::uint8_t s : plain.synthetic) EXPECT_EQ(s, 0);
+}
+
 TEST(MeshMerge, MarksInterpolatedKnotsSynthetic) {
     QuadGrid g(3, 3);
     for (int r = 0; r < 3; ++r)
