@@ -164,6 +164,15 @@ void GapTracker::complete(QuadGrid& grid, std::int32_t root, ChangedRegion& chan
     ++changed.gapsCompleted;
 }
 
+void GapTracker::reserve(std::size_t runs, int cols) {
+    m_nodes.reserve(runs);
+    m_comps.reserve(runs);
+    // At most one run per two columns (runs are separated by valid knots).
+    const std::size_t perRow = std::size_t(std::max(cols, 0)) / 2 + 1;
+    m_prevRuns.reserve(perRow);
+    m_curRuns.reserve(perRow);
+}
+
 void GapTracker::finish() {
     if (m_finished) return;
     for (const std::int32_t run : m_prevRuns) {

@@ -33,6 +33,10 @@ public:
     void addRow(QuadGrid& grid, int row, ChangedRegion& changed);
     /// End of scan: open components touch the last row and are outside. Idempotent.
     void finish();
+    /// Reserves the run and component tables for `runs` runs of invalid knots (in total, over
+    /// all rows) and the per-row lists for `cols` columns, so that addRow() does not reallocate
+    /// before that many runs (streaming: no copy of the whole table in the middle of a push).
+    void reserve(std::size_t runs, int cols);
 
     /// Final gaps, in id order.
     const std::vector<Gap>& gaps() const noexcept { return m_gaps; }

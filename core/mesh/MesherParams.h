@@ -38,8 +38,9 @@ struct MesherParams {
     float filledKnotWeight = 0.5f;
     /// Smoothing after gap closing (iterations = 0: none).
     SmoothingParams smoothing;
-    /// Streaming: rows reserved up front so that push() never reallocates the grid before that
-    /// many rows (set it to the expected scan length for flat latency). 0 = grow on demand.
+    /// Streaming: rows reserved (and pre-touched) up front so that push() never reallocates nor
+    /// page-faults the grid before that many rows, with gap-tracker tables for 8 runs of invalid
+    /// knots per row (set it to the expected scan length for flat latency). 0 = grow on demand.
     int reserveRows = 0;
     /// Batch: build MeshResult::quads (faces over cells with 4 valid knots).
     bool buildQuads = true;

@@ -50,7 +50,12 @@ QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout, Q
     m_layout.validate();
     m_grid = std::move(storage);
     m_grid.reset(m_layout.cols);
-    if (params.reserveRows > 0) m_grid.reserveRows(params.reserveRows);
+    if (params.reserveRows > 0) {
+        m_grid.reserveRows(params.reserveRows);
+        // Gap tracker tables for 8 runs of invalid knots per row (a scan has a few: the
+        // borders, holes, occlusions), 480 bytes per row against the row's 21 bytes per knot.
+        m_gaps.reserve(std::size_t(params.reserveRows) * 8, m_layout.cols);
+    }
     if (m_layout.mode == ColumnLayout::Mode::Angular) {
         const int cols = m_layout.cols;
         const double step = cols > 1 ? (m_layout.thetaMaxRad - m_layout.thetaMinRad) / double(cols - 1) : 0.0;
