@@ -322,7 +322,7 @@ void PreviewView::renderNow() {
         if (streaming) {
             more |= layer->refine(2) > 0;
         } else {
-            while (layer->refine(1) == 1) {
+            while (layer->refine(1) > 0) {
                 if (timer.elapsed() > kFrameIntervalMs) {
                     more = true;
                     break;

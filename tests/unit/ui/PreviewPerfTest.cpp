@@ -57,6 +57,24 @@ TEST(PreviewPerf, OnlyTheBandsOfTheChangedRowsAreUploaded) {
     EXPECT_EQ(layer->drawnKnots(), layer->grid().knotCount() + std::size_t(layer->chunkCount() - 1) * std::size_t(layer->grid().cols()));
 }
 
+TEST(PreviewPerf, SnapshotsBetweenTwoFramesCoalesceIntoOneRender) {
+    const auto snapshots = test::simulatedSnapshots(16);
+    ui::PreviewView view;
+    view.resize(640, 480);
+    view.show();
+    ASSERT_TRUE(test::waitUntil([&] { return view.isVisible(); }, 5000));
+    view.renderNow();
+    const std::size_t frames = view.frameStats().frames;
+    // Snapshots arriving faster than frames: applying them renders nothing by itself...
+    for (const auto& s : snapshots) view.applySnapshot(*s);
+    EXPECT_EQ(view.frameStats().frames, frames);
+    EXPECT_EQ(view.frameStats().snapshots, snapshots.size());
+    // ...and the event loop then renders them all in one frame (the next one is at least
+    // kFrameIntervalMs later, longer than one event-loop slice of waitUntil).
+    ASSERT_TRUE(test::waitUntil([&] { return view.frameStats().frames > frames; }, 10000));
+    EXPECT_EQ(view.frameStats().frames, frames + 1);
+}
+
 TEST(PreviewLodRule, BudgetFollowsThePixelCount) {
     // Idle: one knot per pixel; streaming: one per 8 x 8 pixels.
     EXPECT_EQ(ui::previewKnotBudget(1280, 1024, false), 1310720u);
