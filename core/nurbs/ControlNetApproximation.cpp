@@ -28,17 +28,23 @@ SurfaceFit approximateControlNet(const QuadGrid& grid, const ControlNetParams& p
     fit.gridRows = rows;
     fit.gridCols = cols;
     const std::size_t n = grid.knotCount();
-    std::vector<Eigen::Vector3d> poles(n);
-    std::vector<double> weights(n);
-    fit.knotMask.assign(n, 0);
+    // reserve + push_back: each array is written once (value-initialising 2 M poles first was a
+    // second pass over 72 MB).
+    std::vector<Eigen::Vector3d> poles;
+    std::vector<double> weights;
+    poles.reserve(n);
+    weights.reserve(n);
+    fit.knotMask.clear();
+    fit.knotMask.reserve(n);
     const auto& pos = grid.positions();
     const auto& w = grid.weights();
     const auto& valid = grid.validity();
     for (std::size_t i = 0; i < n; ++i) {
-        const bool ok = valid[i] && pos[i].allFinite() && std::isfinite(w[i]) && (!params.useKnotWeights || w[i] > 0.0f);
-        poles[i] = pos[i].allFinite() ? Eigen::Vector3d(pos[i].cast<double>()) : Eigen::Vector3d::Zero();
-        weights[i] = ok ? (params.useKnotWeights ? double(std::min(w[i], 1.0f)) : 1.0) : 0.0;
-        fit.knotMask[i] = ok ? 1 : 0;
+        const bool finite = pos[i].allFinite();
+        const bool ok = valid[i] && finite && std::isfinite(w[i]) && (!params.useKnotWeights || w[i] > 0.0f);
+        poles.push_back(finite ? Eigen::Vector3d(pos[i].cast<double>()) : Eigen::Vector3d::Zero());
+        weights.push_back(ok ? (params.useKnotWeights ? double(std::min(w[i], 1.0f)) : 1.0) : 0.0);
+        fit.knotMask.push_back(ok ? 1 : 0);
     }
     fit.surface = NurbsSurface(std::move(ku), std::move(kv), std::move(poles), std::move(weights));
     fit.rowParams.resize(std::size_t(rows));
