@@ -4,6 +4,7 @@
 #include "app/gui/DeviceWiring.h"
 #include "app/wiring/SimulatedBackend.h"
 #include "ui/windows/MainWindow.h"
+#include "ui/windows/SessionFileActions.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -57,20 +58,32 @@ int main(int argc, char** argv) {
                                        : QDir(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation))
                                              .filePath(QStringLiteral("sessions"));
     const qs::app::CurrentDevices b(backend);  // follows the Devices panel's choice
-    auto factory = [b, sessionRoot]() {
+    // A new scan gets a fresh directory and the edited plan (or the default); a recovery reopens
+    // the interrupted directory with the plan recorded in its journal.
+    auto factory = [b, sessionRoot](const qs::ui::SessionRequest& request) {
         qs::SessionParams params;
+        if (!request.resumeDir.empty()) {
+            params.outputDir = request.resumeDir;
+            params.resume = true;
+            return std::make_unique<qs::ScanSession>(qs::readSessionPlan(request.resumeDir), b->devices(), params);
+        }
         const QString dir = QDir(sessionRoot).filePath(QDateTime::currentDateTimeUtc().toString(QStringLiteral("yyyyMMdd-HHmmss-zzz")));
         QDir().mkpath(dir);
         params.outputDir = dir.toStdString();
-        return std::make_unique<qs::ScanSession>(b->defaultPlan(), b->devices(), params);
+        return std::make_unique<qs::ScanSession>(request.plan ? *request.plan : b->defaultPlan(), b->devices(), params);
     };
     const QString description = QStringLiteral("simulated devices: %1").arg(QString::fromStdString(b->objectDescription()));
     int code = 0;
     {
-        qs::ui::MainWindow window(factory, description);
+        qs::ui::MainWindow window(qs::ui::SessionRequestFactory(factory), description);
+        window.setDefaultPlan(b->defaultPlan());
         window.resize(1260, 960);
         window.show();
         qs::app::wireDevices(window, b);
+        if (!isDemo) {
+            window.restoreViewSettings();
+            window.sessionActions()->offerRecovery();
+        }
         std::unique_ptr<qs::app::DemoRunner> runner;
         if (isDemo) {
             runner = std::make_unique<qs::app::DemoRunner>(window, cli.value(shots), QString::fromStdString(b->objectDescription()),

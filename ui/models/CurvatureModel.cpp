@@ -50,9 +50,20 @@ std::shared_ptr<const CurvatureModel> CurvatureModel::compute(QuadGrid grid, con
     std::shared_ptr<CurvatureModel> m(new CurvatureModel);
     m->m_grid = std::move(grid);
     m->m_meshField = meshCurvature(m->m_grid, params.mesh, progress);
+    if (isCancelled(progress)) {
+        m->m_cancelled = true;
+        m->m_surfaceMessage = "cancelled";
+        return m;
+    }
     if (params.fitSurface) {
         try {
             m->m_fit = std::make_unique<SurfaceFit>(fitLeastSquares(m->m_grid, params.fit, progress));
+            if (m->m_fit->stop == FitStop::Cancelled || isCancelled(progress)) {
+                m->m_fit.reset();
+                m->m_cancelled = true;
+                m->m_surfaceMessage = "cancelled";
+                return m;
+            }
             m->m_surfaceField = surfaceCurvatureAtKnots(*m->m_fit);
             m->m_projector = std::make_unique<SurfaceProjector>(m->m_fit->surface);
             m->m_surfaceMessage = m->m_fit->message;
@@ -110,6 +121,33 @@ std::vector<int> CurvatureModel::histogram(CurvatureQuantity q, CurvatureSource 
         ++h[std::size_t(b)];
     }
     return h;
+}
+
+DirectionGlyphs CurvatureModel::directionGlyphs(CurvatureSource source, int stride, int maxPerSide) const {
+    const CurvatureField& f = field(source);
+    DirectionGlyphs g;
+    if (f.rows <= 0 || f.cols <= 0 || f.dir1.size() != f.size() || f.dir2.size() != f.size()) return g;
+    if (stride <= 0) stride = std::max(1, (std::max(f.rows, f.cols) + std::max(maxPerSide, 1) - 1) / std::max(maxPerSide, 1));
+    double spacingSum = 0.0;
+    std::size_t spacingCount = 0;
+    for (int r = 0; r < f.rows; r += stride) {
+        for (int c = 0; c < f.cols; c += stride) {
+            const std::size_t i = f.index(r, c);
+            if (!f.valid[i] || !f.dir1[i].allFinite() || !f.dir2[i].allFinite() || f.dir1[i].squaredNorm() < 0.25f) continue;
+            g.points.push_back(f.point[i].cast<double>());
+            g.dir1.push_back(f.dir1[i].cast<double>().normalized());
+            g.dir2.push_back(f.dir2[i].cast<double>().normalized());
+            g.normals.push_back(f.normal[i].cast<double>());
+            g.k1.push_back(f.k1[i]);
+            g.k2.push_back(f.k2[i]);
+            if (c + stride < f.cols && f.valid[f.index(r, c + stride)]) {
+                spacingSum += double((f.point[f.index(r, c + stride)] - f.point[i]).norm());
+                ++spacingCount;
+            }
+        }
+    }
+    g.lengthMm = spacingCount ? 0.8 * spacingSum / double(spacingCount) : 1.0;
+    return g;
 }
 
 ProbeSample CurvatureModel::probe(const Eigen::Vector3d& pick) const {

@@ -47,6 +47,15 @@ struct ProbeSample {
     double u = 0, v = 0;    ///< surface parameters (surface source) or row, column (mesh source)
 };
 
+/// Principal-direction glyphs: a subsampled set of valid knots with their unit principal
+/// directions (dir1 along k1, dir2 along k2, k1 >= k2) and normals, and a segment length that
+/// fits the sampling (about 0.8 of the distance between sampled knots).
+struct DirectionGlyphs {
+    std::vector<Eigen::Vector3d> points, dir1, dir2, normals;
+    std::vector<double> k1, k2;
+    double lengthMm = 0.0;
+};
+
 /// CSV with a header: index,source,x,y,z,nx,ny,nz,K,H,k1,k2,distance_mm,u,v (mm, 1/mm, 1/mm^2).
 std::string probesToCsv(const std::vector<ProbeSample>& probes);
 
@@ -60,6 +69,8 @@ public:
 
     /// Computes everything for `grid` (a copy is kept). Throws InvalidArgument when the grid has
     /// no valid knot; a failed surface fit leaves hasSurface() false and says why in surfaceMessage().
+    /// Cancel (progress->cancelled()) is polled between the stages and by the fit between its
+    /// refinement rounds; a cancelled model has cancelled() true and no surface.
     static std::shared_ptr<const CurvatureModel> compute(QuadGrid grid, const Params& params,
                                                          ProgressSink* progress = nullptr);
     ~CurvatureModel();
@@ -68,6 +79,7 @@ public:
     bool hasSurface() const noexcept { return m_fit != nullptr; }
     const SurfaceFit* surfaceFit() const noexcept { return m_fit.get(); }
     const std::string& surfaceMessage() const noexcept { return m_surfaceMessage; }
+    bool cancelled() const noexcept { return m_cancelled; }
     /// Field of a source (Surface falls back to Mesh without a surface).
     const CurvatureField& field(CurvatureSource source) const noexcept;
 
@@ -79,6 +91,10 @@ public:
     /// Counts of valid values in `bins` equal bins over [lo, hi]; values outside go to the end bins.
     std::vector<int> histogram(CurvatureQuantity q, CurvatureSource source, double lo, double hi, int bins) const;
 
+    /// Glyphs at every `stride`-th knot in both grid directions (stride 0: chosen so that at most
+    /// about maxPerSide knots per side are used), valid knots with finite directions only.
+    DirectionGlyphs directionGlyphs(CurvatureSource source, int stride = 0, int maxPerSide = 32) const;
+
     /// Probes at a point picked on the mesh (mm). Invalid when nothing is defined near it.
     ProbeSample probe(const Eigen::Vector3d& pickMm) const;
 
@@ -89,6 +105,7 @@ private:
     std::unique_ptr<SurfaceFit> m_fit;
     std::unique_ptr<SurfaceProjector> m_projector;
     std::string m_surfaceMessage;
+    bool m_cancelled = false;
 };
 
 }  // namespace ui

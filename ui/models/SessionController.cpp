@@ -22,6 +22,9 @@ struct SessionController::Running {
 };
 
 SessionController::SessionController(SessionFactory factory, QObject* parent)
+    : SessionController(SessionRequestFactory([f = std::move(factory)](const SessionRequest&) { return f(); }), parent) {}
+
+SessionController::SessionController(SessionRequestFactory factory, QObject* parent)
     : QObject(parent), m_factory(std::move(factory)) {}
 
 SessionController::~SessionController() {
@@ -34,13 +37,13 @@ SessionController::~SessionController() {
 bool SessionController::hasSession() const noexcept { return m_running && m_running->session; }
 ScanSession* SessionController::session() const noexcept { return hasSession() ? m_running->session.get() : nullptr; }
 
-void SessionController::start() {
+bool SessionController::open(const SessionRequest& request, const QString& what) {
     if (hasSession()) {
         const SessionState s = m_state;
         if (s == SessionState::Connecting || s == SessionState::Homing || s == SessionState::Scanning ||
             s == SessionState::Paused) {
             emit errorOccurred(tr("A scan is already running; stop it first."));
-            return;
+            return false;
         }
         retire();
     }
@@ -48,12 +51,12 @@ void SessionController::start() {
     running->lane.setMaxThreadCount(1);
     running->adapter = std::make_unique<SessionObserverAdapter>();
     try {
-        running->session = m_factory();
+        running->session = m_factory(request);
         if (!running->session) throw std::runtime_error("the session factory returned no session");
         running->session->addObserver(running->adapter.get());
     } catch (const std::exception& e) {
-        emit errorOccurred(tr("Cannot start the scan: %1").arg(QString::fromStdString(e.what())));
-        return;
+        emit errorOccurred(tr("%1: %2").arg(what, QString::fromStdString(e.what())));
+        return false;
     }
     SessionObserverAdapter* a = running->adapter.get();
     connect(a, &SessionObserverAdapter::stateChanged, this, [this](const SessionTransition& t) {
@@ -61,16 +64,42 @@ void SessionController::start() {
         m_transitions.push_back(t);
         const QString reason = QString::fromStdString(t.reason);
         emit stateChanged(t.to, reason);
-        if (t.to == SessionState::Completed || t.to == SessionState::Aborted || t.to == SessionState::Faulted)
+        if (t.to == SessionState::Completed || t.to == SessionState::Aborted || t.to == SessionState::Faulted) {
+            m_rescanPass = -1;
             emit sessionFinished(t.to, reason);
+        }
     });
     connect(a, &SessionObserverAdapter::progressChanged, this, &SessionController::progressChanged);
     connect(a, &SessionObserverAdapter::snapshotReady, this, &SessionController::snapshotReceived);
     m_running = running;
     m_state = SessionState::Idle;
+    m_rescanPass = -1;
     m_transitions.clear();
     emit sessionStarted();
+    return true;
+}
+
+void SessionController::start() {
+    if (m_recoveredPending && hasSession() && m_state == SessionState::Idle) {
+        m_recoveredPending = false;
+        runOnLane([](ScanSession& s) { s.start(); }, "continue");
+        return;
+    }
+    m_recoveredPending = false;
+    SessionRequest request;
+    request.plan = m_plan;
+    if (!open(request, tr("Cannot start the scan"))) return;
     runOnLane([](ScanSession& s) { s.start(); }, "start");
+}
+
+bool SessionController::recover(const QString& dir) {
+    SessionRequest request;
+    request.resumeDir = dir.toStdString();
+    m_recoveredPending = false;
+    if (!open(request, tr("Cannot recover the session in %1").arg(dir))) return false;
+    m_recoveredPending = true;
+    emit recovered(m_running->session->recoveredScanlines());
+    return true;
 }
 
 void SessionController::runOnLane(std::function<void(ScanSession&)> command, const char* what) {
@@ -94,6 +123,14 @@ void SessionController::pause() { runOnLane([](ScanSession& s) { s.pause(); }, "
 void SessionController::resume() { runOnLane([](ScanSession& s) { s.resume(); }, "resume"); }
 void SessionController::stop() { runOnLane([](ScanSession& s) { s.stop(); }, "stop"); }
 void SessionController::rescanPass(int pass) {
+    if (!hasSession()) return;
+    const int passes = int(m_running->session->plan().passes.size());
+    if (pass < 0 || pass >= passes) {
+        emit errorOccurred(tr("Rescan: pass %1 does not exist (the plan has %2)").arg(pass).arg(passes));
+        return;
+    }
+    m_rescanPass = pass;
+    emit rescanStarted(pass);
     runOnLane([pass](ScanSession& s) { s.rescanPass(pass); }, "rescan");
 }
 

@@ -14,6 +14,8 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace qs::ui {
@@ -22,10 +24,22 @@ namespace qs::ui {
 /// the controller reports it through errorOccurred.
 using SessionFactory = std::function<std::unique_ptr<ScanSession>()>;
 
+/// What the operator asked for: a new scan with `plan` (nullopt: the devices' default plan), or
+/// the recovery of the interrupted session in `resumeDir` (then the factory opens it with
+/// SessionParams::resume and the plan recorded in its journal, readSessionPlan).
+struct SessionRequest {
+    std::optional<ScanPlan> plan;
+    std::string resumeDir;
+};
+/// A factory that honours the request (the app's). Same error contract as SessionFactory.
+using SessionRequestFactory = std::function<std::unique_ptr<ScanSession>(const SessionRequest&)>;
+
 class SessionController : public QObject {
     Q_OBJECT
 public:
+    /// A factory without a request always gets the default plan (tests, simple set-ups).
     explicit SessionController(SessionFactory factory, QObject* parent = nullptr);
+    explicit SessionController(SessionRequestFactory factory, QObject* parent = nullptr);
     /// Stops a running session and waits for the workers (at exit).
     ~SessionController() override;
 
@@ -37,9 +51,22 @@ public:
     /// Transitions of the current session received so far, oldest first.
     const std::vector<SessionTransition>& transitions() const noexcept { return m_transitions; }
 
+    /// The plan the next start() uses (nullopt: the factory's default).
+    void setPlan(std::optional<ScanPlan> plan) { m_plan = std::move(plan); }
+    const std::optional<ScanPlan>& plan() const noexcept { return m_plan; }
+    /// The pass being rescanned (-1 when none) since the last rescanPass, until the session ends.
+    int rescanningPass() const noexcept { return m_rescanPass; }
+    /// true after recover() until start() continues the recovered session.
+    bool recoveredPending() const noexcept { return m_recoveredPending; }
+
 public slots:
-    /// Starts a new session (the previous one, if finished, is torn down on a worker).
+    /// Starts a new session (the previous one, if finished, is torn down on a worker); after
+    /// recover(), continues the recovered session instead.
     void start();
+    /// Opens the interrupted session in `dir` (journal replayed, recovered scanlines meshed)
+    /// without moving anything; sessionStarted + recovered follow; start() continues the scan.
+    /// Returns false (and emits errorOccurred) when the factory refuses it.
+    bool recover(const QString& dir);
     void pause();
     void resume();
     void stop();
@@ -51,6 +78,10 @@ public slots:
 signals:
     /// A new session was created (the views clear themselves).
     void sessionStarted();
+    /// recover() opened a session: the views show its meshes (ScanSession::meshes()).
+    void recovered(std::size_t scanlines);
+    /// rescanPass(pass) was queued: the views drop the pass's old meshes.
+    void rescanStarted(int pass);
     void stateChanged(qs::SessionState state, const QString& reason);
     void progressChanged(const qs::SessionProgress& progress);
     void snapshotReceived(const qs::SessionSnapshotPtr& snapshot);
@@ -62,8 +93,12 @@ private:
     struct Running;
     void runOnLane(std::function<void(ScanSession&)> command, const char* what);
     void retire();
+    bool open(const SessionRequest& request, const QString& what);
 
-    SessionFactory m_factory;
+    SessionRequestFactory m_factory;
+    std::optional<ScanPlan> m_plan;
+    int m_rescanPass = -1;
+    bool m_recoveredPending = false;
     std::shared_ptr<Running> m_running;
     std::vector<std::shared_ptr<Running>> m_retiring;
     SessionState m_state = SessionState::Idle;

@@ -2,6 +2,7 @@
 
 #include "ui/views/CurvatureView.h"
 #include "ui/widgets/HistogramWidget.h"
+#include "ui/widgets/TaskProgressDialog.h"
 
 #include <QCheckBox>
 #include <QComboBox>
@@ -9,14 +10,13 @@
 #include <QFile>
 #include <QFileDialog>
 #include <QFormLayout>
-#include <QFutureWatcher>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QPushButton>
 #include <QTableWidget>
 #include <QVBoxLayout>
-#include <QtConcurrent/QtConcurrentRun>
+#include <QPointer>
 
 #include <cmath>
 
@@ -63,6 +63,10 @@ void CurvatureInspector::buildPanel() {
     m_clamp = new QCheckBox(tr("Clamp values outside the range"), panel);
     m_clamp->setChecked(true);
     m_clamp->setToolTip(tr("Off: values outside the range are drawn grey"));
+    m_directions = new QCheckBox(tr("Principal &directions"), panel);
+    m_directions->setObjectName(QStringLiteral("principalDirections"));
+    m_directions->setToolTip(tr("Short segments along the principal directions at a subsample of the knots: "
+                                "white along k1 (larger curvature), magenta along k2"));
     auto* autoButton = new QPushButton(tr("&Auto range"), panel);
     autoButton->setToolTip(tr("2 % to 98 % quantiles of the shown values"));
     form->addRow(tr("Mesh"), m_mesh);
@@ -73,6 +77,7 @@ void CurvatureInspector::buildPanel() {
     v->addLayout(form);
     v->addWidget(m_symmetric);
     v->addWidget(m_clamp);
+    v->addWidget(m_directions);
     v->addWidget(autoButton);
     m_histogram = new HistogramWidget(panel);
     v->addWidget(m_histogram);
@@ -107,6 +112,18 @@ void CurvatureInspector::buildPanel() {
     connect(m_min, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this] { if (!m_updating) refresh(); });
     connect(m_max, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this] { if (!m_updating) refresh(); });
     connect(m_clamp, &QCheckBox::toggled, this, [this] { if (!m_updating) refresh(); });
+    connect(m_directions, &QCheckBox::toggled, this, [this] {
+        if (m_updating) return;
+        updateGlyphs();
+        m_view->renderNow();
+    });
+    m_mesh->setToolTip(tr("Mesh (pass / sensor) to inspect"));
+    m_quantity->setToolTip(tr("Curvature quantity shown: Gaussian K, mean H, principal k1 >= k2, shape index, curvedness"));
+    m_symmetric->setToolTip(tr("Make the range symmetric about zero (|min| = |max|)"));
+    m_histogram->setToolTip(tr("Distribution of the shown values over the colour range"));
+    m_probeTable->setToolTip(tr("Probed points: coordinates (mm), K, H, k1, k2 and whether read on the surface or the mesh"));
+    exportButton->setToolTip(tr("Save the probed points as CSV"));
+    clearButton->setToolTip(tr("Remove every probed point"));
     connect(autoButton, &QPushButton::clicked, this, &CurvatureInspector::autoRange);
     connect(m_probeButton, &QPushButton::toggled, m_view, &CurvatureView::setProbeMode);
     connect(clearButton, &QPushButton::clicked, this, [this] {
@@ -150,6 +167,10 @@ void CurvatureInspector::setGrid(QuadGrid grid, const QString& label) {
 
 void CurvatureInspector::clear() {
     ++m_generation;
+    if (m_task) m_task->cancelTask();
+    m_task = nullptr;
+    m_computing = false;
+    m_glyphs = {};
     m_meshes.clear();
     m_model.reset();
     m_updating = true;
@@ -164,33 +185,50 @@ void CurvatureInspector::clear() {
 void CurvatureInspector::compute(int meshIndex) {
     if (meshIndex < 0 || meshIndex >= int(m_meshes.size())) return;
     const int generation = ++m_generation;
+    if (m_task) m_task->cancelTask();  // its result is dropped (older generation)
     m_computing = true;
     m_status->setText(tr("Computing curvature and fitting the surface..."));
     QuadGrid grid = m_meshes[std::size_t(meshIndex)].grid;
-    auto* watcher = new QFutureWatcher<std::shared_ptr<const CurvatureModel>>(this);
-    connect(watcher, &QFutureWatcherBase::finished, this, [this, watcher, generation] {
-        watcher->deleteLater();
-        if (generation != m_generation) return;  // a newer request replaced this one
-        m_computing = false;
-        m_model = watcher->result();
-        if (m_model) {
-            m_view->setGrid(m_model->grid());
-            m_status->setText(QString::fromStdString(m_model->surfaceMessage()));
-            autoRange();
-        } else {
-            m_status->setText(tr("Curvature failed: the mesh has no usable knots"));
-        }
-        emit modelReady();
-    });
-    watcher->setFuture(QtConcurrent::run([grid = std::move(grid)]() mutable -> std::shared_ptr<const CurvatureModel> {
-        try {
+    auto result = std::make_shared<std::shared_ptr<const CurvatureModel>>();
+    QPointer<CurvatureInspector> self(this);
+    m_task = TaskProgressDialog::run(
+        window(), tr("Computing curvature and fitting the surface..."),
+        [grid = std::move(grid), result](ProgressSink& sink) mutable {
             CurvatureModel::Params params;
             params.mesh.threads = 0;
-            return CurvatureModel::compute(std::move(grid), params);
-        } catch (const std::exception&) {
-            return nullptr;
-        }
-    }));
+            *result = CurvatureModel::compute(std::move(grid), params, &sink);
+        },
+        [self, generation, result](TaskProgressDialog::Outcome outcome, const QString& error) {
+            if (!self || generation != self->m_generation) return;  // a newer request replaced this one
+            self->m_task = nullptr;
+            self->m_computing = false;
+            if (outcome == TaskProgressDialog::Outcome::Cancelled) {
+                self->m_status->setText(tr("Curvature computation cancelled"));
+                emit self->computeCancelled();
+                return;
+            }
+            self->m_model = outcome == TaskProgressDialog::Outcome::Finished ? *result : nullptr;
+            if (self->m_model) {
+                self->m_view->setGrid(self->m_model->grid());
+                self->m_status->setText(QString::fromStdString(self->m_model->surfaceMessage()));
+                self->autoRange();
+            } else {
+                self->m_status->setText(tr("Curvature failed: %1").arg(error));
+            }
+            emit self->modelReady();
+        });
+}
+
+void CurvatureInspector::cancelCompute() {
+    if (m_task) m_task->cancelTask();
+}
+
+void CurvatureInspector::setDirectionsVisible(bool on) { m_directions->setChecked(on); }
+bool CurvatureInspector::directionsVisible() const { return m_directions->isChecked(); }
+
+void CurvatureInspector::updateGlyphs() {
+    m_glyphs = m_model && m_directions->isChecked() ? m_model->directionGlyphs(source()) : DirectionGlyphs{};
+    m_view->setDirectionGlyphs(m_glyphs.points, m_glyphs.dir1, m_glyphs.dir2, m_glyphs.normals, m_glyphs.lengthMm);
 }
 
 CurvatureQuantity CurvatureInspector::quantity() const { return CurvatureQuantity(m_quantity->currentData().toInt()); }
@@ -199,6 +237,8 @@ std::pair<double, double> CurvatureInspector::range() const { return {m_min->val
 
 void CurvatureInspector::setQuantity(CurvatureQuantity q) { m_quantity->setCurrentIndex(m_quantity->findData(int(q))); }
 void CurvatureInspector::setSource(CurvatureSource s) { m_source->setCurrentIndex(m_source->findData(int(s))); }
+bool CurvatureInspector::clampEnabled() const { return m_clamp->isChecked(); }
+bool CurvatureInspector::symmetricEnabled() const { return m_symmetric->isChecked(); }
 void CurvatureInspector::setClamp(bool on) { m_clamp->setChecked(on); }
 void CurvatureInspector::setSymmetric(bool on) { m_symmetric->setChecked(on); }
 
@@ -231,6 +271,7 @@ void CurvatureInspector::refresh() {
     const QString title = QString::fromLatin1(curvatureQuantityName(q)) + (unit.isEmpty() ? QString() : QStringLiteral(" [%1]").arg(unit));
     m_view->setValues(m_model->values(q, source()), lo, hi, m_clamp->isChecked(), title);
     m_histogram->setHistogram(m_model->histogram(q, source(), lo, hi, 40), lo, hi, unit);
+    updateGlyphs();
     m_view->renderNow();
 }
 

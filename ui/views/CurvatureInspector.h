@@ -27,6 +27,7 @@ namespace qs::ui {
 
 class CurvatureView;
 class HistogramWidget;
+class TaskProgressDialog;
 
 class CurvatureInspector : public QWidget {
     Q_OBJECT
@@ -47,10 +48,20 @@ public:
     void setClamp(bool on);
     /// Recomputes the range from the 2-98 % quantiles of the shown values.
     void autoRange();
+    /// Principal-direction glyphs on the view (CurvatureModel::directionGlyphs of the source shown).
+    void setDirectionsVisible(bool on);
+    bool directionsVisible() const;
+    /// The glyphs currently drawn (empty when hidden).
+    const DirectionGlyphs& glyphs() const noexcept { return m_glyphs; }
+    /// Cancels a running computation (what the progress dialog's Cancel does): the view keeps
+    /// the previous state, the status says "cancelled", computeCancelled() is emitted.
+    void cancelCompute();
 
     CurvatureQuantity quantity() const;
     CurvatureSource source() const;
     std::pair<double, double> range() const;
+    bool clampEnabled() const;
+    bool symmetricEnabled() const;
     std::shared_ptr<const CurvatureModel> model() const { return m_model; }
     bool computing() const noexcept { return m_computing; }
 
@@ -68,6 +79,8 @@ public:
 signals:
     /// A computation finished (model() is set, or null when it failed: see the status text).
     void modelReady();
+    /// A computation was cancelled.
+    void computeCancelled();
     void probeAdded(const qs::ui::ProbeSample& probe);
 
 private:
@@ -75,6 +88,7 @@ private:
     void compute(int meshIndex);
     void refresh();
     void addProbeRow(const ProbeSample& p);
+    void updateGlyphs();
 
     CurvatureView* m_view = nullptr;
     HistogramWidget* m_histogram = nullptr;
@@ -85,6 +99,7 @@ private:
     QDoubleSpinBox* m_max = nullptr;
     QCheckBox* m_symmetric = nullptr;
     QCheckBox* m_clamp = nullptr;
+    QCheckBox* m_directions = nullptr;
     QPushButton* m_probeButton = nullptr;
     QTableWidget* m_probeTable = nullptr;
     QLabel* m_status = nullptr;
@@ -92,6 +107,8 @@ private:
     std::vector<SessionMesh> m_meshes;
     std::shared_ptr<const CurvatureModel> m_model;
     std::vector<ProbeSample> m_probes;
+    DirectionGlyphs m_glyphs;
+    TaskProgressDialog* m_task = nullptr;
     int m_generation = 0;
     bool m_computing = false;
     bool m_updating = false;

@@ -9,6 +9,7 @@
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkCellPicker.h>
 #include <vtkCoordinate.h>
 #include <vtkFloatArray.h>
@@ -24,6 +25,9 @@
 #include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
 #include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <algorithm>
 
 namespace qs::ui {
 
@@ -39,6 +43,8 @@ struct CurvatureView::Impl {
     vtkSmartPointer<vtkScalarBarActor> legend;
     vtkSmartPointer<vtkPolyData> markers;
     vtkSmartPointer<vtkActor> markerActor;
+    vtkSmartPointer<vtkPolyData> glyphs;
+    vtkSmartPointer<vtkActor> glyphActor;
     vtkSmartPointer<vtkCellPicker> picker;
     vtkSmartPointer<vtkCallbackCommand> clickObserver;
     bool probe = false;
@@ -114,6 +120,19 @@ CurvatureView::CurvatureView(QWidget* parent) : QWidget(parent), m_impl(std::mak
     d.markerActor->GetProperty()->RenderPointsAsSpheresOn();
     d.renderer->AddActor(d.markerActor);
 
+    d.glyphs = vtkSmartPointer<vtkPolyData>::New();
+    auto glyphMapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    glyphMapper->SetInputData(d.glyphs);
+    glyphMapper->SetScalarModeToUseCellData();
+    glyphMapper->SetColorModeToDirectScalars();
+    glyphMapper->ScalarVisibilityOn();
+    d.glyphActor = vtkSmartPointer<vtkActor>::New();
+    d.glyphActor->SetMapper(glyphMapper);
+    d.glyphActor->GetProperty()->SetLighting(false);
+    d.glyphActor->GetProperty()->SetLineWidth(2.0f);
+    d.glyphActor->PickableOff();
+    d.renderer->AddActor(d.glyphActor);
+
     d.picker = vtkSmartPointer<vtkCellPicker>::New();
     d.picker->SetTolerance(0.0005);
     d.picker->PickFromListOn();
@@ -156,6 +175,7 @@ void CurvatureView::clear() {
     m_impl->poly->Initialize();
     m_impl->legend->VisibilityOff();
     setMarkers({});
+    setDirectionGlyphs({}, {}, {}, {}, 0.0);
 }
 
 void CurvatureView::setValues(const std::vector<float>& values, double lo, double hi, bool clamp,
@@ -196,6 +216,41 @@ void CurvatureView::setMarkers(const std::vector<Eigen::Vector3d>& pts) {
     m_impl->markers->SetVerts(verts);
     m_impl->markers->Modified();
 }
+
+void CurvatureView::setDirectionGlyphs(const std::vector<Eigen::Vector3d>& pts, const std::vector<Eigen::Vector3d>& dir1,
+                                       const std::vector<Eigen::Vector3d>& dir2, const std::vector<Eigen::Vector3d>& normals,
+                                       double lengthMm) {
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    colors->SetNumberOfComponents(3);
+    colors->SetName("glyphColors");
+    const std::size_t n = std::min({pts.size(), dir1.size(), dir2.size()});
+    const double half = 0.5 * lengthMm;
+    for (std::size_t i = 0; i < n; ++i) {
+        Eigen::Vector3d lift = Eigen::Vector3d::Zero();
+        if (i < normals.size() && normals[i].allFinite()) lift = normals[i] * (0.1 * lengthMm);
+        // Drawn on both sides: the grid normal may face away from the camera.
+        for (int side = 0; side < 2; ++side) {
+            const Eigen::Vector3d c = side == 0 ? Eigen::Vector3d(pts[i] + lift) : Eigen::Vector3d(pts[i] - lift);
+            for (int k = 0; k < 2; ++k) {
+                const Eigen::Vector3d& d = k == 0 ? dir1[i] : dir2[i];
+                const Eigen::Vector3d a = c - half * d, b = c + half * d;
+                const vtkIdType ids[2] = {points->InsertNextPoint(a.data()), points->InsertNextPoint(b.data())};
+                lines->InsertNextCell(2, ids);
+                const Rgb& rgb = k == 0 ? kDir1Color : kDir2Color;
+                colors->InsertNextTuple3(rgb[0], rgb[1], rgb[2]);
+            }
+        }
+    }
+    m_impl->glyphs->Initialize();
+    m_impl->glyphs->SetPoints(points);
+    m_impl->glyphs->SetLines(lines);
+    m_impl->glyphs->GetCellData()->SetScalars(colors);
+    m_impl->glyphs->Modified();
+}
+
+std::size_t CurvatureView::glyphSegments() const { return std::size_t(m_impl->glyphs->GetNumberOfLines()) / 2; }
 
 void CurvatureView::setProbeMode(bool on) { m_impl->probe = on; }
 bool CurvatureView::probeMode() const { return m_impl->probe; }

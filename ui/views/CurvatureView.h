@@ -6,6 +6,7 @@
 /// mode is on. GUI thread only; VTK stays behind the pimpl.
 
 #include "core/mesh/QuadGrid.h"
+#include "ui/common/PreviewColors.h"
 
 #include <Eigen/Core>
 #include <QImage>
@@ -34,6 +35,19 @@ public:
     void setValues(const std::vector<float>& values, double lo, double hi, bool clamp, const QString& title);
     /// Range shown by the legend.
     std::pair<double, double> legendRange() const;
+
+    /// Principal-direction glyphs (unlit lines): at each point a segment of `lengthMm` centred on
+    /// it along dir1 (kDir1Color) and one along dir2 (kDir2Color), lifted 10 % of the length
+    /// off the surface on both sides (the normal may face away from the camera), so the surface
+    /// hides neither. Empty points hide them.
+    void setDirectionGlyphs(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& dir1,
+                            const std::vector<Eigen::Vector3d>& dir2, const std::vector<Eigen::Vector3d>& normals,
+                            double lengthMm);
+    /// Number of glyph segments shown (two per point).
+    std::size_t glyphSegments() const;
+    /// Glyph colours: outside the blue-to-red colour map and unlit, so a pixel has exactly them.
+    static constexpr Rgb kDir1Color{255, 255, 255};  ///< along k1 (the larger principal curvature)
+    static constexpr Rgb kDir2Color{255, 0, 255};  ///< along k2
 
     /// Probe markers at these points (mm).
     void setMarkers(const std::vector<Eigen::Vector3d>& pointsMm);

@@ -1,5 +1,6 @@
 #include "ui/widgets/ScanControls.h"
 
+#include <QComboBox>
 #include <QHBoxLayout>
 #include <QPushButton>
 #include <QShortcut>
@@ -21,6 +22,14 @@ ScanControls::ScanControls(QWidget* parent) : QWidget(parent) {
     m_resume = make(tr("&Resume"), tr("Continue a paused scan"), QKeySequence(Qt::Key_F7));
     m_stop = make(tr("S&top"), tr("End the scan after the current capture (decelerating stop)"),
                   QKeySequence(Qt::Key_F8));
+    layout->addSpacing(8);
+    m_rescanPass = new QComboBox(this);
+    m_rescanPass->setObjectName(QStringLiteral("rescanPass"));
+    m_rescanPass->setToolTip(tr("Pass to scan again"));
+    m_rescanPass->setMinimumContentsLength(10);
+    layout->addWidget(m_rescanPass);
+    m_rescan = make(tr("Resc&an pass"), tr("Scan the chosen pass again; its new meshes replace the old ones"),
+                    QKeySequence(Qt::CTRL | Qt::Key_R));
     layout->addSpacing(16);
     m_emergency = make(tr("EMERGENCY STOP"), tr("Stop all axes immediately (Esc or Ctrl+E)"), QKeySequence());
     m_emergency->setObjectName(QStringLiteral("emergencyStop"));
@@ -37,6 +46,9 @@ ScanControls::ScanControls(QWidget* parent) : QWidget(parent) {
     connect(m_resume, &QPushButton::clicked, this, &ScanControls::resumeRequested);
     connect(m_stop, &QPushButton::clicked, this, &ScanControls::stopRequested);
     connect(m_emergency, &QPushButton::clicked, this, &ScanControls::emergencyStopRequested);
+    connect(m_rescan, &QPushButton::clicked, this, [this] {
+        if (m_rescanPass->currentIndex() >= 0) emit rescanRequested(m_rescanPass->currentIndex());
+    });
     setState(SessionState::Idle);
 }
 
@@ -48,6 +60,18 @@ void ScanControls::setState(SessionState state) {
     m_resume->setEnabled(state == SessionState::Paused);
     m_stop->setEnabled(running);
     m_emergency->setEnabled(true);  // always
+    m_state = state;
+    // ScanSession::rescanPass needs a finished (or stopped) session.
+    m_rescan->setEnabled(m_rescanPass->count() > 0 &&
+                         (state == SessionState::Completed || state == SessionState::Aborted));
+}
+
+void ScanControls::setPassNames(const QStringList& names) {
+    const int current = m_rescanPass->currentIndex();
+    m_rescanPass->clear();
+    m_rescanPass->addItems(names);
+    if (current >= 0 && current < names.size()) m_rescanPass->setCurrentIndex(current);
+    setState(m_state);
 }
 
 }  // namespace qs::ui

@@ -1,12 +1,16 @@
 #pragma once
 /// \file ScanControls.h
 /// Start / pause / resume / stop buttons and the always-enabled emergency stop (Esc and Ctrl+E
-/// anywhere in the application). Buttons are enabled according to the session state.
+/// anywhere in the application), and "Rescan pass" with its pass list (enabled when the session
+/// is completed or stopped). Buttons are enabled according to the session state.
 
 #include "core/session/SessionTypes.h"
 
 #include <QWidget>
 
+#include <QStringList>
+
+class QComboBox;
 class QPushButton;
 
 namespace qs::ui {
@@ -24,6 +28,10 @@ public:
     QPushButton* resumeButton() const { return m_resume; }
     QPushButton* stopButton() const { return m_stop; }
     QPushButton* emergencyButton() const { return m_emergency; }
+    QPushButton* rescanButton() const { return m_rescan; }
+    QComboBox* rescanPassBox() const { return m_rescanPass; }
+    /// The passes offered for a rescan ("0: rot0", ...); index = plan pass index.
+    void setPassNames(const QStringList& names);
 
 signals:
     void startRequested();
@@ -31,6 +39,7 @@ signals:
     void resumeRequested();
     void stopRequested();
     void emergencyStopRequested();
+    void rescanRequested(int pass);
 
 private:
     QPushButton* m_start = nullptr;
@@ -38,6 +47,9 @@ private:
     QPushButton* m_resume = nullptr;
     QPushButton* m_stop = nullptr;
     QPushButton* m_emergency = nullptr;
+    QComboBox* m_rescanPass = nullptr;
+    QPushButton* m_rescan = nullptr;
+    SessionState m_state = SessionState::Idle;
 };
 
 }  // namespace qs::ui

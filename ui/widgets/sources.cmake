@@ -3,4 +3,5 @@ list(APPEND QS_UI_SOURCES
   widgets/HistogramWidget.cpp
   widgets/ProgressPanel.cpp
   widgets/ScanControls.cpp
+  widgets/TaskProgressDialog.cpp
 )

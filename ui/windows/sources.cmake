@@ -1,3 +1,4 @@
 list(APPEND QS_UI_SOURCES
   windows/MainWindow.cpp
+  windows/SessionFileActions.cpp
 )

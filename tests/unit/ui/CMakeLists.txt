@@ -30,3 +30,17 @@ qs_add_test(test_ui_preview GUI
   LIBS qs_ui qs_core ${VTK_LIBRARIES})
 set_target_properties(test_ui_preview PROPERTIES AUTOMOC ON)
 vtk_module_autoinit(TARGETS test_ui_preview MODULES ${VTK_LIBRARIES})
+# Principal-direction glyphs and cancelling a long fit (owner: guimain).
+qs_add_test(test_ui_inspection GUI
+  SOURCES UiTestMain.cpp UiTestSupport.cpp CurvatureDirectionsTest.cpp
+  LIBS qs_ui qs_core ${VTK_LIBRARIES})
+set_target_properties(test_ui_inspection PROPERTIES AUTOMOC ON)
+vtk_module_autoinit(TARGETS test_ui_inspection MODULES ${VTK_LIBRARIES})
+# Plan editor, rescan, open/save/recover sessions, exports on the simulated devices (owner: guimain).
+if(TARGET qs_app_wiring)
+  qs_add_test(test_ui_session GUI
+    SOURCES UiTestMain.cpp GuiSessionTest.cpp
+    LIBS qs_ui qs_app_wiring qs_core qs_hardware ${VTK_LIBRARIES})
+  set_target_properties(test_ui_session PROPERTIES AUTOMOC ON)
+  vtk_module_autoinit(TARGETS test_ui_session MODULES ${VTK_LIBRARIES})
+endif()
