@@ -5,6 +5,7 @@
 
 #include "app/wiring/SimulatedBackend.h"
 #include "core/device/LineSensor.h"
+#include "core/io/QscanReader.h"
 #include "core/session/ScanSession.h"
 
 #include <benchmark/benchmark.h>
@@ -16,6 +17,8 @@
 #include <filesystem>
 #include <mutex>
 
+#include <time.h>
+
 namespace {
 
 using namespace qs;
@@ -26,10 +29,18 @@ public:
         if (s->newestCaptureS <= 0.0) return;
         const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
         std::lock_guard<std::mutex> l(m);
-        latencies.push_back(now - s->newestCaptureS);
+        // Capture-to-snapshot latency of snapshots that bring a new capture (the end-of-pass
+        // snapshot, published once the axis has come to rest, brings none).
+        if (s->newestCaptureS > lastNewest) latencies.push_back(now - s->newestCaptureS);
+        lastNewest = std::max(lastNewest, s->newestCaptureS);
+        for (const auto& u : s->meshes) rowsCopied += std::size_t(u.rowCount);
+        ++snapshots;
     }
     std::mutex m;
     std::vector<double> latencies;
+    double lastNewest = 0.0;
+    std::size_t rowsCopied = 0;  ///< rows carried by all snapshots (copy volume)
+    std::size_t snapshots = 0;
 };
 
 double percentile(std::vector<double> v, double q) {
@@ -47,10 +58,17 @@ void runScan(benchmark::State& state, const ScanPlan& plan, const SessionDevices
     ScanSession session(plan, devices, sp);
     LatencyRecorder lat;
     session.addObserver(&lat);
+    auto cpuNowS = [] {
+        timespec ts{};
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+        return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+    };
+    const double cpu0 = cpuNowS();
     const auto t0 = std::chrono::steady_clock::now();
     session.start();
     session.waitFinished(std::chrono::steady_clock::now() + std::chrono::minutes(5));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = cpuNowS() - cpu0;  // all threads: sensors, stage client, pipeline
     const Json sum = session.summary();
     const SessionProgress pr = session.progress();
     state.counters["lines"] = double(pr.scanlinesDone);
@@ -58,11 +76,31 @@ void runScan(benchmark::State& state, const ScanPlan& plan, const SessionDevices
     state.counters["missed_captures"] = sum.at("overflow").at("missed_captures").asNumber();
     state.counters["sensor_drops"] = double(pr.sensorFramesDropped);
     state.counters["back_pressure"] = double(pr.backPressureEvents);
+    state.counters["journal_q_waits"] = sum.at("overflow").at("journal_queue_back_pressure").asNumber();
+    state.counters["mesher_q_waits"] = sum.at("overflow").at("mesher_queue_back_pressure").asNumber();
+    // Load-independent cost: process CPU time per scanline (all threads, including the sensors
+    // and the stage simulator's client); 2000 lines/s need it below 1000 us on 2 cores.
+    state.counters["cpu_us_per_line"] = 1e6 * cpu / std::max(1.0, double(pr.scanlinesDone));
     {
         std::lock_guard<std::mutex> l(lat.m);
         state.counters["latency_p50_ms"] = 1000.0 * percentile(lat.latencies, 0.5);
         state.counters["latency_p99_ms"] = 1000.0 * percentile(lat.latencies, 0.99);
+        state.counters["snapshots"] = double(lat.snapshots);
+        state.counters["snapshot_rows_per_line"] = double(lat.rowsCopied) / std::max(1.0, double(pr.scanlinesDone));
     }
+    // Sustained rate of the sweep itself (start-up moves and homing excluded): journaled lines
+    // over the span of their capture times.
+    const QscanReadResult j = readQscan((std::filesystem::path(sp.outputDir) / "journal.qscan").string());
+    double t0c = 1e300, t1c = -1e300;
+    std::size_t n = 0;
+    for (const auto& p : j.passes)
+        for (const auto& l : p.lines) {
+            ++n;
+            if (l.timestampS <= 0.0) continue;  // empty row of a missed capture
+            t0c = std::min(t0c, l.timestampS);
+            t1c = std::max(t1c, l.timestampS);
+        }
+    state.counters["sweep_lines_per_s"] = t1c > t0c ? double(n) / (t1c - t0c) : 0.0;
     std::filesystem::remove_all(sp.outputDir);
 }
 

@@ -69,6 +69,11 @@ struct SessionParams {
     double snapshotRateHz = 30.0;
     /// Capacity of each pipeline queue, scanlines.
     std::size_t queueCapacity = 256;
+    /// Frame queue of each sensor, profiles, raised to this before the sensors start (0 = leave
+    /// the sensor's own, 64 by default). 1024 frames are 0.5 s at 2000 frames/s, about 16 MB per
+    /// 2048-point sensor when full; at 64 a starved controller thread dropped frames (missed
+    /// captures) within 32 ms.
+    std::size_t sensorQueueCapacity = 1024;
     /// Journal options (fsync policy).
     QscanWriteOptions journal;
     /// Write meshes, gaps.json and summary.json when the session completes.

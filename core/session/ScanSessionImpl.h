@@ -69,6 +69,21 @@ struct PipelineItem {
     Scanline line;
 };
 
+/// Recycles the buffers of published snapshots: a snapshot whose last reference is dropped
+/// comes back here (its vectors keep their capacity), so that publishing at 30 Hz does not
+/// allocate, and page-fault in, megabytes of fresh memory each time. Shared by the deleters, so
+/// snapshots may outlive the session (they are then simply deleted).
+class SnapshotPool {
+public:
+    static SessionSnapshotPtr make(const std::shared_ptr<SnapshotPool>& pool, std::unique_ptr<SessionSnapshot> s);
+    std::unique_ptr<SessionSnapshot> take();
+
+private:
+    void giveBack(SessionSnapshot* s);
+    std::mutex m_mutex;
+    std::vector<std::unique_ptr<SessionSnapshot>> m_free;
+};
+
 struct ScanSession::Impl {
     Impl(ScanPlan p, SessionDevices d, SessionParams s);
 
@@ -117,6 +132,7 @@ struct ScanSession::Impl {
     mutable std::mutex meshMutex;
     std::map<int, LiveMesh> meshes;  ///< by journal mesh id
     std::uint64_t snapshotSeq = 0;
+    std::shared_ptr<SnapshotPool> snapshotPool = std::make_shared<SnapshotPool>();
     double newestCaptureS = 0.0;
 
     std::thread controllerThread;

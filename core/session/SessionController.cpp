@@ -28,6 +28,11 @@ void ScanSession::Impl::runController(std::vector<int> passes) {
         });
         for (std::size_t i = 0; i < devices.sensors.size(); ++i) {
             try {
+                // A deeper frame queue rides out short starvation of this thread (a frame that
+                // does not fit is dropped and its capture missed); only while stopped.
+                if (params.sensorQueueCapacity > 0 && !devices.sensors[i]->isRunning() &&
+                    devices.sensors[i]->queueCapacity() < params.sensorQueueCapacity)
+                    devices.sensors[i]->setQueueCapacity(params.sensorQueueCapacity);
                 devices.sensors[i]->start();
             } catch (const std::exception& e) {
                 throw DeviceError("sensor " + std::to_string(i) + " (" + devices.sensors[i]->name() + "): " + e.what());

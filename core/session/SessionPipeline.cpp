@@ -21,6 +21,29 @@ ScanPass passMetadata(int meshId, int sensor, const SensorModel& model) {
 }
 }  // namespace
 
+std::unique_ptr<SessionSnapshot> SnapshotPool::take() {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_free.empty()) return std::make_unique<SessionSnapshot>();
+    std::unique_ptr<SessionSnapshot> s = std::move(m_free.back());
+    m_free.pop_back();
+    return s;
+}
+
+void SnapshotPool::giveBack(SessionSnapshot* s) {
+    std::unique_ptr<SessionSnapshot> owned(s);
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_free.size() < 8) m_free.push_back(std::move(owned));  // a few in flight at most
+}
+
+SessionSnapshotPtr SnapshotPool::make(const std::shared_ptr<SnapshotPool>& pool, std::unique_ptr<SessionSnapshot> s) {
+    std::weak_ptr<SnapshotPool> weak = pool;
+    return SessionSnapshotPtr(s.release(), [weak](const SessionSnapshot* p) {
+        auto* q = const_cast<SessionSnapshot*>(p);  // ours again: no reference is left
+        if (auto pl = weak.lock()) pl->giveBack(q);
+        else delete q;
+    });
+}
+
 void ScanSession::Impl::declareMesh(int meshId, int sensor) {
     PipelineItem item;
     item.kind = PipelineItem::Kind::Declare;
@@ -63,7 +86,10 @@ MesherParams ScanSession::Impl::mesherParamsFor(int pass) const {
     mp.cols = p.mesher.cols;
     mp.maxGapFactor = p.mesher.maxGapFactor;
     mp.fillGapsMaxKnots = p.mesher.fillGapsKnots;
-    mp.reserveRows = p.captureCount();
+    // The rows are reserved in ensureMesh without touching them: pre-touching the whole grid
+    // (tens of MB per pass at 2048 columns) stalled the mesher thread at the start of a pass long
+    // enough to fill the queues.
+    mp.reserveRows = 0;
     return mp;
 }
 
@@ -76,6 +102,9 @@ LiveMesh& ScanSession::Impl::ensureMesh(int meshId, int sensor) {
     const int pass = passOfMesh(meshId);
     m.fillGapsKnots = plan.passes[std::size_t(pass)].mesher.fillGapsKnots;
     m.mesher = std::make_unique<QuadMesher>(mesherParamsFor(pass), models[std::size_t(sensor)]);
+    // Address space for the planned rows (no reallocation while scanning); pages are touched as
+    // rows arrive, spread over the pass.
+    m.mesher->reserve(plan.passes[std::size_t(pass)].captureCount(), false);
     const PreprocessParams& pre = plan.passes[std::size_t(pass)].preprocess;
     if (anyPreprocessStep(pre)) m.preprocessor = std::make_unique<ScanlinePreprocessor>(pre);
     return m;
@@ -170,13 +199,15 @@ void ScanSession::Impl::runMesher() {
 }
 
 void ScanSession::Impl::publishSnapshot(bool force) {
-    auto snap = std::make_shared<SessionSnapshot>();
+    std::unique_ptr<SessionSnapshot> snap = snapshotPool->take();
+    std::size_t used = 0;  // updates filled; a recycled snapshot keeps its vectors' capacity
     {
         std::lock_guard<std::mutex> lock(meshMutex);
         for (auto& [id, m] : meshes) {
             if (m.dirtyRowMin > m.dirtyRowMax && !m.dirtyFinished) continue;
             const QuadGrid& g = m.currentGrid();
-            MeshRowsUpdate u;
+            if (snap->meshes.size() <= used) snap->meshes.emplace_back();
+            MeshRowsUpdate& u = snap->meshes[used++];
             u.meshId = id;
             u.pass = passOfMesh(id);
             u.sensor = m.sensor;
@@ -194,15 +225,18 @@ void ScanSession::Impl::publishSnapshot(bool force) {
             m.dirtyRowMin = 0;
             m.dirtyRowMax = -1;
             m.dirtyFinished = false;
-            snap->meshes.push_back(std::move(u));
         }
-        if (snap->meshes.empty() && !force) return;
+        snap->meshes.resize(used, MeshRowsUpdate{});
+        if (used == 0 && !force) {
+            SnapshotPool::make(snapshotPool, std::move(snap));  // straight back to the pool
+            return;
+        }
         snap->sequence = ++snapshotSeq;
         snap->newestCaptureS = newestCaptureS;
     }
     snap->state = currentState();
     snap->progress = makeProgress();
-    SessionSnapshotPtr ptr = std::move(snap);
+    const SessionSnapshotPtr ptr = SnapshotPool::make(snapshotPool, std::move(snap));
     for (SessionObserver* o : observers) {
         o->onSnapshot(ptr);
         o->onProgress(ptr->progress);

@@ -117,18 +117,29 @@ Json ScanSession::Impl::summaryJson() const {
             const std::vector<Gap>& gs = m.currentGaps();
             gaps += gs.size();
             gapArea += openGapAreaMm2(gs);
-            meshesJson.push(Json::Object{{"pass", Json(passOfMesh(id))},
-                                         {"sensor", Json(m.sensor)},
-                                         {"rows", Json(g.rows())},
-                                         {"cols", Json(g.cols())},
-                                         {"valid_knots", Json(g.validCount())},
-                                         {"gaps", Json(gs.size())},
-                                         {"finished", Json(m.finished)}});
+            Json mj = Json::Object{{"pass", Json(passOfMesh(id))},
+                                   {"sensor", Json(m.sensor)},
+                                   {"rows", Json(g.rows())},
+                                   {"cols", Json(g.cols())},
+                                   {"valid_knots", Json(g.validCount())},
+                                   {"gaps", Json(gs.size())},
+                                   {"finished", Json(m.finished)}};
+            if (m.preprocessor) {
+                const PassPreprocessResult& q = m.preprocessStats;
+                mj.set("preprocess", Json::Object{{"removed_isolated", Json(q.removedIsolated)},
+                                                  {"removed_spikes", Json(q.removedSpikes)},
+                                                  {"max_displacement_mm", Json(q.maxDisplacementMm)},
+                                                  {"max_fit_deviation_mm", Json(q.maxFitDeviationMm)},
+                                                  {"lines_not_converged", Json(q.linesNotConverged)}});
+            }
+            meshesJson.push(mj);
         }
     }
     j.set("gaps", gaps);
     j.set("open_gap_area_mm2", gapArea);
     j.set("overflow", Json::Object{{"pipeline_back_pressure", Json(p.backPressureEvents)},
+                                   {"journal_queue_back_pressure", Json(journalQueue.blockedPushCount())},
+                                   {"mesher_queue_back_pressure", Json(mesherQueue.blockedPushCount())},
                                    {"sensor_frames_dropped", Json(p.sensorFramesDropped)},
                                    {"stage_samples_dropped", Json(p.stageSamplesDropped)},
                                    {"missed_captures", Json(missedCaptures.load())}});
