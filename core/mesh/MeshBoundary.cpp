@@ -21,42 +21,51 @@ std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t v) {
 
 MeshBoundary meshBoundary(const std::vector<std::array<std::uint32_t, 3>>& faces, std::size_t vertexCount) {
     MeshBoundary b;
-    // Directed edges (min, max, direction flag) sorted, so that equal undirected edges are adjacent.
-    struct Edge {
-        std::uint32_t lo, hi;
-        bool forward;  // the face runs lo -> hi
-    };
-    std::vector<Edge> edges;
-    edges.reserve(faces.size() * 3);
+    // Outgoing directed edges per vertex (CSR); an edge u -> v is on the border when neither another
+    // u -> v nor any v -> u exists. Vertex degrees are small, so the lookups are short scans (no sort).
     std::vector<std::uint32_t> parent(vertexCount);
     std::iota(parent.begin(), parent.end(), 0u);
     std::vector<std::uint8_t> used(vertexCount, 0);
-    for (std::size_t f = 0; f < faces.size(); ++f) {
+    std::vector<std::uint32_t> start(vertexCount + 1, 0);
+    for (std::size_t f = 0; f < faces.size(); ++f)
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t u = faces[f][std::size_t(k)], v = faces[f][std::size_t((k + 1) % 3)];
             if (u >= vertexCount || v >= vertexCount)
                 throw InvalidArgument("meshBoundary: triangle " + std::to_string(f) + " uses vertex " +
                                       std::to_string(std::max(u, v)) + ", there are " + std::to_string(vertexCount));
-            edges.push_back({std::min(u, v), std::max(u, v), u < v});
+            ++start[u + 1];
             used[u] = 1;
             const std::uint32_t ru = findRoot(parent, u), rv = findRoot(parent, v);
             if (ru != rv) parent[ru] = rv;
         }
+    for (std::size_t v = 0; v < vertexCount; ++v) start[v + 1] += start[v];
+    std::vector<std::uint32_t> target(start[vertexCount]);
+    {
+        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+        for (const auto& t : faces)
+            for (int k = 0; k < 3; ++k) target[fill[t[std::size_t(k)]]++] = t[std::size_t((k + 1) % 3)];
     }
-    std::sort(edges.begin(), edges.end(),
-              [](const Edge& a, const Edge& c) { return a.lo != c.lo ? a.lo < c.lo : a.hi < c.hi; });
-    // Outgoing boundary half-edges per vertex (CSR).
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> half;  // (from, to)
-    for (std::size_t i = 0; i < edges.size();) {
-        std::size_t j = i;
-        while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
-        if (j - i == 1) half.emplace_back(edges[i].forward ? std::make_pair(edges[i].lo, edges[i].hi)
-                                                           : std::make_pair(edges[i].hi, edges[i].lo));
-        else if (j - i > 2) ++b.nonManifoldEdges;
-        i = j;
-    }
+    auto count = [&](std::uint32_t u, std::uint32_t v) {
+        std::size_t n = 0;
+        for (std::uint32_t e = start[u]; e < start[u + 1]; ++e) n += target[e] == v;
+        return n;
+    };
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> half;  // (from, to), ordered by from
+    for (std::uint32_t u = 0; u < vertexCount; ++u)
+        for (std::uint32_t e = start[u]; e < start[u + 1]; ++e) {
+            const std::uint32_t v = target[e];
+            const std::size_t same = count(u, v), twin = count(v, u);
+            if (same == 1 && twin == 0) {
+                half.emplace_back(u, v);
+            } else if (same + twin > 2 && (u < v || twin == 0)) {
+                // Count the undirected edge once: at its first u -> v use (from the smaller vertex
+                // when both directions exist).
+                bool first = true;
+                for (std::uint32_t e2 = start[u]; e2 < e; ++e2) first = first && target[e2] != v;
+                b.nonManifoldEdges += first;
+            }
+        }
     b.boundaryEdges = half.size();
-    std::sort(half.begin(), half.end());
     std::vector<std::uint8_t> taken(half.size(), 0);
     auto firstOut = [&](std::uint32_t v) {
         return std::size_t(std::lower_bound(half.begin(), half.end(), std::make_pair(v, std::uint32_t(0))) - half.begin());

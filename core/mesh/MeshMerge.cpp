@@ -428,7 +428,7 @@ MergeResult mergeMeshes(const std::vector<MergeInput>& inputs, const MergeParams
     }
     checkUnits(parts, params.maxScaleRatio);
     auto buildIndex = [&](Part& p) {
-        const double cell = 2.0 * std::max(params.overlapDistanceMm, p.medianEdgeMm);
+        const double cell = std::max(params.overlapDistanceMm, 2.0 * p.medianEdgeMm);
         p.index = std::make_unique<TriangleHashGrid>(p.world, p.tris, cell);
     };
     for (Part& p : parts) buildIndex(p);

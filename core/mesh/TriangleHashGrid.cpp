@@ -83,30 +83,46 @@ TriangleHashGrid::Hit TriangleHashGrid::closest(const Eigen::Vector3d& p, double
     double bestD2 = maxDistanceMm * maxDistanceMm;
     const auto& verts = *m_vertices;
     const auto& faces = *m_faces;
-    std::uint32_t lastFace = std::numeric_limits<std::uint32_t>::max();
+    auto scanCell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+        const auto it = m_cells.find(key(x, y, z));
+        if (it == m_cells.end()) return;
+        for (std::uint32_t e = it->second.first; e < it->second.second; ++e) {
+            const std::uint32_t f = m_entries[e];
+            const auto& t = faces[f];
+            Eigen::Vector3d bary;
+            const Eigen::Vector3d q = closestPointOnTriangle(p, verts[t[0]].cast<double>(), verts[t[1]].cast<double>(),
+                                                             verts[t[2]].cast<double>(), bary);
+            const double d2 = (q - p).squaredNorm();
+            if (d2 <= bestD2 && (!best.found || d2 < best.distanceMm * best.distanceMm)) {
+                bestD2 = d2;
+                best.found = true;
+                best.face = f;
+                best.point = q;
+                best.barycentric = bary;
+                best.distanceMm = std::sqrt(d2);
+            }
+        }
+    };
+    // The cell holding p first: on a surface its closest triangle is usually there, and the other
+    // cells are then visited only when their box comes closer than that.
+    std::int64_t home[3];
+    for (int a = 0; a < 3; ++a) home[a] = std::int64_t(std::floor(p[a] * inv));
+    const bool homeInRange = home[0] >= lo[0] && home[0] <= hi[0] && home[1] >= lo[1] && home[1] <= hi[1] &&
+                             home[2] >= lo[2] && home[2] <= hi[2];
+    if (homeInRange) scanCell(home[0], home[1], home[2]);
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
         for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
             for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
-                const auto it = m_cells.find(key(x, y, z));
-                if (it == m_cells.end()) continue;
-                for (std::uint32_t e = it->second.first; e < it->second.second; ++e) {
-                    const std::uint32_t f = m_entries[e];
-                    if (f == lastFace) continue;  // cheap skip of the commonest repeat; others are re-tested
-                    lastFace = f;
-                    const auto& t = faces[f];
-                    Eigen::Vector3d bary;
-                    const Eigen::Vector3d q = closestPointOnTriangle(p, verts[t[0]].cast<double>(), verts[t[1]].cast<double>(),
-                                                                     verts[t[2]].cast<double>(), bary);
-                    const double d2 = (q - p).squaredNorm();
-                    if (d2 <= bestD2 && (!best.found || d2 < best.distanceMm * best.distanceMm)) {
-                        bestD2 = d2;
-                        best.found = true;
-                        best.face = f;
-                        best.point = q;
-                        best.barycentric = bary;
-                        best.distanceMm = std::sqrt(d2);
-                    }
+                if (homeInRange && x == home[0] && y == home[1] && z == home[2]) continue;
+                const std::int64_t c[3] = {x, y, z};
+                double d2 = 0.0;
+                for (int a = 0; a < 3; ++a) {
+                    const double cellLo = double(c[a]) * m_cellMm, cellHi = cellLo + m_cellMm;
+                    const double d = std::max({0.0, cellLo - p[a], p[a] - cellHi});
+                    d2 += d * d;
                 }
+                if (d2 > bestD2) continue;
+                scanCell(x, y, z);
             }
     return best;
 }
