@@ -54,7 +54,7 @@ public:
     /// returns std::nullopt (a sensor without camera access). Callable from any thread, also
     /// while streaming (it never takes profiles from the queue). Implementations say whether
     /// they need to be streaming: a camera sensor returns its most recent frame, the simulator
-    /// renders one at the current stage pose on demand (the caller's thread, a few ms).
+    /// renders one at the current stage pose on demand (on the caller's thread).
     virtual std::optional<CameraImage> cameraImage() { return std::nullopt; }
 
     SensorStatus status() const;

@@ -51,7 +51,7 @@ public:
     /// StripeRenderer, laser on or off as the laser source says, and extracts the line with the
     /// configured LineExtractor (background: a rendered laser-off frame). Works streaming or
     /// not, in either output mode; uses its own renderer and random stream, so it does not
-    /// change the streamed profiles. Thread safe (serialised); ~10-30 ms for 1280 x 960.
+    /// change the streamed profiles. Thread safe (serialised); costs one render + extraction.
     std::optional<CameraImage> cameraImage() override;
 
     /// Captures one profile synchronously at `pose` (sequence numbers continue from earlier

@@ -84,6 +84,8 @@ public:
     CameraImageWidget* cameraView(int sensor) const;
     ProfilePlotWidget* profilePlot(int sensor) const;
     QLabel* sensorStatusLabel(int sensor) const;
+    /// Modest: the dock it sits in must not widen the area it shares (content scrolls).
+    QSize sizeHint() const override { return {300, 600}; }
 
 public slots:
     /// Opens the chosen devices if none are open, then starts the sensors.

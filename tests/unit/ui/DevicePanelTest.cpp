@@ -6,6 +6,7 @@
 #include "app/gui/DeviceWiring.h"
 #include "app/wiring/DeviceSet.h"
 #include "core/device/SensorGeometry.h"
+#include "hardware/sensorsim/SimSensorConfig.h"
 #include "ui/devices/CameraImageWidget.h"
 #include "ui/devices/DeviceChooserDialog.h"
 #include "ui/devices/DevicePanel.h"
@@ -261,6 +262,35 @@ TEST_F(DevicePanelTest, InvalidDeviceConfigurationShowsFileKeyAndReason) {
     EXPECT_TRUE(panel->lastError().contains("sensors")) << panel->lastError().toStdString();
     EXPECT_TRUE(panel->devices().empty());
     EXPECT_TRUE(panel->connectButton()->isEnabled());
+}
+
+// A valid real configuration on this machine (no stage at the address, no USB bus): it opens,
+// then the stage reports its connection error and the camera "no camera found"; nothing crashes.
+TEST_F(DevicePanelTest, RealDevicesThatCannotConnectShowTheirErrors) {
+    QTemporaryDir dir;
+    hw::SimSensorConfig::standard(0).nominal().save(dir.filePath("sensor0.json").toStdString());
+    auto write = [&](const char* name, const char* text) {
+        QFile f(dir.filePath(name));
+        ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+        f.write(text);
+    };
+    write("stage.json", R"({"transport": {"kind": "tcp", "host": "127.0.0.1", "port": 1}, "profile": "generic.json",
+                            "axes": [{"name": "X", "softMin": -100, "softMax": 100, "slave": 1}]})");
+    write("DEVICES.json", R"({"format": "quadscan devices", "version": 1, "stage": {"config": "stage.json"},
+                              "sensors": [{"kind": "uvc", "vendor_id": 1133, "product_id": 2085, "calibration": "sensor0.json"}]})");
+    QTest::mouseClick(panel->disconnectButton(), Qt::LeftButton);
+    panel->setChoice(dir.filePath("DEVICES.json"));
+    QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->devices().empty(); }, kDeadlineMs)) << panel->lastError().toStdString();
+    EXPECT_FALSE(panel->devices().simulated);
+    ASSERT_TRUE(test::waitUntil([&] { return panel->lastError().contains("Sensor 0"); }, kDeadlineMs)) << panel->lastError().toStdString();
+    std::printf("[ info ] camera error shown: %s\n", panel->lastError().toStdString().c_str());
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->stageStatus().commError.empty(); }, kDeadlineMs));
+    std::printf("[ info ] stage error shown: %s\n", panel->stageStatusLabel()->text().toStdString().c_str());
+    EXPECT_FALSE(panel->stageStatus().connected);
+    EXPECT_FALSE(stage().jogButton(0, +1)->isEnabled());
+    QTest::mouseClick(panel->disconnectButton(), Qt::LeftButton);
+    EXPECT_TRUE(panel->devices().empty());
 }
 
 // The panel and a scan share one device set: while the session scans, the panel is read-only
