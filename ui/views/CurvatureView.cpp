@@ -100,8 +100,10 @@ CurvatureView::CurvatureView(QWidget* parent) : QWidget(parent), m_impl(std::mak
     d.legend->SetLookupTable(d.lut);
     d.legend->SetNumberOfLabels(5);
     d.legend->SetLabelFormat("%-#8.3g");
-    d.legend->SetPosition(0.86, 0.1);
-    d.legend->SetPosition2(0.12, 0.8);
+    // Wide enough for labels such as "0.000751" next to the bar in a 600 px view (1280 x 1024).
+    d.legend->SetPosition(0.78, 0.08);
+    d.legend->SetPosition2(0.21, 0.84);
+    d.legend->SetBarRatio(0.25);
     d.legend->UnconstrainedFontSizeOn();
     d.legend->GetLabelTextProperty()->SetFontSize(14);
     d.legend->GetTitleTextProperty()->SetFontSize(16);
