@@ -57,20 +57,12 @@ void ldltSolve6(const double a[6][6], double x[6]) {
         for (int k = i + 1; k < 6; ++k) x[i] -= a[k][i] * x[k];
 }
 
-/// Per-worker buffers of one window's local coordinates (valid knots only).
-struct Scratch {
-    std::vector<double> x, y, z, x2, xy, y2;
-    explicit Scratch(int radius) {
-        const std::size_t n = std::size_t(2 * radius + 1) * std::size_t(2 * radius + 1);
-        for (auto* v : {&x, &y, &z, &x2, &xy, &y2}) v->resize(n);
-    }
-};
-
 /// The quadric fit at knot (r, c). The window sums are the 15 distinct moments of the monomial
-/// vector m = (x^2, xy, y^2, x, y, 1) (A = sum m m^T) and the 6 of b = sum z m: the local
-/// coordinates of the valid knots are gathered first, then each moment is one vectorised dot
-/// product, instead of the 21 + 6 products per point of a generic normal-equation build.
-CurvatureSample knotCurvature(const QuadGrid& g, int r, int c, const MeshCurvatureParams& prm, Scratch& buf) {
+/// vector m = (x^2, xy, y^2, x, y, 1) (A = sum m m^T) and the 6 of b = sum z m, accumulated in one
+/// pass over the valid knots of the window (20 running sums in registers; gathering the local
+/// coordinates first and taking 21 separate dot products over 9 or 25 values cost more in loop
+/// and reduction overhead than the arithmetic).
+CurvatureSample knotCurvature(const QuadGrid& g, int r, int c, const MeshCurvatureParams& prm) {
     CurvatureSample none;
     Eigen::Vector3d tu, tv;
     if (!tangent(g, r, c, 1, 0, tu) || !tangent(g, r, c, 0, 1, tv)) return none;
@@ -82,7 +74,10 @@ CurvatureSample knotCurvature(const QuadGrid& g, int r, int c, const MeshCurvatu
     const Eigen::Vector3d o = g.position(r, c).cast<double>();
     // Scale local coordinates by the cell size for conditioning.
     const double s = 2.0 / (tu.norm() + tv.norm()) * 2.0;
-    const Eigen::Vector3d sx = ex * s, sy = ey * s, sz = nz * s;
+    const double sx0 = ex.x() * s, sx1 = ex.y() * s, sx2 = ex.z() * s;
+    const double sy0 = ey.x() * s, sy1 = ey.y() * s, sy2 = ey.z() * s;
+    const double sz0 = nz.x() * s, sz1 = nz.y() * s, sz2 = nz.z() * s;
+    const double o0 = o.x(), o1 = o.y(), o2 = o.z();
 
     int count = 0;
     const int rad = prm.radius;
@@ -91,41 +86,37 @@ CurvatureSample knotCurvature(const QuadGrid& g, int r, int c, const MeshCurvatu
     const int j0 = std::max(0, c - rad), j1 = std::min(cols - 1, c + rad);
     const Eigen::Vector3f* pos = g.positions().data();
     const std::uint8_t* val = g.validity().data();
-    double* bx = buf.x.data();
-    double* by = buf.y.data();
-    double* bz = buf.z.data();
+    double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;  // sum x^i y^j, i + j = 4
+    double m30 = 0, m21 = 0, m12 = 0, m03 = 0;           // degree 3
+    double m20 = 0, m11 = 0, m02 = 0, m10 = 0, m01 = 0;  // degrees 2 and 1
+    double z20 = 0, z11 = 0, z02 = 0, z10 = 0, z01 = 0, z00 = 0;  // sum z x^i y^j
     for (int i = i0; i <= i1; ++i) {
         const std::size_t rowBase = std::size_t(i) * std::size_t(cols);
         for (int j = j0; j <= j1; ++j) {
             const std::size_t k = rowBase + std::size_t(j);
             if (!val[k]) continue;
-            const Eigen::Vector3d q = pos[k].cast<double>() - o;
-            bx[count] = q.dot(sx);
-            by[count] = q.dot(sy);
-            bz[count] = q.dot(sz);
+            const double q0 = double(pos[k].x()) - o0, q1 = double(pos[k].y()) - o1, q2 = double(pos[k].z()) - o2;
+            const double x = q0 * sx0 + q1 * sx1 + q2 * sx2;
+            const double y = q0 * sy0 + q1 * sy1 + q2 * sy2;
+            const double z = q0 * sz0 + q1 * sz1 + q2 * sz2;
+            const double x2 = x * x, xy = x * y, y2 = y * y;
+            m40 += x2 * x2, m31 += x2 * xy, m22 += x2 * y2, m13 += xy * y2, m04 += y2 * y2;
+            m30 += x2 * x, m21 += x2 * y, m12 += x * y2, m03 += y2 * y;
+            m20 += x2, m11 += xy, m02 += y2, m10 += x, m01 += y;
+            z20 += z * x2, z11 += z * xy, z02 += z * y2, z10 += z * x, z01 += z * y, z00 += z;
             ++count;
         }
     }
     if (count < prm.minNeighbours) return none;
-    using Map = Eigen::Map<Eigen::ArrayXd>;
-    const Map X(bx, count), Y(by, count), Z(bz, count);
-    Map X2(buf.x2.data(), count), XY(buf.xy.data(), count), Y2(buf.y2.data(), count);
-    X2 = X * X;
-    XY = X * Y;
-    Y2 = Y * Y;
-    auto dot = [](const Map& u, const Map& v) { return (u * v).sum(); };
     // A over m = (x^2, xy, y^2, x, y, 1), lower triangle.
     double a[6][6];
-    a[0][0] = dot(X2, X2);
-    a[1][0] = dot(XY, X2), a[1][1] = dot(XY, XY);
-    a[2][0] = dot(Y2, X2), a[2][1] = dot(Y2, XY), a[2][2] = dot(Y2, Y2);
-    a[3][0] = (X * X2).sum(), a[3][1] = (X * XY).sum(), a[3][2] = (X * Y2).sum();
-    a[3][3] = X2.sum();
-    a[4][0] = a[3][1], a[4][1] = a[3][2], a[4][2] = (Y * Y2).sum();
-    a[4][3] = XY.sum(), a[4][4] = Y2.sum();
-    a[5][0] = a[3][3], a[5][1] = a[4][3], a[5][2] = a[4][4];
-    a[5][3] = X.sum(), a[5][4] = Y.sum(), a[5][5] = double(count);
-    double k[6] = {(Z * X2).sum(), (Z * XY).sum(), (Z * Y2).sum(), (Z * X).sum(), (Z * Y).sum(), Z.sum()};
+    a[0][0] = m40;
+    a[1][0] = m31, a[1][1] = m22;
+    a[2][0] = m22, a[2][1] = m13, a[2][2] = m04;
+    a[3][0] = m30, a[3][1] = m21, a[3][2] = m12, a[3][3] = m20;
+    a[4][0] = m21, a[4][1] = m12, a[4][2] = m03, a[4][3] = m11, a[4][4] = m02;
+    a[5][0] = m20, a[5][1] = m11, a[5][2] = m02, a[5][3] = m10, a[5][4] = m01, a[5][5] = double(count);
+    double k[6] = {z20, z11, z02, z10, z01, z00};
     if (!ldlt6(a, 1e-10)) return none;
     ldltSolve6(a, k);
     // Back to mm: h(x) = k0 s x^2 + k1 s xy + k2 s y^2 + k3 x + k4 y + k5 / s in mm coordinates.
@@ -157,8 +148,7 @@ CurvatureSample meshCurvatureAt(const QuadGrid& grid, int row, int col, const Me
                               ") outside the " + std::to_string(grid.rows()) + " x " + std::to_string(grid.cols()) +
                               " grid");
     if (!grid.valid(row, col)) return CurvatureSample{};
-    Scratch buf(params.radius);
-    return knotCurvature(grid, row, col, params, buf);
+    return knotCurvature(grid, row, col, params);
 }
 
 void meshCurvature(const QuadGrid& grid, const MeshCurvatureParams& params, CurvatureField& out,
@@ -171,10 +161,9 @@ void meshCurvature(const QuadGrid& grid, const MeshCurvatureParams& params, Curv
     // Every sample is written (invalid ones as zeros), so reshape() needs not clear the arrays.
     auto work = [&](int begin, int end) {
         const CurvatureSample none;
-        Scratch buf(params.radius);
         for (int r = begin; r < end; ++r)
             for (int c = 0; c < grid.cols(); ++c)
-                f.set(f.index(r, c), grid.valid(r, c) ? knotCurvature(grid, r, c, params, buf) : none);
+                f.set(f.index(r, c), grid.valid(r, c) ? knotCurvature(grid, r, c, params) : none);
     };
     reportProgress(progress, 0.0, "mesh curvature");
     if (threads == 1) {
