@@ -1,5 +1,7 @@
 // quadscan-cli end to end: real files in, JSON and files out, exit codes and messages.
 
+#include "tests/common/CliRunner.h"
+
 #include "core/common/Json.h"
 #include "core/io/MeshPly.h"
 
@@ -9,36 +11,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <sys/wait.h>
 
 using qs::Json;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out;  ///< stdout
-    std::string err;  ///< stderr
-};
-
-RunResult runCli(const std::string& args) {
-    const std::string errFile = (fs::path(testing::TempDir()) / "qs_cli_stderr.txt").string();
-    const std::string cmd = std::string(QS_CLI_PATH) + " " + args + " 2>" + errFile;
-    RunResult r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    if (FILE* e = fopen(errFile.c_str(), "r")) {
-        while ((n = fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
-        fclose(e);
-    }
-    return r;
-}
+using RunResult = qs::test::CliRun;
+using qs::test::runCli;
 
 std::string data(const std::string& rel) { return std::string(QS_TEST_DATA_DIR) + "/" + rel; }
 std::string tmp(const std::string& name) { return (fs::path(testing::TempDir()) / name).string(); }

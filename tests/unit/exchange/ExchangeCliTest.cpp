@@ -1,6 +1,8 @@
 // quadscan-cli with exchange formats: register --method kdtree on XYZ/OBJ clouds, mesh refusing an
 // unstructured cloud, export of a fitted surface to IGES/STEP (run as child processes).
 
+#include "tests/common/CliRunner.h"
+
 #include "core/common/Json.h"
 #include "core/io/FileBytes.h"
 #include "core/mesh/QuadGrid.h"
@@ -22,24 +24,8 @@ namespace {
 
 using exchangetest::tempPath;
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out, err;
-};
-
-RunResult runCli(const std::string& args) {
-    RunResult r;
-    const std::string errFile = tempPath("stderr.txt");
-    FILE* p = popen((std::string(QS_CLI_PATH) + " " + args + " 2>" + errFile).c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    std::size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-    const int st = pclose(p);
-    r.exitCode = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    r.err = readFileBytes(errFile);
-    return r;
-}
+using RunResult = test::CliRun;
+using test::runCli;
 
 /// A wavy, non-symmetric patch (mm) as "x y z" lines, optionally moved by t.
 std::string patchXyz(const Eigen::Isometry3d& t, char sep) {

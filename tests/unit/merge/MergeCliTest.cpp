@@ -1,6 +1,8 @@
 // quadscan-cli merge end to end: two simulated sensors' meshes in, merged PLY/STL/OBJ and JSON out;
 // transforms, --register, and bad input.
 
+#include "tests/common/CliRunner.h"
+
 #include "MergeTestScenes.h"
 
 #include "core/common/Json.h"
@@ -15,7 +17,6 @@
 #include <fstream>
 #include <iomanip>
 #include <string>
-#include <sys/wait.h>
 
 using namespace qs;
 using namespace qs::test;
@@ -23,28 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-    int exitCode = -1;
-    std::string out, err;
-};
-
-RunResult runCli(const std::string& args) {
-    const std::string errFile = (fs::path(testing::TempDir()) / "qs_merge_cli_stderr.txt").string();
-    const std::string cmd = std::string(QS_CLI_PATH) + " " + args + " 2>" + errFile;
-    RunResult r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    if (FILE* e = fopen(errFile.c_str(), "r")) {
-        while ((n = fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
-        fclose(e);
-    }
-    return r;
-}
+using RunResult = test::CliRun;
 
 std::string tmp(const std::string& name) { return (fs::path(testing::TempDir()) / name).string(); }
 

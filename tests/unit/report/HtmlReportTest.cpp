@@ -1,6 +1,8 @@
 // The HTML scan report: numbers of a known synthetic session, well-formed self-contained HTML, and
 // the whole path through `quadscan-cli scan` + `quadscan-cli report` on a simulated session.
 
+#include "tests/common/CliRunner.h"
+
 #include "core/common/Error.h"
 #include "core/common/Json.h"
 #include "core/io/FileBytes.h"
@@ -186,15 +188,9 @@ TEST(HtmlReport, BadInputGivesClearErrors) {
 }
 
 int runCli(const std::string& args, std::string& out) {
-    const std::string cmd = std::string(QS_CLI_PATH) + " " + args + " 2>/dev/null";
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return -1;
-    char buf[4096];
-    out.clear();
-    std::size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int st = pclose(p);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    const test::CliRun r = test::runCli(args);
+    out = r.out;
+    return r.exitCode;
 }
 
 TEST(HtmlReport, SimulatedScanSessionThroughTheCli) {
