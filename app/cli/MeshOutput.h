@@ -10,7 +10,8 @@
 namespace qs::cli {
 
 /// .ply (quad mesh, every knot, binary unless `ascii`), .stl (triangulated, binary unless
-/// `ascii`) or .obj (triangulated). Other extensions: UsageError naming the path.
+/// `ascii`) or .obj (triangulated): core/io/MeshFileWriter.h. Other extensions: UsageError
+/// naming the path (exit code 2), before anything is written.
 void writeMeshFile(const QuadGrid& grid, const std::string& path, bool ascii);
 /// Writes json pretty-printed; FormatError naming the path when it cannot.
 void writeJsonFile(const std::string& path, const Json& json);

@@ -8,6 +8,7 @@
 #include "ui/widgets/ProgressPanel.h"
 #include "ui/widgets/ScanControls.h"
 #include "ui/windows/MainWindow.h"
+#include "ui/windows/SessionFileActions.h"
 
 #include <QApplication>
 #include <QDir>
@@ -25,6 +26,9 @@ DemoRunner::DemoRunner(ui::MainWindow& window, QString dir, QString objectDescri
     m_deadline.setInterval(int(timeoutS * 1000.0));
     connect(&m_deadline, &QTimer::timeout, this,
             [this] { finish(2, QStringLiteral("the demo did not finish within the time limit")); });
+    // The demo's scans are throw-away: an interrupted demo must not be offered for recovery (nor
+    // listed as recent) at the next interactive start, so it leaves those settings alone.
+    m_window.sessionActions()->setRememberSessions(false);
     ui::SessionController* c = m_window.controller();
     connect(c, &ui::SessionController::snapshotReceived, this, [this](const SessionSnapshotPtr& s) {
         const double frac = s->progress.scanlinesTotal ? double(s->progress.scanlinesDone) / double(s->progress.scanlinesTotal) : 0.0;

@@ -3,6 +3,8 @@
 /// `quadscan --demo`: drives the real main window through a simulated scan (presses Start),
 /// saves screenshots (mid-scan preview with gaps highlighted, final preview, gap list, curvature
 /// view with legend, whole window) and demo.json (gaps, curvature range, probes), then quits.
+/// Its sessions are not recorded as recent or last session (QSettings), so they are never
+/// offered for recovery.
 
 #include <QObject>
 #include <QString>

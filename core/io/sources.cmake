@@ -4,6 +4,7 @@ list(APPEND QS_CORE_SOURCES
   io/IgesWriter.cpp
   io/InputLoader.cpp
   io/Lzf.cpp
+  io/MeshFileWriter.cpp
   io/MeshObj.cpp
   io/MeshPly.cpp
   io/MeshStl.cpp

@@ -1,40 +1,16 @@
 #include "ui/models/Exports.h"
 
 #include "core/common/Error.h"
-#include "core/io/MeshObj.h"
+#include "core/io/MeshFileWriter.h"
 #include "core/io/MeshPly.h"
-#include "core/io/MeshStl.h"
-#include "core/mesh/GridTriangulation.h"
 #include "core/nurbs/SurfaceJson.h"
 
-#include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <limits>
 
 namespace qs::ui {
 
-namespace {
-
-std::string lowerExtension(const std::string& path) {
-    const std::size_t dot = path.find_last_of('.');
-    const std::size_t slash = path.find_last_of('/');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
-    std::string ext = path.substr(dot);
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
-}  // namespace
-
-void exportMesh(const QuadGrid& grid, const std::string& path) {
-    const std::string ext = lowerExtension(path);
-    if (ext == ".ply") writeMeshPly(grid, path);
-    else if (ext == ".stl") writeMeshStl(grid, triangulateGrid(grid), path);
-    else if (ext == ".obj") writeMeshObj(grid, triangulateGrid(grid), path);
-    else
-        throw InvalidArgument("export mesh: " + path + ": unknown extension '" + ext + "' (use .ply, .stl or .obj)");
-}
+void exportMesh(const QuadGrid& grid, const std::string& path) { writeMeshFile(grid, path); }
 
 void exportCurvaturePly(const QuadGrid& grid, const CurvatureField& field, const std::string& path) {
     if (field.rows != grid.rows() || field.cols != grid.cols())

@@ -12,9 +12,9 @@
 
 namespace qs::ui {
 
-/// By extension (case-insensitive): .ply (quad mesh PLY, every knot, binary: core/io/MeshPly.h),
-/// .stl (binary, triangulated: triangulateGrid) or .obj (triangulated). InvalidArgument for any
-/// other extension, naming the path.
+/// By extension (case-insensitive): .ply (quad mesh PLY, every knot, binary), .stl (binary,
+/// triangulated) or .obj (triangulated): core/io/MeshFileWriter.h writeMeshFile. FormatError
+/// naming the path for any other extension ("unknown extension") or an I/O error.
 void exportMesh(const QuadGrid& grid, const std::string& path);
 
 /// Mesh PLY with the extra per-knot scalars K, H, k1, k2 of `field` (rows x cols of the grid;

@@ -26,6 +26,7 @@ GapListWidget::GapListWidget(QWidget* parent) : QWidget(parent) {
     m_tree->header()->setSectionResizeMode(QHeaderView::ResizeToContents);
     m_tree->setToolTip(tr("Gaps found so far; click a gap to focus the preview on it"));
     m_summary = new QLabel(this);
+    m_summary->setObjectName(QStringLiteral("gapSummary"));
     layout->addWidget(m_tree);
     layout->addWidget(m_summary);
     connect(m_tree, &QTreeWidget::itemClicked, this, [this](QTreeWidgetItem* item) {
@@ -95,7 +96,10 @@ double GapListWidget::totalAreaMm2() const {
 }
 
 void GapListWidget::updateSummary() {
-    m_summary->setText(tr("%1 gaps, %2 mm² in total").arg(gapCount()).arg(totalAreaMm2(), 0, 'f', 1));
+    // Spelled out rather than tr("%n gap(s)"): without a translation loaded Qt prints "(s)".
+    const int n = gapCount();
+    const QString count = n == 1 ? tr("1 gap") : tr("%1 gaps").arg(n);
+    m_summary->setText(tr("%1, %2 mm² in total").arg(count).arg(totalAreaMm2(), 0, 'f', 1));
 }
 
 }  // namespace qs::ui

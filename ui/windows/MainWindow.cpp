@@ -18,6 +18,7 @@
 #include <QMenuBar>
 #include <QPushButton>
 #include <QShortcut>
+#include <QSignalBlocker>
 #include <QSettings>
 #include <QStatusBar>
 #include <QTabWidget>
@@ -180,7 +181,15 @@ void MainWindow::buildMenus() {
     live->setCheckable(true);
     live->setShortcut(QKeySequence(Qt::Key_C));
     live->setToolTip(tr("Colour the growing meshes by mean curvature H (-0.05 to 0.05 1/mm)"));
+    live->setObjectName(QStringLiteral("liveCurvatureAction"));
+    live->setChecked(m_preview->liveCurvature());
     connect(live, &QAction::toggled, m_preview, [this](bool on) { m_preview->setLiveCurvature(on); });
+    // The preview's colour combo can choose K, H, pass or gaps too: the action shows whether a
+    // curvature mode is on. Blocked, so that K chosen in the combo is not turned into H.
+    connect(m_preview, &PreviewView::colorModeChanged, live, [this, live] {
+        const QSignalBlocker block(live);
+        live->setChecked(m_preview->liveCurvature());
+    });
     view->addAction(static_cast<QDockWidget*>(m_gapDock)->toggleViewAction());
 }
 

@@ -172,6 +172,7 @@ bool SessionFileActions::saveSessionAs(const QString& dir) {
 }
 
 void SessionFileActions::rememberSession(const QString& dir) {
+    if (!m_rememberSessions) return;
     const QString abs = QDir(dir).absolutePath();
     QSettings s;
     QStringList recent = s.value(kRecentKey).toStringList();

@@ -27,8 +27,13 @@ public:
     void openSession(const QString& dir);
     /// Copies the current session directory to `dir` on a worker; false when there is none.
     bool saveSessionAs(const QString& dir);
-    /// Remembers `dir` as the last and most recent session.
+    /// Remembers `dir` as the last and most recent session (unless remembering is off).
     void rememberSession(const QString& dir);
+    /// Off: sessions started, opened or saved are not written to "sessions/recent" and
+    /// "sessions/last" (QSettings stays untouched). `quadscan --demo` turns it off so that its
+    /// scans never show up in the recent list or in the recovery prompt of the next real start.
+    void setRememberSessions(bool on) { m_rememberSessions = on; }
+    bool remembersSessions() const { return m_rememberSessions; }
     QStringList recentSessions() const;
 
     /// If the last session directory holds an interrupted journal, shows the (non-blocking)
@@ -58,6 +63,7 @@ private:
     QMenu* m_recentMenu = nullptr;
     QString m_openedDir;
     QString m_lastError;
+    bool m_rememberSessions = true;
 };
 
 }  // namespace qs::ui

@@ -6,6 +6,7 @@ qs_add_test(test_io
     PcdTest.cpp
     QscanTest.cpp
     MeshFormatsTest.cpp
+    MeshFileWriterTest.cpp
     InputLoaderTest.cpp
     RobustnessTest.cpp
   LIBS qs_core)

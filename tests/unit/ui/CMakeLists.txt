@@ -2,7 +2,7 @@
 find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore RenderingOpenGL2 GUISupportQt)
 qs_add_test(test_ui GUI
-  SOURCES UiTestMain.cpp UiTestSupport.cpp PreviewViewTest.cpp CurvatureInspectorTest.cpp
+  SOURCES UiTestMain.cpp UiTestSupport.cpp PreviewViewTest.cpp CurvatureInspectorTest.cpp GapListWidgetTest.cpp
   LIBS qs_ui qs_core ${VTK_LIBRARIES})
 set_target_properties(test_ui PROPERTIES AUTOMOC ON)
 vtk_module_autoinit(TARGETS test_ui MODULES ${VTK_LIBRARIES})

@@ -19,6 +19,7 @@
 #include "ui/windows/MainWindow.h"
 #include "ui/windows/SessionFileActions.h"
 
+#include <QAction>
 #include <QComboBox>
 #include <QFile>
 #include <QFileInfo>
@@ -376,6 +377,66 @@ TEST_F(GuiSession, RecoveryPromptReopensAnInterruptedSessionAndStartContinuesIt)
     EXPECT_FALSE(ui::sessionNeedsRecovery(dir));
     // Nothing left to recover: no prompt.
     EXPECT_EQ(window->sessionActions()->offerRecovery(), nullptr);
+}
+
+// View > Live curvature and the preview's colour combo show the same state whichever is used.
+TEST_F(GuiSession, LiveCurvatureActionAndPreviewColourComboStayInSync) {
+    openWindow();
+    auto* live = window->findChild<QAction*>(QStringLiteral("liveCurvatureAction"));
+    ASSERT_NE(live, nullptr);
+    ui::PreviewView* preview = window->preview();
+    QComboBox* combo = preview->colorModeCombo();
+    const auto select = [&](ui::PreviewColorMode m) { combo->setCurrentIndex(combo->findData(int(m))); };
+    ASSERT_EQ(preview->colorMode(), ui::PreviewColorMode::Pass);
+    EXPECT_FALSE(live->isChecked());
+
+    select(ui::PreviewColorMode::Gaussian);  // K in the combo: the action is on, K stays K
+    EXPECT_TRUE(live->isChecked());
+    EXPECT_EQ(preview->colorMode(), ui::PreviewColorMode::Gaussian);
+    select(ui::PreviewColorMode::Gaps);
+    EXPECT_FALSE(live->isChecked());
+    EXPECT_EQ(preview->colorMode(), ui::PreviewColorMode::Gaps);
+
+    live->trigger();  // the menu action: H, and the combo shows it
+    EXPECT_TRUE(live->isChecked());
+    EXPECT_EQ(preview->colorMode(), ui::PreviewColorMode::Mean);
+    EXPECT_EQ(combo->currentData().toInt(), int(ui::PreviewColorMode::Mean));
+    select(ui::PreviewColorMode::Gaussian);
+    EXPECT_TRUE(live->isChecked());
+    EXPECT_EQ(preview->colorMode(), ui::PreviewColorMode::Gaussian);
+    live->trigger();
+    EXPECT_FALSE(live->isChecked());
+    EXPECT_EQ(preview->colorMode(), ui::PreviewColorMode::Pass);
+    EXPECT_EQ(combo->currentData().toInt(), int(ui::PreviewColorMode::Pass));
+}
+
+// quadscan --demo turns remembering off: an interrupted scan is then neither recent nor offered
+// for recovery, and QSettings' session keys stay untouched.
+TEST_F(GuiSession, ScansNotRememberedLeaveRecentAndLastSessionAlone) {
+    openWindow();
+    window->sessionActions()->setRememberSessions(false);
+    window->controller()->setPlan(generateScanPlan(shortPlan(2)));
+    window->controls()->startButton()->click();
+    ASSERT_TRUE(test::waitUntil([&] { return window->controller()->session() != nullptr; }, 10000));
+    ScanSession* s = window->controller()->session();
+    const std::string dir = s->outputDir();
+    ASSERT_TRUE(test::waitUntil([&] { return s->progress().scanlinesDone >= 5 || finished(); }, kScanDeadlineMs));
+    window->controls()->emergencyButton()->click();
+    ASSERT_TRUE(test::waitUntil([&] { return finished(); }, kScanDeadlineMs));
+    ASSERT_NE(window->controller()->state(), SessionState::Completed);
+    ASSERT_TRUE(ui::sessionNeedsRecovery(dir));  // an interrupted session is on disk...
+    EXPECT_FALSE(QSettings().contains(QStringLiteral("sessions/last")));  // ...but not recorded
+    EXPECT_FALSE(QSettings().contains(QStringLiteral("sessions/recent")));
+    EXPECT_TRUE(window->sessionActions()->recentSessions().isEmpty());
+    EXPECT_EQ(window->sessionActions()->offerRecovery(), nullptr);
+
+    // Remembering on again (the default): the same kind of scan is recorded as the last one.
+    window->sessionActions()->setRememberSessions(true);
+    window->sessionActions()->rememberSession(QString::fromStdString(dir));
+    EXPECT_EQ(QSettings().value(QStringLiteral("sessions/last")).toString(), QFileInfo(QString::fromStdString(dir)).absoluteFilePath());
+    QMessageBox* prompt = window->sessionActions()->offerRecovery();
+    ASSERT_NE(prompt, nullptr);
+    prompt->close();
 }
 
 }  // namespace
