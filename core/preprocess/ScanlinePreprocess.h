@@ -27,8 +27,11 @@ namespace qs {
 /// t x (laser-plane normal), the normal within the laser plane. v = unit direction from the point
 /// to the camera, l = unit direction from the point to the laser origin. e = edge term from the
 /// turning angle phi between p[i] - p[i-k] and p[i+k] - p[i]: 0 below edgeMinDeg, 1 above
-/// edgeFullDeg, linear between, so that corners and steps (whose normal estimate is poor) are not
-/// down-weighted as noise. q = the extraction quality the line already carries (1 when absent).
+/// edgeFullDeg, linear in cos(phi) between (e = (cos edgeMin - cos phi) / (cos edgeMin -
+/// cos edgeFull): no angle is computed), so that corners and steps (whose normal estimate is
+/// poor) are not down-weighted as noise. q = the extraction quality the line already carries (1
+/// when absent). Computed in single precision (the points are float) on structure-of-arrays
+/// buffers; the neighbour lines' nearest points are tracked by a cursor per line.
 struct WeightParams {
     bool enabled = false;
     /// Camera position, world frame, mm (preferred). When absent, cameraDirection is used.
