@@ -24,9 +24,10 @@ struct MeshCurvatureParams {
 /// Invalid samples: invalid knots, too few neighbours, degenerate neighbourhoods (collinear).
 /// Throws qs::InvalidArgument for radius < 1 or minNeighbours < 6.
 /// Implementation: per knot the 15 distinct window moments of (x^2, xy, y^2, x, y, 1) and the 6 of
-/// z times them are summed in the local frame, and the 6 x 6 normal equations are solved by an
-/// unpivoted LDL^T (a window is rejected as degenerate when a pivot is <= 1e-10 times the largest
-/// diagonal entry). About 0.2 us per knot for radius 2 (docs/benchmarks.md).
+/// z times them are summed in the local frame in one pass, and the 6 x 6 normal equations are solved
+/// by an unpivoted LDL^T (a window is rejected as degenerate when a pivot is <= 1e-10 times the
+/// largest diagonal entry). About 0.29 / 0.39 us CPU per knot for radius 1 / 2 on one core of the
+/// 2-core VM (docs/benchmarks.md).
 CurvatureField meshCurvature(const QuadGrid& grid, const MeshCurvatureParams& params = {},
                              ProgressSink* progress = nullptr);
 
