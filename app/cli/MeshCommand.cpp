@@ -11,12 +11,12 @@
 #include "core/mesh/GapClosing.h"
 #include "core/mesh/LaplacianSmoothing.h"
 #include "core/mesh/MeshPass.h"
+#include "core/preprocess/PreprocessSpec.h"
 #include "core/preprocess/ScanlinePreprocess.h"
 #include "core/report/GapReport.h"
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <optional>
 
@@ -26,38 +26,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
-/// --preprocess weights,outliers,smooth[=TOL_MM],resample[=SPACING_MM],dev=MM
+/// --preprocess: the shared spec (core/preprocess/PreprocessSpec.h), errors as usage errors.
 PreprocessParams parsePreprocess(const std::string& spec) {
-    PreprocessParams p;
-    std::size_t b = 0;
-    while (b <= spec.size()) {
-        const std::size_t e = std::min(spec.find(',', b), spec.size());
-        const std::string tok = spec.substr(b, e - b);
-        const std::size_t eq = tok.find('=');
-        const std::string key = tok.substr(0, eq);
-        auto number = [&](double lo) {
-            if (eq == std::string::npos) throw UsageError("option --preprocess: '" + key + "' needs a value (" + key + "=NUMBER)");
-            const std::string v = tok.substr(eq + 1);
-            char* end = nullptr;
-            const double x = std::strtod(v.c_str(), &end);
-            if (v.empty() || *end != '\0' || !(x >= lo) || !std::isfinite(x))
-                throw UsageError("option --preprocess: bad value '" + v + "' for " + key);
-            return x;
-        };
-        if (key == "weights") p.weights.enabled = true;
-        else if (key == "outliers") p.outliers.enabled = true;
-        else if (key == "smooth") {
-            p.smoothing.enabled = true;
-            if (eq != std::string::npos) p.smoothing.toleranceMm = number(1e-9);
-        } else if (key == "resample") {
-            p.resample.enabled = true;
-            if (eq != std::string::npos) p.resample.spacing = number(0.0);
-        } else if (key == "dev") p.resample.maxDeviationMm = number(1e-9);
-        else throw UsageError("option --preprocess: unknown step '" + tok +
-                              "' (steps: weights, outliers, smooth[=TOL_MM], resample[=SPACING_MM], dev=MM)");
-        b = e + 1;
+    try {
+        return parsePreprocessSpec(spec);
+    } catch (const InvalidArgument& e) {
+        throw UsageError(std::string("option --preprocess: ") + e.what());
     }
-    return p;
 }
 
 int run(const std::vector<std::string>& args) {
