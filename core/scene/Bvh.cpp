@@ -213,7 +213,10 @@ inline bool slab(const float* bmin, const float* bmax, const float* o, const flo
 template <bool AnyHit>
 bool Bvh::traverse(const Ray& ray, double tMinD, double tMaxD, RayHit* hit) const {
     if (m_nodes.empty()) return false;
-    float o[3], d[3], inv[3];
+    RayF rf;
+    float* o = rf.o;
+    float* d = rf.d;
+    float inv[3];
     for (int k = 0; k < 3; ++k) {
         o[k] = static_cast<float>(ray.origin[k]);
         d[k] = static_cast<float>(ray.direction[k]);
@@ -234,25 +237,11 @@ bool Bvh::traverse(const Ray& ray, double tMinD, double tMaxD, RayHit* hit) cons
         const Node& node = m_nodes[nodeIdx];
         if (node.count > 0) {
             for (std::uint32_t i = node.leftOrFirst; i < node.leftOrFirst + node.count; ++i) {
-                const Tri& tr = m_tris[i];
-                // Moeller-Trumbore.
-                const float px = d[1] * tr.e2[2] - d[2] * tr.e2[1];
-                const float py = d[2] * tr.e2[0] - d[0] * tr.e2[2];
-                const float pz = d[0] * tr.e2[1] - d[1] * tr.e2[0];
-                const float det = tr.e1[0] * px + tr.e1[1] * py + tr.e1[2] * pz;
-                if (std::fabs(det) < 1e-20f) continue;
-                const float invDet = 1.0f / det;
-                const float sx = o[0] - tr.v0[0], sy = o[1] - tr.v0[1], sz = o[2] - tr.v0[2];
-                const float u = (sx * px + sy * py + sz * pz) * invDet;
-                // A small tolerance keeps rays through shared edges/vertices from slipping between triangles.
-                if (u < -kBaryEps || u > 1.0f + kBaryEps) continue;
-                const float qx = sy * tr.e1[2] - sz * tr.e1[1];
-                const float qy = sz * tr.e1[0] - sx * tr.e1[2];
-                const float qz = sx * tr.e1[1] - sy * tr.e1[0];
-                const float v = (d[0] * qx + d[1] * qy + d[2] * qz) * invDet;
-                if (v < -kBaryEps || u + v > 1.0f + kBaryEps) continue;
-                const float t = (tr.e2[0] * qx + tr.e2[1] * qy + tr.e2[2] * qz) * invDet;
-                if (t <= tMin || t >= tBest) continue;
+                float t, u, v;
+                if (!testTriangle(rf, i, tMin, tBest, t, u, v)) continue;
+                // Exact float ties (a ray through a shared edge) go to the lower stored index, so
+                // the answer does not depend on the visiting order (see intersectTriangles()).
+                if (!(t < tBest || (bestTri >= 0 && i < bestTri))) continue;
                 if (AnyHit) return true;
                 tBest = t;
                 bestTri = i;
@@ -262,8 +251,11 @@ bool Bvh::traverse(const Ray& ray, double tMinD, double tMaxD, RayHit* hit) cons
         } else {
             const std::uint32_t l = node.leftOrFirst, r = l + 1;
             float tl = 0.0f, tr = 0.0f;
-            const bool hl = slab(m_nodes[l].bmin, m_nodes[l].bmax, o, inv, tMin, tBest, tl);
-            const bool hr = slab(m_nodes[r].bmin, m_nodes[r].bmax, o, inv, tMin, tBest, tr);
+            // Cull with a little slack: a triangle whose float t ties tBest must still be reached
+            // (slab and triangle round differently), or the tie rule above would depend on order.
+            const float tCull = tBest + 1e-5f * (std::fabs(tBest) + 1.0f);
+            const bool hl = slab(m_nodes[l].bmin, m_nodes[l].bmax, o, inv, tMin, tCull, tl);
+            const bool hr = slab(m_nodes[r].bmin, m_nodes[r].bmax, o, inv, tMin, tCull, tr);
             if (hl && hr) {
                 const bool leftFirst = tl <= tr;
                 if (sp < 128) {
@@ -286,7 +278,7 @@ bool Bvh::traverse(const Ray& ray, double tMinD, double tMaxD, RayHit* hit) cons
         bool found = false;
         while (sp > 0) {
             --sp;
-            if (stackT[sp] <= tBest) {
+            if (stackT[sp] <= tBest + 1e-5f * (std::fabs(tBest) + 1.0f)) {
                 nodeIdx = stack[sp];
                 found = true;
                 break;
@@ -295,8 +287,39 @@ bool Bvh::traverse(const Ray& ray, double tMinD, double tMaxD, RayHit* hit) cons
         if (!found) break;
     }
     if (bestTri < 0) return false;
-    if (hit) {
-        const Tri& tr = m_tris[static_cast<std::size_t>(bestTri)];
+    if (hit) fillHit(ray, static_cast<std::uint32_t>(bestTri), tBest, bestU, bestV, *hit);
+    return true;
+}
+
+inline bool Bvh::testTriangle(const RayF& r, std::uint32_t i, float tMin, float tBest, float& t, float& u,
+                              float& v) const {
+    const float* o = r.o;
+    const float* d = r.d;
+    const Tri& tr = m_tris[i];
+    // Moeller-Trumbore.
+    const float px = d[1] * tr.e2[2] - d[2] * tr.e2[1];
+    const float py = d[2] * tr.e2[0] - d[0] * tr.e2[2];
+    const float pz = d[0] * tr.e2[1] - d[1] * tr.e2[0];
+    const float det = tr.e1[0] * px + tr.e1[1] * py + tr.e1[2] * pz;
+    if (std::fabs(det) < 1e-20f) return false;
+    const float invDet = 1.0f / det;
+    const float sx = o[0] - tr.v0[0], sy = o[1] - tr.v0[1], sz = o[2] - tr.v0[2];
+    u = (sx * px + sy * py + sz * pz) * invDet;
+    // A small tolerance keeps rays through shared edges/vertices from slipping between triangles.
+    if (u < -kBaryEps || u > 1.0f + kBaryEps) return false;
+    const float qx = sy * tr.e1[2] - sz * tr.e1[1];
+    const float qy = sz * tr.e1[0] - sx * tr.e1[2];
+    const float qz = sx * tr.e1[1] - sy * tr.e1[0];
+    v = (d[0] * qx + d[1] * qy + d[2] * qz) * invDet;
+    if (v < -kBaryEps || u + v > 1.0f + kBaryEps) return false;
+    t = (tr.e2[0] * qx + tr.e2[1] * qy + tr.e2[2] * qz) * invDet;
+    return !(t <= tMin || t > tBest);
+}
+
+void Bvh::fillHit(const Ray& ray, std::uint32_t tri, float tBest, float bestU, float bestV, RayHit& out) const {
+    RayHit* hit = &out;
+    {
+        const Tri& tr = m_tris[tri];
         const Eigen::Vector3d e1(tr.e1[0], tr.e1[1], tr.e1[2]);
         const Eigen::Vector3d e2(tr.e2[0], tr.e2[1], tr.e2[2]);
         const Eigen::Vector3d v0(tr.v0[0], tr.v0[1], tr.v0[2]);
@@ -311,9 +334,56 @@ bool Bvh::traverse(const Ray& ray, double tMinD, double tMaxD, RayHit* hit) cons
         if (std::fabs(denom) > 1e-12) t = hit->normal.dot(p - ray.origin) / denom;
         hit->t = t;
         hit->point = ray.origin + t * ray.direction;
-        hit->primitiveIndex = m_triIndex[static_cast<std::size_t>(bestTri)];
+        hit->primitiveIndex = m_triIndex[tri];
     }
+}
+
+void Bvh::triangleVertices(std::uint32_t i, Eigen::Vector3d& a, Eigen::Vector3d& b, Eigen::Vector3d& c) const {
+    const Tri& tr = m_tris.at(i);
+    a = Eigen::Vector3d(tr.v0[0], tr.v0[1], tr.v0[2]);
+    b = a + Eigen::Vector3d(tr.e1[0], tr.e1[1], tr.e1[2]);
+    c = a + Eigen::Vector3d(tr.e2[0], tr.e2[1], tr.e2[2]);
+}
+
+bool Bvh::intersectTriangles(const Ray& ray, double tMinD, double tMaxD, const std::uint32_t* tris, std::size_t n,
+                             RayHit& hit) const {
+    // Same float conversion as traverse().
+    RayF rf;
+    for (int k = 0; k < 3; ++k) {
+        rf.o[k] = static_cast<float>(ray.origin[k]);
+        rf.d[k] = static_cast<float>(ray.direction[k]);
+    }
+    const float tMin = static_cast<float>(tMinD);
+    float tBest = static_cast<float>(std::min(tMaxD, double(std::numeric_limits<float>::max())));
+    std::int64_t bestTri = -1;
+    float bestU = 0, bestV = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        float t, u, v;
+        if (!testTriangle(rf, tris[k], tMin, tBest, t, u, v)) continue;
+        if (!(t < tBest || (bestTri >= 0 && tris[k] < bestTri))) continue;
+        tBest = t;
+        bestTri = tris[k];
+        bestU = u;
+        bestV = v;
+    }
+    if (bestTri < 0) return false;
+    fillHit(ray, static_cast<std::uint32_t>(bestTri), tBest, bestU, bestV, hit);
     return true;
+}
+
+bool Bvh::occludedTriangles(const Ray& ray, double tMinD, double tMaxD, const std::uint32_t* tris,
+                            std::size_t n) const {
+    RayF rf;
+    for (int k = 0; k < 3; ++k) {
+        rf.o[k] = static_cast<float>(ray.origin[k]);
+        rf.d[k] = static_cast<float>(ray.direction[k]);
+    }
+    const float tMin = static_cast<float>(tMinD);
+    const float tMax = static_cast<float>(std::min(tMaxD, double(std::numeric_limits<float>::max())));
+    float t, u, v;
+    for (std::size_t k = 0; k < n; ++k)
+        if (testTriangle(rf, tris[k], tMin, tMax, t, u, v) && t < tMax) return true;
+    return false;
 }
 
 bool Bvh::intersect(const Ray& ray, double tMin, double tMax, RayHit& hit) const {

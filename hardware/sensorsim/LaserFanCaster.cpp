@@ -15,47 +15,109 @@ LaserFanCaster::LaserFanCaster(std::shared_ptr<const Scene> scene, const SensorC
     m_machineToCamera = m_truth.cameraToMachine.inverse();
 }
 
-int LaserFanCaster::cast(const StagePose& pose, int rays, std::vector<FanHit>& out) const {
+struct LaserFanCaster::Frame {
+    Eigen::Isometry3d s2m;
+    Eigen::Vector3d originS, dS, lS, camS;
+    double a0, a1;
+};
+
+LaserFanCaster::Frame LaserFanCaster::frame(const StagePose& pose) const {
+    Frame fr;
+    const Eigen::Isometry3d m2s = m_truth.stage.machineToStage(pose);
+    fr.s2m = m2s.inverse();
+    fr.originS = m2s * m_geom.laserOrigin;
+    fr.dS = m2s.linear() * m_geom.fanDirection;
+    fr.lS = m2s.linear() * m_geom.lateral();
+    fr.camS = m2s * m_cameraCentreMachine;
+    fr.a0 = m_geom.fanMinDeg;
+    fr.a1 = m_geom.fanMaxDeg;
+    return fr;
+}
+
+namespace {
+constexpr double kVisEps = 1e-4;  // visibility rays start/stop this far from the point / camera, mm
+
+double rayAngleDeg(double a0, double a1, int i, int rays) {
+    return rays == 1 ? 0.5 * (a0 + a1) : a0 + (a1 - a0) * double(i) / double(rays - 1);
+}
+}  // namespace
+
+bool LaserFanCaster::prepare(const Frame& fr, double aDeg, const Ray& ray, const RayHit& h, FanHit& f, Ray& vis,
+                             double& visMax) const {
+    const CameraIntrinsics& K = m_truth.intrinsics;
+    // Camera visibility: facing the camera, inside the image, nothing in between.
+    const Eigen::Vector3d toCam = fr.camS - h.point;
+    const double dist = toCam.norm();
+    const Eigen::Vector3d toCamU = toCam / dist;
+    // Mesh normals follow the winding; accept either side that the laser lights.
+    Eigen::Vector3d nrm = h.normal;
+    if (nrm.dot(ray.direction) > 0) nrm = -nrm;
+    if (nrm.dot(toCamU) <= 1e-6) return false;
+    const Eigen::Vector3d pm = fr.s2m * h.point;
+    const Eigen::Vector2d px = K.project(m_machineToCamera * pm);
+    if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= K.widthPx - 1.0 && px.y() <= K.heightPx - 1.0)) return false;
+    vis = Ray{h.point + kVisEps * toCamU, toCamU};
+    visMax = dist - 2 * kVisEps;
+    f.fanAngleDeg = aDeg;
+    f.pointMachine = pm;
+    f.pixel = px;
+    const double cosInc = -nrm.dot(ray.direction) / ray.direction.norm();
+    f.brightness = std::max(0.0, cosInc) * m_scene->object(std::size_t(h.objectIndex)).reflectance;
+    f.objectIndex = h.objectIndex;
+    return true;
+}
+
+int LaserFanCaster::castPerRay(const StagePose& pose, int rays, std::vector<FanHit>& out) const {
     out.clear();
     if (rays <= 0) return 0;
-    const Eigen::Isometry3d m2s = m_truth.stage.machineToStage(pose);
-    const Eigen::Isometry3d s2m = m2s.inverse();
-    const Eigen::Vector3d originS = m2s * m_geom.laserOrigin;
-    const Eigen::Vector3d dS = m2s.linear() * m_geom.fanDirection;
-    const Eigen::Vector3d lS = m2s.linear() * m_geom.lateral();
-    const Eigen::Vector3d camS = m2s * m_cameraCentreMachine;
-    const double a0 = m_geom.fanMinDeg, a1 = m_geom.fanMaxDeg;
-    const CameraIntrinsics& K = m_truth.intrinsics;
+    const Frame fr = frame(pose);
     int hits = 0;
     for (int i = 0; i < rays; ++i) {
-        const double aDeg = rays == 1 ? 0.5 * (a0 + a1) : a0 + (a1 - a0) * double(i) / double(rays - 1);
+        const double aDeg = rayAngleDeg(fr.a0, fr.a1, i, rays);
         const double a = aDeg * (3.14159265358979323846 / 180.0);
-        const Ray ray{originS, std::cos(a) * dS + std::sin(a) * lS};
+        const Ray ray{fr.originS, std::cos(a) * fr.dS + std::sin(a) * fr.lS};
         RayHit h;
         if (!m_scene->intersect(ray, 1e-6, 1e7, h)) continue;
         ++hits;
-        // Camera visibility: facing the camera, inside the image, nothing in between.
-        const Eigen::Vector3d toCam = camS - h.point;
-        const double dist = toCam.norm();
-        const Eigen::Vector3d toCamU = toCam / dist;
-        // Mesh normals follow the winding; accept either side that the laser lights.
-        Eigen::Vector3d nrm = h.normal;
-        if (nrm.dot(ray.direction) > 0) nrm = -nrm;
-        if (nrm.dot(toCamU) <= 1e-6) continue;
-        const Eigen::Vector3d pm = s2m * h.point;
-        const Eigen::Vector2d px = K.project(m_machineToCamera * pm);
-        if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= K.widthPx - 1.0 && px.y() <= K.heightPx - 1.0)) continue;
-        const double eps = 1e-4;
-        if (m_scene->occluded(Ray{h.point + eps * toCamU, toCamU}, 0.0, dist - 2 * eps)) continue;
         FanHit f;
-        f.fanAngleDeg = aDeg;
-        f.pointMachine = pm;
-        f.pixel = px;
-        const double cosInc = -nrm.dot(ray.direction) / ray.direction.norm();
-        f.brightness = std::max(0.0, cosInc) * m_scene->object(std::size_t(h.objectIndex)).reflectance;
-        f.objectIndex = h.objectIndex;
+        Ray vis;
+        double visMax = 0;
+        if (!prepare(fr, aDeg, ray, h, f, vis, visMax)) continue;
+        if (m_scene->occluded(vis, 0.0, visMax)) continue;
         out.push_back(f);
     }
+    return hits;
+}
+
+int LaserFanCaster::cast(const StagePose& pose, int rays, std::vector<FanHit>& out) const {
+    out.clear();
+    if (rays <= 0) return 0;
+    const Frame fr = frame(pose);
+    m_dirs.resize(std::size_t(rays));
+    for (int i = 0; i < rays; ++i) {
+        const double a = rayAngleDeg(fr.a0, fr.a1, i, rays) * (3.14159265358979323846 / 180.0);
+        m_dirs[std::size_t(i)] = std::cos(a) * fr.dS + std::sin(a) * fr.lS;
+    }
+    const int hits = castFan(*m_scene, fr.originS, m_dirs, 1e-6, 1e7, m_hits, m_ws);
+    m_candidates.clear();
+    m_visRays.clear();
+    m_visMax.clear();
+    for (int i = 0; i < rays; ++i) {
+        const RayHit& h = m_hits[std::size_t(i)];
+        if (!h.hit()) continue;
+        FanHit f;
+        Ray vis;
+        double visMax = 0;
+        if (!prepare(fr, rayAngleDeg(fr.a0, fr.a1, i, rays), Ray{fr.originS, m_dirs[std::size_t(i)]}, h, f, vis, visMax))
+            continue;
+        m_candidates.push_back(f);
+        m_visRays.push_back(vis);
+        m_visMax.push_back(visMax);
+    }
+    m_visMin.assign(m_visRays.size(), 0.0);
+    occludedTowards(*m_scene, fr.camS, m_visRays, m_visMin, m_visMax, m_occluded, m_ws);
+    for (std::size_t k = 0; k < m_candidates.size(); ++k)
+        if (!m_occluded[k]) out.push_back(m_candidates[k]);
     return hits;
 }
 

@@ -2,6 +2,7 @@
 /// \file LaserFanCaster.h
 /// Casts a sensor's laser fan onto a scene and decides which hits its camera sees.
 
+#include "core/scene/ProfileRayCaster.h"
 #include "core/scene/Scene.h"
 #include "hardware/laser/SensorCalibration.h"
 
@@ -29,9 +30,28 @@ public:
     /// Casts `rays` rays evenly over [fanMinDeg, fanMaxDeg] at stage pose `pose` and appends
     /// the camera-visible hits to `out` (cleared first) in fan order. Returns the number of rays
     /// that hit something (visible or not).
+    /// Batched (qs::castFan for the fan, qs::occludedTowards for the camera visibility): the
+    /// same hits as castPerRay(). Not thread-safe (reuses scratch buffers); use one caster per thread.
     int cast(const StagePose& pose, int rays, std::vector<FanHit>& out) const;
+    /// The same cast with one Scene::intersect() and one Scene::occluded() per ray (the
+    /// reference the batched path is tested against).
+    int castPerRay(const StagePose& pose, int rays, std::vector<FanHit>& out) const;
 
 private:
+    struct Frame;
+    Frame frame(const StagePose& pose) const;
+    /// Facing / in-image tests; fills `f` and the visibility ray. False when not visible.
+    bool prepare(const Frame& fr, double aDeg, const Ray& ray, const RayHit& h, FanHit& f, Ray& vis,
+                 double& visMax) const;
+
+    mutable ProfileRayCasterWorkspace m_ws;
+    mutable std::vector<Eigen::Vector3d> m_dirs;
+    mutable std::vector<RayHit> m_hits;
+    mutable std::vector<Ray> m_visRays;
+    mutable std::vector<double> m_visMin, m_visMax;
+    mutable std::vector<char> m_occluded;
+    mutable std::vector<FanHit> m_candidates;
+
     std::shared_ptr<const Scene> m_scene;
     SensorCalibration m_truth;
     SensorGeometry m_geom;

@@ -7,6 +7,7 @@ qs_add_test(test_sensor
     CalibrationTest.cpp
     CameraReplayTest.cpp
     SampleObjectsTest.cpp
+    ProfileRayCasterTest.cpp
   LIBS qs_hardware qs_core ${OpenCV_LIBS})
 target_include_directories(test_sensor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

@@ -1,0 +1,176 @@
+// The batched profile casts (qs::castFan, qs::occludedTowards, LaserFanCaster::cast) against
+// the per-ray Scene / BVH path they replace: same hits, same points.
+#include "core/scene/MeshShape.h"
+#include "core/scene/PlaneShape.h"
+#include "core/scene/ProfileRayCaster.h"
+#include "core/scene/SphereShape.h"
+#include "hardware/sensorsim/LaserFanCaster.h"
+#include "hardware/sensorsim/SimSensorConfig.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace qs;
+using namespace qs::hw;
+
+namespace {
+
+/// A wavy height field over 200 x 200 mm (2 n^2 triangles) with random vertex jitter.
+TriangleMesh wavyField(int n, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> jit(-0.3, 0.3);
+    TriangleMesh m;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            const double x = -100 + 200.0 * i / n, y = -100 + 200.0 * j / n;
+            m.vertices.emplace_back(float(x), float(y), float(20 + 8 * std::sin(x / 13) * std::cos(y / 17) + jit(rng)));
+        }
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const std::uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+            m.faces.push_back({a, b, d});
+            m.faces.push_back({a, d, c});
+        }
+    return m;
+}
+
+/// Random triangles (occluders in odd places, slivers, both windings) in a box above the field.
+TriangleMesh randomTriangles(int count, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> pos(-80, 80), hgt(25, 120), d(-6, 6);
+    TriangleMesh m;
+    for (int k = 0; k < count; ++k) {
+        const Eigen::Vector3f a(float(pos(rng)), float(pos(rng)), float(hgt(rng)));
+        const auto base = std::uint32_t(m.vertices.size());
+        m.vertices.push_back(a);
+        m.vertices.push_back(a + Eigen::Vector3f(float(d(rng)), float(d(rng)), float(d(rng))));
+        m.vertices.push_back(a + Eigen::Vector3f(float(d(rng)), float(d(rng)), float(d(rng))));
+        m.faces.push_back({base, base + 1, base + 2});
+    }
+    return m;
+}
+
+std::shared_ptr<Scene> testScene() {
+    auto scene = std::make_shared<Scene>();
+    scene->add("table", std::make_shared<PlaneShape>(300.0, 300.0));
+    scene->add("field", std::make_shared<MeshShape>(wavyField(120, 7)));
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    pose.translation() = Eigen::Vector3d(3, -4, 10);
+    scene->add("debris", std::make_shared<MeshShape>(randomTriangles(400, 11)), pose);
+    scene->add("ball", std::make_shared<SphereShape>(12.0), Eigen::Isometry3d(Eigen::Translation3d(-30, 20, 45)));
+    return scene;
+}
+
+}  // namespace
+
+TEST(ProfileRayCaster, FanEqualsPerRayIntersect) {
+    const auto scene = testScene();
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(-1, 1);
+    ProfileRayCasterWorkspace ws;
+    int total = 0;
+    for (int trial = 0; trial < 20; ++trial) {
+        const Eigen::Vector3d origin(40 * u(rng), 40 * u(rng), 200 + 40 * u(rng));
+        const Eigen::Vector3d down = Eigen::Vector3d(0.3 * u(rng), 0.3 * u(rng), -1).normalized();
+        const Eigen::Vector3d lat = down.unitOrthogonal();
+        std::vector<Eigen::Vector3d> dirs;
+        for (int i = 0; i < 1024; ++i) {
+            const double a = (-30 + 60.0 * i / 1023) * M_PI / 180;
+            dirs.push_back(std::cos(a) * down + std::sin(a) * lat);
+        }
+        std::vector<RayHit> hits;
+        const int n = castFan(*scene, origin, dirs, 1e-6, 1e7, hits, ws);
+        int expected = 0;
+        for (std::size_t i = 0; i < dirs.size(); ++i) {
+            RayHit ref;
+            const bool h = scene->intersect(Ray{origin, dirs[i]}, 1e-6, 1e7, ref);
+            expected += h;
+            ASSERT_EQ(hits[i].hit(), h) << "trial " << trial << " ray " << i;
+            if (!h) continue;
+            EXPECT_EQ(hits[i].objectIndex, ref.objectIndex) << "trial " << trial << " ray " << i;
+            EXPECT_EQ(hits[i].primitiveIndex, ref.primitiveIndex) << "trial " << trial << " ray " << i;
+            EXPECT_LE((hits[i].point - ref.point).norm(), 1e-9 * ref.point.norm()) << "trial " << trial << " ray " << i;
+            EXPECT_LE((hits[i].normal - ref.normal).norm(), 1e-12);
+        }
+        EXPECT_EQ(n, expected);
+        total += expected;
+    }
+    EXPECT_GT(total, 15000);  // the fans really hit the scene
+}
+
+TEST(ProfileRayCaster, OccludedTowardsEqualsPerRayOccluded) {
+    const auto scene = testScene();
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    ProfileRayCasterWorkspace ws;
+    int blocked = 0, free = 0;
+    for (int trial = 0; trial < 20; ++trial) {
+        const Eigen::Vector3d cam(-120 + 30 * u(rng), 30 * u(rng), 250 + 30 * u(rng));
+        std::vector<Ray> rays;
+        std::vector<double> tMin, tMax;
+        for (int i = 0; i < 1000; ++i) {
+            // Points on the field along a line, as a laser profile gives them.
+            const Eigen::Vector3d a(30 * u(rng), -90 + 0.18 * i, 200);
+            RayHit h;
+            if (!scene->intersect(Ray{a, Eigen::Vector3d(0, 0, -1)}, 0, 1e7, h)) continue;
+            const Eigen::Vector3d toCam = cam - h.point;
+            const double dist = toCam.norm();
+            rays.push_back(Ray{h.point + 1e-4 * toCam / dist, toCam / dist});
+            tMin.push_back(0.0);
+            tMax.push_back(dist - 2e-4);
+        }
+        std::vector<char> occ;
+        occludedTowards(*scene, cam, rays, tMin, tMax, occ, ws);
+        ASSERT_EQ(occ.size(), rays.size());
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const bool ref = scene->occluded(rays[i], tMin[i], tMax[i]);
+            ASSERT_EQ(bool(occ[i]), ref) << "trial " << trial << " ray " << i;
+            (ref ? blocked : free)++;
+        }
+    }
+    EXPECT_GT(blocked, 1000);  // both outcomes are exercised
+    EXPECT_GT(free, 1000);
+}
+
+TEST(ProfileRayCaster, LaserFanCasterBatchedEqualsPerRay) {
+    const auto scene = testScene();
+    const SimSensorConfig cfg = SimSensorConfig::standard(0);
+    LaserFanCaster caster(scene, cfg.truth);
+    std::vector<FanHit> fast, ref;
+    std::size_t total = 0;
+    // Stage steps off the field's 5/3 mm grid: with the laser plane exactly on a grid line every
+    // ray runs along a shared edge and the two paths may report either neighbour's normal.
+    for (double x = -60.1; x <= 60; x += 7.3) {
+        const StagePose pose{x, 0, 0};
+        const int nFast = caster.cast(pose, 2048, fast);
+        const int nRef = caster.castPerRay(pose, 2048, ref);
+        EXPECT_EQ(nFast, nRef) << "x " << x;
+        ASSERT_EQ(fast.size(), ref.size()) << "x " << x;
+        for (std::size_t k = 0; k < ref.size(); ++k) {
+            EXPECT_EQ(fast[k].fanAngleDeg, ref[k].fanAngleDeg);
+            EXPECT_EQ(fast[k].objectIndex, ref[k].objectIndex);
+            EXPECT_LE((fast[k].pointMachine - ref[k].pointMachine).norm(), 1e-9 * ref[k].pointMachine.norm());
+            EXPECT_LE((fast[k].pixel - ref[k].pixel).norm(), 1e-9 * ref[k].pixel.norm());
+            EXPECT_NEAR(fast[k].brightness, ref[k].brightness, 1e-12) << "x " << x << " k " << k;
+        }
+        total += ref.size();
+    }
+    EXPECT_GT(total, 10000u);
+}
+
+TEST(ProfileRayCaster, NonCoplanarFanFallsBackToPerRay) {
+    const auto scene = testScene();
+    ProfileRayCasterWorkspace ws;
+    std::vector<Eigen::Vector3d> dirs = {{0, 0, -1}, {0.1, 0.2, -1}, {-0.2, 0.1, -1}, {0.05, -0.3, -1}};
+    std::vector<RayHit> hits;
+    castFan(*scene, Eigen::Vector3d(0, 0, 200), dirs, 1e-6, 1e7, hits, ws);
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+        RayHit ref;
+        ASSERT_TRUE(scene->intersect(Ray{Eigen::Vector3d(0, 0, 200), dirs[i]}, 1e-6, 1e7, ref));
+        EXPECT_EQ(hits[i].primitiveIndex, ref.primitiveIndex);
+        EXPECT_EQ(hits[i].point, ref.point);
+    }
+}
