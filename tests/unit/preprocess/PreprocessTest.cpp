@@ -138,6 +138,27 @@ TEST(PreprocessWeights, CornerKeepsWeightAndQualityFoldsIn) {
     EXPECT_NEAR(r.line.quality[10], 0.5 * r.line.quality[11], 0.01);
 }
 
+TEST(PreprocessWeights, EdgeTermIsLinearInTheCosineOfTheTurningAngle) {
+    // Shallow roof z = -|x| tan(12.5 deg): the turning angle at the ridge is 25 deg, inside the
+    // 10..45 deg ramp. There the chord is horizontal, so n = +z: |n.l| = 1 (laser straight
+    // above) and |n.v| = cos 60 deg (far camera tilted 60 deg), wGeom = 0.5.
+    const double half = 12.5 * kPi / 180.0;
+    std::vector<Eigen::Vector3d> p;
+    for (int i = -100; i <= 100; ++i) p.emplace_back(i * 0.05, 0, -std::abs(i * 0.05) * std::tan(half));
+    const Scanline l = lineFrom(p);
+    PreprocessParams pp;
+    pp.weights.enabled = true;
+    pp.weights.cameraDirection = Eigen::Vector3d(std::sin(kPi / 3), 0, std::cos(kPi / 3));
+    const PreprocessResult r = preprocessScanline(l, pp);
+    const double cosMin = std::cos(10 * kPi / 180), cosFull = std::cos(45 * kPi / 180);
+    const double e = (cosMin - std::cos(2 * half)) / (cosMin - cosFull);  // 0.283 (angle-linear: 0.429)
+    EXPECT_NEAR(r.line.quality[100], 0.5 + 0.5 * e, 2e-4);
+    // Away from the ridge: no edge term, wGeom of the face (normal tilted by 12.5 deg).
+    const Eigen::Vector3d n(-std::sin(half), 0, std::cos(half));  // face x < 0 rises with x
+    const Eigen::Vector3d v = *pp.weights.cameraDirection, lp = (l.laserOrigin - p[20]).normalized();
+    EXPECT_NEAR(r.line.quality[20], std::abs(n.dot(v)) * std::abs(n.dot(lp)), 2e-4);
+}
+
 TEST(PreprocessOutliers, SpikesAndIsolatedPointsRemovedWithReason) {
     std::vector<Eigen::Vector3d> p;
     for (int i = 0; i < 300; ++i) p.emplace_back(-15 + i * 0.1, 0, 0);
