@@ -163,17 +163,23 @@ SimulatedBackend::SimulatedBackend(const SimulatedBackendParams& params) : m_imp
         sc.seed = 1000 + std::uint64_t(k);
         sc.framePeriodS = params.framePeriodS;
         auto sensor = std::make_shared<hw::SimulatedLineSensor>(m.scene, sc);
-        sensor->setPoseSource([weakStage]() {
-            StagePose pose;
-            if (auto s = weakStage.lock()) {
-                const StageStatus st = s->status();
-                if (st.axes.size() >= 3) {
-                    pose.xMm = st.axes[0].position;
-                    pose.yMm = st.axes[1].position;
-                    pose.aDeg = st.axes[2].position;
-                }
+        // The sensor sees the stage where the simulator truly has it at the frame's timestamp
+        // (as a real sensor sees the part at its exposure), whatever the stage driver's poll
+        // thread is doing; the session must find that pose from the polled position stream.
+        std::weak_ptr<hw::StageSimulator> weakTruth = m.simulator;
+        const std::vector<StageAxisConfig> axesCfg = cfg.axes;
+        sensor->setTimedPoseSource([weakTruth, axesCfg]() {
+            using Clock = std::chrono::steady_clock;
+            hw::SimulatedLineSensor::TimedPose tp;
+            const auto t0 = Clock::now();
+            if (auto sim = weakTruth.lock(); sim && axesCfg.size() >= 3) {
+                tp.pose.xMm = axesCfg[0].fromSteps(sim->positionSteps(axesCfg[0].name));
+                tp.pose.yMm = axesCfg[1].fromSteps(sim->positionSteps(axesCfg[1].name));
+                tp.pose.aDeg = axesCfg[2].fromSteps(sim->positionSteps(axesCfg[2].name));
             }
-            return pose;
+            const auto t1 = Clock::now();
+            tp.validAtS = std::chrono::duration<double>((t0 + (t1 - t0) / 2).time_since_epoch()).count();
+            return tp;
         });
         // The camera image shows the stripe only while the stage's "laser" output is on.
         std::weak_ptr<hw::StageSimulator> weakSim = m.simulator;

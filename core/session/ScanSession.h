@@ -74,6 +74,14 @@ struct SessionParams {
     /// 2048-point sensor when full; at 64 a starved controller thread dropped frames (missed
     /// captures) within 32 ms.
     std::size_t sensorQueueCapacity = 1024;
+    /// Continuous sweeps: a frame gets a pose only when two stage samples at most this far apart
+    /// bracket its timestamp (never extrapolated, never across a hole in the position stream);
+    /// other frames are not used and are counted as `unposed_frames`. Seconds.
+    double maxPoseSampleGapS = 0.025;
+    /// Continuous sweeps: stage samples whose poll round trip took longer than this are not used
+    /// (their sampling instant is known only to +- roundTrip / 2: a starved poll thread), counted
+    /// as `stage_samples_uncertain`. Seconds; 0.005 is +- 0.1 mm at 40 mm/s.
+    double maxPoseSampleRoundTripS = 0.005;
     /// Journal options (fsync policy).
     QscanWriteOptions journal;
     /// Write meshes, gaps.json and summary.json when the session completes.

@@ -120,6 +120,10 @@ struct ScanSession::Impl {
     std::atomic<int> currentPass{-1};
     std::atomic<int> recoveries{0};
     std::atomic<std::size_t> missedCaptures{0};
+    /// Continuous sweeps: frames left without a pose (no bracketing stage samples), and stage
+    /// samples not used because their poll round trip was too long.
+    std::atomic<std::size_t> unposedFrames{0};
+    std::atomic<std::size_t> uncertainStageSamples{0};
     std::size_t linesTotal = 0;
     mutable std::mutex rateMutex;
     mutable std::deque<std::pair<double, std::size_t>> rateWindow;  ///< (elapsed s, lines)
@@ -195,8 +199,11 @@ struct ScanSession::Impl {
 
     // ---- SessionResults.cpp
     void recoverJournal();
-    void writeResults();
-    Json summaryJson() const;
+    /// Meshes, gaps.json and summary.json; the summary already states `finalState` (the
+    /// transition to it is made after the files are written).
+    void writeResults(SessionState finalState, const std::string& reason);
+    /// `pendingFinal`: a transition not yet made, reported as the current state.
+    Json summaryJson(const SessionTransition* pendingFinal = nullptr) const;
     std::vector<SessionMesh> meshCopies() const;
 };
 

@@ -2,6 +2,7 @@
 
 #include "core/common/Error.h"
 #include "core/device/StageError.h"
+#include "core/session/PositionInterpolation.h"
 #include "core/session/ScanSessionImpl.h"
 
 #include <algorithm>
@@ -47,7 +48,7 @@ void ScanSession::Impl::runController(std::vector<int> passes) {
         stopPipeline();
         if (!journalError.empty()) throw FormatError(params.outputDir + "/journal.qscan", "", journalError);
         publishSnapshot(true);
-        if (params.writeResults) writeResults();
+        if (params.writeResults) writeResults(SessionState::Completed, "all passes scanned");
         setState(SessionState::Completed, "all passes scanned");
     } catch (const StopRequested& s) {
         endEarly(s.state, s.reason);
@@ -69,7 +70,7 @@ void ScanSession::Impl::endEarly(SessionState state, const std::string& reason) 
     stopPipeline();
     publishSnapshot(true);
     try {
-        if (params.writeResults) writeResults();
+        if (params.writeResults) writeResults(state, reason);
     } catch (...) {
         // Results of an unfinished scan are best effort; the journal holds every line.
     }
@@ -201,26 +202,19 @@ void ScanSession::Impl::scanContinuous(int pass, int attempt) {
                 if (paused) break;
                 checkpoint();
                 if (Clock::now() > deadline) throw DeviceError("stage: continuous sweep did not reach its end in time");
-                for (auto& smp : devices.stage->positionStream().drain()) history.push_back(std::move(smp));
+                for (auto& smp : devices.stage->positionStream().drain()) {
+                    // A sample whose poll took long (the poll thread was starved) has an uncertain
+                    // sampling instant: better no sample there than a wrong one.
+                    if (smp.roundTripS > params.maxPoseSampleRoundTripS) {
+                        ++uncertainStageSamples;
+                        continue;
+                    }
+                    history.push_back(std::move(smp));
+                }
                 while (history.size() > 8192) history.pop_front();
                 done = true;
-                auto tsec = [](const StagePositionSample& x) {
-                    return std::chrono::duration<double>(x.timestamp.time_since_epoch()).count();
-                };
-                // Stage positions at time t, interpolated between the bracketing samples.
-                auto positionsAt = [&](double t) {
-                    auto it = std::upper_bound(history.begin(), history.end(), t,
-                                               [&](double v, const StagePositionSample& x) { return v < tsec(x); });
-                    if (it == history.begin()) return history.front().positions;
-                    if (it == history.end()) return history.back().positions;
-                    const StagePositionSample& b = *it;
-                    const StagePositionSample& a2 = *(it - 1);
-                    const double t0 = tsec(a2), t1 = tsec(b);
-                    const double w = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
-                    std::vector<double> pos = a2.positions;
-                    for (std::size_t a = 0; a < pos.size() && a < b.positions.size(); ++a) pos[a] += w * (b.positions[a] - pos[a]);
-                    return pos;
-                };
+                PositionInterpolationParams ip;
+                ip.maxSampleGapS = params.maxPoseSampleGapS;
                 // Collect every profile queued now (the sensors may run faster than this loop);
                 // when none is queued, wait for the first sensor's next frame (no busy loop).
                 bool gotAny = false;
@@ -232,16 +226,26 @@ void ScanSession::Impl::scanContinuous(int pass, int attempt) {
                 if (!gotAny)
                     if (auto prof = devices.sensors[std::size_t(p.sensors.front())]->waitProfile(0.02))
                         pending.front().push_back(std::move(*prof));
-                const double newestSampleS = history.empty() ? -1.0 : tsec(history.back());
+                const double newestSampleS = history.empty() ? -1.0 : steadySeconds(history.back());
                 for (std::size_t k = 0; k < p.sensors.size(); ++k) {
                     const int s = p.sensors[k];
                     const int meshId = meshIdOf(attempt, pass, s);
-                    // A frame is placed once a stage sample at or after its exposure has arrived,
-                    // so its pose is interpolated, never extrapolated.
-                    while (!pending[k].empty() && pending[k].front().timestampS <= newestSampleS) {
+                    // A frame is placed once stage samples up to two velocity baselines after its
+                    // exposure have arrived: its pose is interpolated, never extrapolated, and a
+                    // hole in the stream just before the newest sample can be judged (bridged
+                    // when the velocity after it equals the velocity before it).
+                    const double placeUpToS = newestSampleS - 2.0 * ip.velocityBaselineS;
+                    while (!pending[k].empty() && pending[k].front().timestampS <= placeUpToS) {
                         const LineProfile prof = std::move(pending[k].front());
                         pending[k].pop_front();
-                        const std::vector<double> pos = positionsAt(prof.timestampS);
+                        const PositionInterpolationResult at = interpolatePositions(history, prof.timestampS, ip);
+                        if (!at.ok()) {
+                            // No samples around the exposure: the frame is not used (its capture
+                            // gets another frame or becomes an empty row), and it is counted.
+                            ++unposedFrames;
+                            continue;
+                        }
+                        const std::vector<double>& pos = at.positions;
                         const double f = (pos[axis] - p.startMm) * dir / p.captureSpacingMm;
                         const StagePose pose = poseFromPositions(pos);
                         // Captures passed without a frame become empty rows (counted, not silent).

@@ -88,10 +88,10 @@ std::vector<SessionMesh> ScanSession::Impl::meshCopies() const {
     return out;
 }
 
-Json ScanSession::Impl::summaryJson() const {
+Json ScanSession::Impl::summaryJson(const SessionTransition* pendingFinal) const {
     const SessionProgress p = makeProgress();
     Json j = Json::object();
-    j.set("state", sessionStateName(currentState()));
+    j.set("state", sessionStateName(pendingFinal ? pendingFinal->to : currentState()));
     j.set("plan", plan.name);
     j.set("passes", int(plan.passes.size()));
     j.set("passes_completed", p.passesDone);
@@ -142,14 +142,18 @@ Json ScanSession::Impl::summaryJson() const {
                                    {"mesher_queue_back_pressure", Json(mesherQueue.blockedPushCount())},
                                    {"sensor_frames_dropped", Json(p.sensorFramesDropped)},
                                    {"stage_samples_dropped", Json(p.stageSamplesDropped)},
-                                   {"missed_captures", Json(missedCaptures.load())}});
+                                   {"missed_captures", Json(missedCaptures.load())},
+                                   {"unposed_frames", Json(unposedFrames.load())},
+                                   {"stage_samples_uncertain", Json(uncertainStageSamples.load())}});
     j.set("recoveries", p.recoveries);
     j.set("time_s", p.elapsedS);
     j.set("meshes", meshesJson);
     Json trans = Json::array();
     {
         std::lock_guard<std::mutex> lock(stateMutex);
-        for (const auto& t : history)
+        std::vector<SessionTransition> all = history;
+        if (pendingFinal) all.push_back(*pendingFinal);
+        for (const auto& t : all)
             trans.push(Json::Object{{"from", Json(sessionStateName(t.from))},
                                     {"to", Json(sessionStateName(t.to))},
                                     {"reason", Json(t.reason)},
@@ -159,7 +163,7 @@ Json ScanSession::Impl::summaryJson() const {
     return j;
 }
 
-void ScanSession::Impl::writeResults() {
+void ScanSession::Impl::writeResults(SessionState finalState, const std::string& reason) {
     const fs::path dir(params.outputDir);
     Json gapsDoc = Json::object();
     Json list = Json::array();
@@ -180,7 +184,14 @@ void ScanSession::Impl::writeResults() {
         if (!f) throw FormatError(path, "", "write failed (disk full?)");
     };
     writeText("gaps.json", gapsDoc.dump(2));
-    writeText("summary.json", summaryJson().dump(2));
+    // The summary states the state the session is about to end in (with that transition), so a
+    // completed session's summary says so: the final transition comes after the files exist.
+    SessionTransition last;
+    last.from = currentState();
+    last.to = finalState;
+    last.reason = reason;
+    last.elapsedS = std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime).count();
+    writeText("summary.json", summaryJson(last.from == last.to ? nullptr : &last).dump(2));
 }
 
 }  // namespace qs

@@ -108,6 +108,14 @@ void SimulatedLineSensor::setPoseSource(PoseSource source) {
     if (isRunning()) throw InvalidArgument("SimulatedLineSensor::setPoseSource: sensor is running; call stop() first");
     std::lock_guard<std::mutex> lock(m_poseMutex);
     m_poseSource = std::move(source);
+    m_timedPoseSource = nullptr;
+}
+
+void SimulatedLineSensor::setTimedPoseSource(TimedPoseSource source) {
+    if (isRunning()) throw InvalidArgument("SimulatedLineSensor::setTimedPoseSource: sensor is running; call stop() first");
+    std::lock_guard<std::mutex> lock(m_poseMutex);
+    m_timedPoseSource = std::move(source);
+    m_poseSource = nullptr;
 }
 
 void SimulatedLineSensor::setStagePose(const StagePose& pose) {
@@ -126,7 +134,7 @@ std::optional<CameraImage> SimulatedLineSensor::cameraImage() {
     bool laserOn = true;
     {
         std::lock_guard<std::mutex> lock(m_poseMutex);
-        pose = m_poseSource ? m_poseSource() : m_pose;
+        pose = m_timedPoseSource ? m_timedPoseSource().pose : m_poseSource ? m_poseSource() : m_pose;
         if (m_laserSource) laserOn = m_laserSource();
     }
     std::lock_guard<std::mutex> lock(m_previewMutex);
@@ -196,11 +204,20 @@ void SimulatedLineSensor::run() {
     try {
         while (!m_stop) {
             StagePose pose;
+            double t = 0.0;
             {
                 std::lock_guard<std::mutex> lock(m_poseMutex);
-                pose = m_poseSource ? m_poseSource() : m_pose;
+                if (m_timedPoseSource) {
+                    // The frame shows the stage where the pose source saw it: stamp it with that
+                    // time, not with when this thread got round to rendering it.
+                    const TimedPose tp = m_timedPoseSource();
+                    pose = tp.pose;
+                    t = tp.validAtS;
+                } else {
+                    pose = m_poseSource ? m_poseSource() : m_pose;
+                    t = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+                }
             }
-            const double t = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
             countFrame();
             LineProfile p;
             const std::int64_t seq = m_sequence++;

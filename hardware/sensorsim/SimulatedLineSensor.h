@@ -25,6 +25,13 @@ namespace qs::hw {
 class SimulatedLineSensor : public LineSensor {
 public:
     using PoseSource = std::function<StagePose()>;
+    /// A stage pose and the steady-clock time it is valid at (seconds since the steady clock's
+    /// epoch, the LineProfile::timestampS base), e.g. a stage poll and its timestamp.
+    struct TimedPose {
+        StagePose pose;
+        double validAtS = 0.0;
+    };
+    using TimedPoseSource = std::function<TimedPose()>;
     /// Whether the laser is on (e.g. the stage output "laser"); read by cameraImage().
     using LaserSource = std::function<bool()>;
 
@@ -41,7 +48,15 @@ public:
 
     /// Where the streaming thread reads the stage pose before each frame (e.g. the stage driver);
     /// unset: the pose given by setStagePose(). Call while stopped.
+    /// The frame is timestamped right after the source returns, so the source must give the
+    /// pose of that moment (a stale pose, such as the last poll of a busy stage thread, would be
+    /// stamped with a later time: the pose error grows with the staleness; use a TimedPoseSource).
     void setPoseSource(PoseSource source);
+    /// Like setPoseSource, but each frame is timestamped with the time its pose is valid at, so
+    /// a frame's timestamp and the pose it was rendered at agree however late the thread runs
+    /// (what a real sensor does: the stage is where it is at the exposure). Replaces a
+    /// PoseSource. Call while stopped.
+    void setTimedPoseSource(TimedPoseSource source);
     void setStagePose(const StagePose& pose);
     /// Where cameraImage() reads the laser state; unset: always on. Streaming profiles do not
     /// depend on it (the session switches the laser itself). Call while stopped.
@@ -72,6 +87,7 @@ private:
     SensorCalibration m_nominal;
     std::unique_ptr<Impl> m_impl;
     PoseSource m_poseSource;
+    TimedPoseSource m_timedPoseSource;
     LaserSource m_laserSource;
     std::mutex m_poseMutex;
     struct Preview;

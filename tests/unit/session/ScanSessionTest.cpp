@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <mutex>
 #include <set>
 
@@ -96,6 +97,15 @@ TEST(ScanSession, SimulatedSphereScanLiesOnTheSphere) {
     EXPECT_TRUE(fs::exists(fs::path(sp.outputDir) / "mesh_pass0_sensor0.ply"));
     EXPECT_TRUE(fs::exists(fs::path(sp.outputDir) / "gaps.json"));
     EXPECT_TRUE(fs::exists(fs::path(sp.outputDir) / "summary.json"));
+    // summary.json is written before the final transition but states it (issue 6: it said
+    // "Scanning"), with the same transitions as the session.
+    const Json written = Json::parseFile((fs::path(sp.outputDir) / "summary.json").string());
+    EXPECT_EQ(written.at("state").asString(), sessionStateName(SessionState::Completed));
+    const auto transitions = session.transitions();
+    ASSERT_EQ(written.at("transitions").size(), transitions.size());
+    EXPECT_EQ(written.at("transitions")[transitions.size() - 1].at("to").asString(), sessionStateName(SessionState::Completed));
+    EXPECT_EQ(written.at("transitions")[transitions.size() - 1].at("reason").asString(), "all passes scanned");
+    EXPECT_EQ(session.summary().at("state").asString(), sessionStateName(SessionState::Completed));
     // The journal holds exactly the scanlines the mesh has, once each.
     const QscanReadResult j = readQscan(session.journalPath());
     EXPECT_EQ(j.scanlineCount(), std::size_t(g.rows()));
@@ -152,6 +162,10 @@ TEST(ScanSession, PauseResumeAndStopChangeTheState) {
     ASSERT_TRUE(session.waitFinished(in(30)));
     EXPECT_EQ(session.state(), SessionState::Aborted);
     EXPECT_EQ(session.transitions().back().reason, "stopped by operator");
+    const Json written = Json::parseFile((fs::path(sp.outputDir) / "summary.json").string());
+    EXPECT_EQ(written.at("state").asString(), sessionStateName(SessionState::Aborted));
+    EXPECT_EQ(written.at("transitions")[written.at("transitions").size() - 1].at("reason").asString(),
+              "stopped by operator");
 }
 
 TEST(ScanSession, EmergencyStopEndsTheScanAtOnce) {
@@ -345,10 +359,17 @@ TEST(ScanSession, ContinuousSweepInterpolatesPosesFromThePositionStream) {
         ++n;
     }
     EXPECT_GT(n, 1000u);
+    // The simulated sensor stamps each frame with the time of the stage poll it rendered (the
+    // frame shows the stage where it was then), so a starved sensor or poll thread cannot shift
+    // a frame's timestamp away from its pose; frames without bracketing samples get no pose.
     EXPECT_LT(maxErr, 0.2);
+    const Json s = session.summary();
+    std::cout << "continuous sweep: max |r - 50| = " << maxErr << " mm over " << n << " knots, missed captures "
+              << s.at("overflow").at("missed_captures").asInt() << " of " << p.captureCount() << ", unposed frames "
+              << s.at("overflow").at("unposed_frames").asInt() << ", uncertain stage samples "
+              << s.at("overflow").at("stage_samples_uncertain").asInt() << '\n';
     // Frames come at 500/s for 40 captures/s; a capture passes without a frame only when the
     // machine starves the sensor thread for 25 ms. Such a capture is an empty row, counted.
-    const Json s = session.summary();
     EXPECT_LE(s.at("overflow").at("missed_captures").asInt(), p.captureCount() / 20);
 }
 
