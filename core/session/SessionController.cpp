@@ -230,15 +230,18 @@ void ScanSession::Impl::scanContinuous(int pass, int attempt) {
                 for (std::size_t k = 0; k < p.sensors.size(); ++k) {
                     const int s = p.sensors[k];
                     const int meshId = meshIdOf(attempt, pass, s);
-                    // A frame is placed once stage samples up to two velocity baselines after its
-                    // exposure have arrived: its pose is interpolated, never extrapolated, and a
-                    // hole in the stream just before the newest sample can be judged (bridged
-                    // when the velocity after it equals the velocity before it).
-                    const double placeUpToS = newestSampleS - 2.0 * ip.velocityBaselineS;
-                    while (!pending[k].empty() && pending[k].front().timestampS <= placeUpToS) {
+                    // A frame is placed once a stage sample at or after its exposure has arrived,
+                    // so its pose is interpolated, never extrapolated. A frame in a hole of the
+                    // stream waits until the velocity after the hole is known (two baselines of
+                    // samples), so the hole can be judged for bridging.
+                    while (!pending[k].empty() && pending[k].front().timestampS <= newestSampleS) {
+                        const double frameS = pending[k].front().timestampS;
+                        const PositionInterpolationResult at = interpolatePositions(history, frameS, ip);
+                        if (at.status == PositionInterpolationStatus::SampleGap &&
+                            newestSampleS - frameS < 2.0 * ip.velocityBaselineS)
+                            break;
                         const LineProfile prof = std::move(pending[k].front());
                         pending[k].pop_front();
-                        const PositionInterpolationResult at = interpolatePositions(history, prof.timestampS, ip);
                         if (!at.ok()) {
                             // No samples around the exposure: the frame is not used (its capture
                             // gets another frame or becomes an empty row), and it is counted.
