@@ -212,6 +212,27 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
             if (any) chunks.push_back(ch);
         }
         if (chunks.empty()) continue;
+        // Groups of kGroup consecutive chunks with their union, so a node is tested against
+        // n / (kChunk * kGroup) group boxes first and only then against the chunks of a hit group.
+        constexpr std::size_t kGroup = 8;
+        std::vector<Chunk> groups;
+        Chunk all = chunks.front();
+        for (const Chunk& ch : chunks) {
+            all.lo = all.lo.cwiseMin(ch.lo);
+            all.hi = all.hi.cwiseMax(ch.hi);
+            all.farZ = std::max(all.farZ, ch.farZ);
+        }
+        for (std::size_t g = 0; g < chunks.size(); g += kGroup) {
+            Chunk u = chunks[g];
+            u.first = g;
+            u.last = std::min(chunks.size(), g + kGroup);
+            for (std::size_t c = g + 1; c < u.last; ++c) {
+                u.lo = u.lo.cwiseMin(chunks[c].lo);
+                u.hi = u.hi.cwiseMax(chunks[c].hi);
+                u.farZ = std::max(u.farZ, chunks[c].farZ);
+            }
+            groups.push_back(u);
+        }
         const Aabb rootBox = bvh.bounds();
         const double mz0 = 1e-5 * ((rootBox.centre() - cl).norm() + rootBox.extent().norm() + cl.norm() + 1.0);
         const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, test everywhere
@@ -241,15 +262,29 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         ws.tris.clear();
         bvh.collectLeafTriangles(
             [&](const float* bmin, const float* bmax) {
-                std::array<Eigen::Vector3d, 8> c;
-                for (int k = 0; k < 8; ++k)
-                    c[k] = Eigen::Vector3d((k & 1) ? bmax[0] : bmin[0], (k & 2) ? bmax[1] : bmin[1], (k & 4) ? bmax[2] : bmin[2]);
-                Eigen::Vector2d lo, hi;
-                double zMin;
-                if (!project(c.data(), 8, lo, hi, zMin)) return zMin > -1e300;  // near / behind the target: keep
-                const double mz = 1e-3 * (c[7] - c[0]).norm() + mz0;
-                for (const Chunk& ch : chunks)
-                    if (overlaps(ch, lo, hi, zMin, mz)) return true;
+                // Interval bounds of the gnomonic coordinates N / D over the box (D = depth > 0):
+                // looser than projecting the corners but a handful of dot products.
+                const BoxD b = boxOf(bmin, bmax);
+                const Eigen::Vector3d q = b.c - cl;
+                const double zc = q.dot(az), zr = az.cwiseAbs().dot(b.h);
+                const double zMin = zc - zr, zMax = zc + zr;
+                if (zMin <= zNear) return true;  // near / behind the target: keep
+                const double mz = 2e-3 * b.h.norm() + mz0;
+                if (zMin > all.farZ + mz) return false;
+                const double nx = q.dot(ax), rx = ax.cwiseAbs().dot(b.h), ny = q.dot(ay), ry = ay.cwiseAbs().dot(b.h);
+                auto lowQ = [&](double lo) { return lo >= 0 ? lo / zMax : lo / zMin; };
+                auto highQ = [&](double hi) { return hi >= 0 ? hi / zMin : hi / zMax; };
+                Eigen::Vector2d lo(lowQ(nx - rx), lowQ(ny - ry)), hi(highQ(nx + rx), highQ(ny + ry));
+                const double m = 1e-3 * (hi - lo).maxCoeff() +
+                                 4.0 * dev / zMin * (1.0 + std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff())) + 1e-9;
+                lo.array() -= m;
+                hi.array() += m;
+                if (!overlaps(all, lo, hi, zMin, mz)) return false;
+                for (const Chunk& g : groups) {
+                    if (!overlaps(g, lo, hi, zMin, mz)) continue;
+                    for (std::size_t k = g.first; k < g.last; ++k)
+                        if (overlaps(chunks[k], lo, hi, zMin, mz)) return true;
+                }
                 return false;
             },
             ws.tris);
@@ -262,7 +297,12 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
             const bool bounded = project(v.data(), 3, lo, hi, zMin);
             const double edge = std::max({(v[1] - v[0]).norm(), (v[2] - v[0]).norm(), (v[2] - v[1]).norm()});
             const double mz = 1e-3 * edge + mz0;
-            for (const Chunk& ch : chunks) {
+            for (std::size_t c = 0; c < chunks.size(); ++c) {
+                const Chunk& ch = chunks[c];
+                if (c % kGroup == 0 && bounded && !overlaps(groups[c / kGroup], lo, hi, zMin, mz)) {
+                    c += kGroup - 1;
+                    continue;
+                }
                 if (bounded && !overlaps(ch, lo, hi, zMin, mz)) continue;
                 for (std::size_t i = ch.first; i < ch.last; ++i) {
                     if (slow[i] || occluded[i]) continue;
