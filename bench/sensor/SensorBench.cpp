@@ -4,6 +4,7 @@
 #include "core/scene/PlaneShape.h"
 #include "hardware/laser/LineExtractor.h"
 #include "hardware/laser/Triangulator.h"
+#include "hardware/sensorsim/LaserFanCaster.h"
 #include "hardware/sensorsim/SimulatedLineSensor.h"
 #include "hardware/sensorsim/StripeRenderer.h"
 
@@ -103,6 +104,27 @@ void BM_SimulatedProfile1MTriangles(benchmark::State& state) {
     state.counters["bvhDepth"] = millionTriangles()->bvh().depth();
 }
 BENCHMARK(BM_SimulatedProfile1MTriangles)->Unit(benchmark::kMicrosecond);
+
+// The fan + visibility cast alone: batched (LaserFanCaster::cast, arg 1) against one BVH
+// traversal per ray (castPerRay, arg 0), same poses, so both figures share the machine's load.
+void BM_FanCast2048Rays1MTriangles(benchmark::State& state) {
+    auto scene = std::make_shared<Scene>();
+    scene->add("part", millionTriangles());
+    const SimSensorConfig cfg = SimSensorConfig::standard(0);
+    LaserFanCaster caster(scene, cfg.truth);
+    std::vector<FanHit> hits;
+    double x = -50;
+    for (auto _ : state) {
+        if (state.range(0))
+            caster.cast({x, 0, 0}, 2048, hits);
+        else
+            caster.castPerRay({x, 0, 0}, 2048, hits);
+        x = x > 50 ? -50 : x + 0.2;
+        benchmark::DoNotOptimize(hits.data());
+    }
+    state.counters["visible"] = double(hits.size());
+}
+BENCHMARK(BM_FanCast2048Rays1MTriangles)->Arg(0)->Arg(1)->ArgName("batched")->Unit(benchmark::kMicrosecond);
 
 void BM_Bvh2048Rays1MTriangles(benchmark::State& state) {
     const auto& mesh = millionTriangles();

@@ -52,8 +52,10 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         for (std::size_t i = 0; i < n && fast; ++i) {
             const double len = dirs[i].norm();
             const double x = dirs[i].dot(e1), y = dirs[i].dot(e2);
-            ws.key[i] = std::atan2(y, x);
-            fast = std::fabs(dirs[i].dot(nrm)) <= 1e-9 * len && x > 1e-3 * len && (i == 0 || ws.key[i] >= ws.key[i - 1]);
+            // Key: tan of the angle in the plane (monotone for |angle| < 90 deg, cheaper than atan2).
+            fast = std::fabs(dirs[i].dot(nrm)) <= 1e-9 * len && x > 1e-3 * len;
+            ws.key[i] = fast ? y / x : 0.0;
+            fast = fast && (i == 0 || ws.key[i] >= ws.key[i - 1]);
         }
     }
     int count = 0;
@@ -120,11 +122,12 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
             if (xLo > m) {
                 double aLo = 1e300, aHi = -1e300;
                 for (int k = 0; k < 3; ++k) {
-                    const double a = std::atan2(y[k], x[k]);
+                    const double a = y[k] / x[k];
                     aLo = std::min(aLo, a);
                     aHi = std::max(aHi, a);
                 }
-                const double margin = 1e-6 + m / xLo;
+                // An angle margin of 1e-6 + m / xLo rad, in tan units.
+                const double margin = (1e-6 + m / xLo) * (1.0 + 2.0 * std::max(aLo * aLo, aHi * aHi)) + 1e-12;
                 lo = std::size_t(std::lower_bound(ws.key.begin(), ws.key.end(), aLo - margin) - ws.key.begin());
                 hi = std::size_t(std::upper_bound(ws.key.begin(), ws.key.end(), aHi + margin) - ws.key.begin());
             }
