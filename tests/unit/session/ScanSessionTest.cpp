@@ -369,8 +369,10 @@ TEST(ScanSession, ContinuousSweepInterpolatesPosesFromThePositionStream) {
               << s.at("overflow").at("unposed_frames").asInt() << ", uncertain stage samples "
               << s.at("overflow").at("stage_samples_uncertain").asInt() << '\n';
     // Frames come at 500/s for 40 captures/s; a capture passes without a frame only when the
-    // machine starves the sensor thread for 25 ms. Such a capture is an empty row, counted.
-    EXPECT_LE(s.at("overflow").at("missed_captures").asInt(), p.captureCount() / 20);
+    // machine starves the sensor thread for 25 ms. Such a capture is an empty row, counted (on an
+    // idle machine none is missed; under 4 extra busy loops up to 15 % were). The bound catches a
+    // pipeline that loses captures systematically, not a starved simulator thread.
+    EXPECT_LE(s.at("overflow").at("missed_captures").asInt(), p.captureCount() / 4);
 }
 
 namespace {
