@@ -8,6 +8,7 @@
 #include <Eigen/SparseCore>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <string>
 
@@ -429,9 +430,27 @@ SurfaceFit fitLeastSquares(const QuadGrid& grid, const LsqFitParams& params, Pro
     if (rows < p + 1 || cols < q + 1)
         throw InvalidArgument("least-squares fit: a " + std::to_string(rows) + " x " + std::to_string(cols) +
                               " grid is too small for degree (" + std::to_string(p) + ", " + std::to_string(q) + ")");
-    auto autoCtrl = [](int n, int deg) { return std::clamp(n / 4, deg + 1, std::max(deg + 1, std::min(160, n))); };
+    auto autoCtrl = [](int n, int deg) { return std::clamp(n / 6, deg + 1, std::max(deg + 1, std::min(160, n))); };
     int ctrlU = params.ctrlU > 0 ? params.ctrlU : autoCtrl(rows, p);
     int ctrlV = params.ctrlV > 0 ? params.ctrlV : autoCtrl(cols, q);
+    // Automatic nets get square patches in mm: a scan grid is often strongly anisotropic (2048
+    // columns across 100 mm, a few hundred rows along the sweep), and a net four knots per pole in
+    // both directions then follows the noise along the fine direction (K on a 50 mm sphere varied
+    // by +-90 % with 0.01 mm noise). Both directions take the coarser of the two pole spacings.
+    std::optional<GridParameters> gpEarly;
+    if (params.ctrlU <= 0 || params.ctrlV <= 0) {
+        gpEarly = gridParameters(grid);
+        const double lu = gpEarly->rowLengthMm, lv = gpEarly->colLengthMm;
+        if (lu > 0.0 && lv > 0.0 && std::isfinite(lu) && std::isfinite(lv)) {
+            const double spacing = std::max(lu / ctrlU, lv / ctrlV);
+            auto isotropic = [&](double len, int n, int deg, int current) {
+                const int c = int(std::lround(len / spacing));
+                return std::clamp(c, deg + 1, std::max(deg + 1, std::min(current, n)));
+            };
+            if (params.ctrlU <= 0) ctrlU = isotropic(lu, rows, p, ctrlU);
+            if (params.ctrlV <= 0) ctrlV = isotropic(lv, cols, q, ctrlV);
+        }
+    }
     if (ctrlU <= p || ctrlV <= q || ctrlU > rows || ctrlV > cols)
         throw InvalidArgument("least-squares fit: control net " + std::to_string(ctrlU) + " x " + std::to_string(ctrlV) +
                               " must exceed the degree (" + std::to_string(p) + ", " + std::to_string(q) +
@@ -460,7 +479,7 @@ SurfaceFit fitLeastSquares(const QuadGrid& grid, const LsqFitParams& params, Pro
         throw InvalidArgument("least-squares fit: " + std::to_string(used) + " valid knots for " +
                               std::to_string(ctrlU * ctrlV) + " poles; use smoothing > 0 or a smaller control net");
     if (used == 0) throw InvalidArgument("least-squares fit: the grid has no valid knot");
-    const GridParameters gp = gridParameters(grid);
+    const GridParameters gp = gpEarly ? std::move(*gpEarly) : gridParameters(grid);
     fit.rowParams = gp.rowParams;
     fit.colParams = gp.colParams;
 

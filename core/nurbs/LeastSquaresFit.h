@@ -32,7 +32,9 @@ enum class LsqSolver {
 struct LsqFitParams {
     int degreeU = 3;
     int degreeV = 3;
-    /// Control-net size; 0 = automatic: clamp(rows / 4, degree + 1, 160) (same for columns).
+    /// Control-net size; 0 = automatic: clamp(rows / 6, degree + 1, 160) (same for columns), then
+    /// both automatic directions take the coarser pole spacing in mm (square patches), so an
+    /// anisotropic scan grid does not get a net that follows the noise along its fine direction.
     int ctrlU = 0;
     int ctrlV = 0;
     /// Dimensionless weight of the second-derivative energy (see the file comment). Bridges gaps
