@@ -13,6 +13,7 @@
 #include "core/common/Json.h"
 #include "core/io/InputLoader.h"
 #include "core/io/MeshPly.h"
+#include "core/io/ScalarFieldPly.h"
 #include "core/mesh/MeshPass.h"
 #include "core/nurbs/LeastSquaresFit.h"
 #include "core/nurbs/SurfaceJson.h"
@@ -52,7 +53,7 @@ Json stats(const std::vector<float>& values, const std::vector<std::uint8_t>& va
 Json vec(const Eigen::Vector3d& p) { return Json(Json::Array{Json(p.x()), Json(p.y()), Json(p.z())}); }
 
 int run(const std::vector<std::string>& args) {
-    const Args a(args, {"out", "surface", "method", "segment", "min-area", "radius", "ring"}, {"json", "flip-normal"});
+    const Args a(args, {"out", "surface", "method", "segment", "min-area", "radius", "ring", "scalar-fields"}, {"json", "flip-normal"});
     if (a.positionals().size() != 1) throw UsageError("curvature needs exactly one INPUT file");
     const auto out = a.value("out");
     if (!out) throw UsageError("--out CURV.ply is required");
@@ -152,6 +153,14 @@ int run(const std::vector<std::string>& args) {
         extra.push_back(std::move(r));
     }
     writeMeshPly(grid, *out, extra);
+    // The same values for CloudCompare / MeshLab: valid knots only, scalars as scalar_<name>.
+    const auto scalarFields = a.value("scalar-fields");
+    if (scalarFields) {
+        std::vector<MeshScalar> fields;
+        for (const MeshScalar& m : extra)
+            if (m.name != "curvature_valid") fields.push_back(m);
+        writeScalarFieldPly(grid, fields, *scalarFields);
+    }
 
     if (json) {
         Json j = Json::object();
@@ -202,7 +211,8 @@ int run(const std::vector<std::string>& args) {
 
 QS_CLI_COMMAND("curvature",
                "curvature INPUT --out CURV.ply [--surface SURFACE.json] [--method surface|mesh] [--radius N] "
-               "[--segment H:T|K:T|+H:T|-H:T|+K:T|-K:T] [--min-area MM2] [--ring N] [--flip-normal] [--json]",
+               "[--segment H:T|K:T|+H:T|-H:T|+K:T|-K:T] [--min-area MM2] [--ring N] [--flip-normal] "
+               "[--scalar-fields CC.ply (CloudCompare/MeshLab scalar fields)] [--json]",
                run);
 
 }  // namespace qs::cli

@@ -7,10 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 using qs::Json;
 namespace fs = std::filesystem;
@@ -105,6 +109,31 @@ TEST(Cli, DemoWritesMeshGapsAndCurvature) {
     // (least-squares NURBS fit of a scan with 0.01 mm noise).
     EXPECT_NEAR(c.at("K").at("median").asNumber(), 1.0 / 2500.0, 0.03 / 2500.0);
     EXPECT_NEAR(std::abs(c.at("H").at("median").asNumber()), 0.02, 0.02 * 0.02);
+    // Not only the median: K at (almost) every knot of the cap, from the automatic least-squares
+    // net of this anisotropic 2048-column scan (a net that followed the noise gave +-90 %).
+    const std::string mesh = (fs::path(dir) / "mesh.ply").string();
+    const std::string curv = tmp("demo_curv.ply"), cc = tmp("demo_curv_cc.ply");
+    const RunResult cr = runCli("curvature " + mesh + " --out " + curv + " --scalar-fields " + cc + " --json");
+    ASSERT_EQ(cr.exitCode, 0) << cr.err;
+    const qs::MeshPlyData cd = qs::readMeshPly(curv);
+    const qs::MeshScalar* kScalar = cd.scalar("K");
+    const qs::MeshScalar* kValid = cd.scalar("curvature_valid");
+    ASSERT_TRUE(kScalar && kValid);
+    std::vector<float> ks;
+    for (std::size_t i = 0; i < kScalar->values.size(); ++i)
+        if (kValid->values[i] > 0.5f && std::hypot(cd.grid.positions()[i].x(), cd.grid.positions()[i].y()) < 40.0f)
+            ks.push_back(kScalar->values[i]);
+    ASSERT_GT(ks.size(), 10000u);
+    std::sort(ks.begin(), ks.end());
+    EXPECT_NEAR(ks[ks.size() / 20], 1.0 / 2500.0, 0.15 / 2500.0);       // 5th percentile
+    EXPECT_NEAR(ks[ks.size() * 19 / 20], 1.0 / 2500.0, 0.15 / 2500.0);  // 95th percentile
+    // The CloudCompare/MeshLab copy: valid knots only, the values as scalar_<name> fields.
+    std::ifstream ccIn(cc, std::ios::binary);
+    std::string header, line;
+    while (std::getline(ccIn, line) && line != "end_header") header += line + "\n";
+    EXPECT_NE(header.find("property float scalar_K"), std::string::npos) << header;
+    EXPECT_NE(header.find("property float scalar_k2"), std::string::npos) << header;
+    EXPECT_NE(header.find("element vertex " + std::to_string(cd.grid.validCount())), std::string::npos) << header;
     // The raw scan written by the demo meshes again through the CLI.
     const RunResult again = runCli("mesh " + (fs::path(dir) / "scan.ply").string() + " --out " + tmp("again.ply") + " --json");
     ASSERT_EQ(again.exitCode, 0) << again.err;
