@@ -1,0 +1,285 @@
+// LineResampling: see LineResampling.h.
+#include "core/preprocess/LineResampling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace qs::pre {
+
+/// Basis functions N_{s-3..s,3}(u) of span s (The NURBS Book, A2.2).
+inline void basis(const double* U, int span, double u, double* N) {
+    double left[kDeg + 1], right[kDeg + 1];
+    N[0] = 1.0;
+    for (int j = 1; j <= kDeg; ++j) {
+        left[j] = u - U[span + 1 - j];
+        right[j] = U[span + j] - u;
+        double saved = 0.0;
+        for (int r = 0; r < j; ++r) {
+            const double tmp = N[r] / (right[r + 1] + left[j - r]);
+            N[r] = saved + right[r + 1] * tmp;
+            saved = left[j - r] * tmp;
+        }
+        N[j] = saved;
+    }
+}
+
+
+
+/// Spans and basis values of all points (u sorted: one forward pass over the knots).
+void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
+    f.span.resize(m);
+    f.N.resize(4 * m);
+    int s = kDeg;
+    for (std::size_t i = 0; i < m; ++i) {
+        const double ui = f.u[i];
+        while (s < nPoles - 1 && ui >= f.U[std::size_t(s + 1)]) ++s;
+        f.span[i] = s;
+        basis(f.U.data(), s, ui, &f.N[4 * i]);
+    }
+}
+
+/// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
+/// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
+void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
+    const int n = int(f.U.size()) - kDeg - 1;
+    const int bw = kDeg + 1;
+    f.A.assign(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
+    f.rhs.assign(std::size_t(n), Vec3::Zero());
+    double* A = f.A.data();
+    for (std::size_t i = 0; i < m; ++i) {
+        const int s = f.span[i];
+        const double* N = &f.N[4 * i];
+        const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
+        for (int a = 0; a <= kDeg; ++a) {
+            const int r = s - kDeg + a;
+            const double wa = wi * N[a];
+            f.rhs[std::size_t(r)] += wa * p[i];
+            for (int b = 0; b <= a; ++b) A[r * bw + (a - b)] += wa * N[b];
+        }
+    }
+    double tr = 0;
+    for (int i = 0; i < n; ++i) tr += A[i * bw];
+    const double lam = 1e-7 * tr / n;
+    for (int i = 0; i + 2 < n; ++i) {  // lam * (P_i - 2 P_i+1 + P_i+2)^2
+        const int id[3] = {i, i + 1, i + 2};
+        const double c[3] = {1, -2, 1};
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b <= a; ++b) A[id[a] * bw + (a - b)] += lam * c[a] * c[b];
+    }
+    for (int i = 0; i < n; ++i) A[i * bw] += 1e-12 * tr / n;
+    // Cholesky L L^T in place (L(i, i-k) at A[i*bw + k]).
+    for (int i = 0; i < n; ++i) {
+        for (int j = std::max(0, i - kDeg); j <= i; ++j) {
+            double s = A[i * bw + (i - j)];
+            for (int k = std::max(0, i - kDeg); k < j; ++k) s -= A[i * bw + (i - k)] * A[j * bw + (j - k)];
+            if (i == j) A[i * bw] = std::sqrt(std::max(s, 1e-300));
+            else A[i * bw + (i - j)] = s / A[j * bw];
+        }
+    }
+    f.P.assign(std::size_t(n), Vec3::Zero());
+    for (int i = 0; i < n; ++i) {
+        Vec3 s = f.rhs[std::size_t(i)];
+        for (int k = std::max(0, i - kDeg); k < i; ++k) s -= A[i * bw + (i - k)] * f.P[std::size_t(k)];
+        f.P[std::size_t(i)] = s / A[i * bw];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        Vec3 s = f.P[std::size_t(i)];
+        for (int k = i + 1; k <= std::min(n - 1, i + kDeg); ++k) s -= A[k * bw + (k - i)] * f.P[std::size_t(k)];
+        f.P[std::size_t(i)] = s / A[i * bw];
+    }
+}
+
+/// Power form of every non-empty span, from 4 points of the span (exact for a cubic).
+void buildPolys(FitBuffers& f) {
+    const int n = int(f.P.size());
+    f.polys.clear();
+    for (int s = kDeg; s < n; ++s) {
+        const double u0 = f.U[std::size_t(s)], u1 = f.U[std::size_t(s + 1)];
+        if (!(u1 > u0)) continue;
+        Vec3 c[4];
+        for (int k = 0; k < 4; ++k) {
+            double N[4];
+            const double uk = k == 3 ? u1 : u0 + (u1 - u0) * k / 3.0;
+            basis(f.U.data(), s, uk, N);
+            c[k] = N[0] * f.P[std::size_t(s - 3)] + N[1] * f.P[std::size_t(s - 2)] + N[2] * f.P[std::size_t(s - 1)] +
+                   N[3] * f.P[std::size_t(s)];
+        }
+        // Interpolating cubic through t = 0, 1/3, 2/3, 1 (inverse Vandermonde).
+        SpanPoly q;
+        q.u0 = u0;
+        q.u1 = u1;
+        q.a = c[0];
+        q.b = -5.5 * c[0] + 9.0 * c[1] - 4.5 * c[2] + c[3];
+        q.c = 9.0 * c[0] - 22.5 * c[1] + 18.0 * c[2] - 4.5 * c[3];
+        q.d = -4.5 * c[0] + 13.5 * c[1] - 13.5 * c[2] + 4.5 * c[3];
+        f.polys.push_back(q);
+    }
+}
+
+
+/// Fits the run and refines the knots; on success f holds the curve (polys built).
+RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp, FitBuffers& f) {
+    RunFit res;
+    f.u.resize(m);
+    f.u[0] = 0.0;
+    for (std::size_t i = 1; i < m; ++i) f.u[i] = f.u[i - 1] + (p[i] - p[i - 1]).norm();
+    const double len = f.u[m - 1];
+    if (!(len > 0)) {
+        res.stop = ResampleStop::CannotRefine;
+        return res;
+    }
+    for (auto& x : f.u) x /= len;
+    f.u[m - 1] = 1.0;
+    const int spans0 = std::max(1, std::min(std::max(rp.initialSpans, int(m / 48)), int(m) - kDeg));
+    f.interior.clear();
+    for (int s = 1; s < spans0; ++s) f.interior.push_back(double(s) / spans0);
+    const double dev2 = rp.maxDeviationMm * rp.maxDeviationMm;
+    for (int round = 0;; ++round) {
+        f.U.assign(kDeg + 1, 0.0);
+        f.U.insert(f.U.end(), f.interior.begin(), f.interior.end());
+        f.U.insert(f.U.end(), kDeg + 1, 1.0);
+        const int n = int(f.U.size()) - kDeg - 1;
+        evalBasis(f, m, n);
+        solveFit(f, p, w, m);
+        // Largest deviation per span, from the basis values already at hand.
+        f.spanErr.assign(std::size_t(n), 0.0);
+        f.spanCount.assign(std::size_t(n), 0);
+        double maxDev2 = 0;
+        for (std::size_t i = 0; i < m; ++i) {
+            const int s = f.span[i];
+            const double* N = &f.N[4 * i];
+            const Vec3 c = N[0] * f.P[std::size_t(s - 3)] + N[1] * f.P[std::size_t(s - 2)] +
+                           N[2] * f.P[std::size_t(s - 1)] + N[3] * f.P[std::size_t(s)];
+            const double d2 = (c - p[i]).squaredNorm();
+            f.spanErr[std::size_t(s)] = std::max(f.spanErr[std::size_t(s)], d2);
+            ++f.spanCount[std::size_t(s)];
+            maxDev2 = std::max(maxDev2, d2);
+        }
+        res.maxDev = std::sqrt(maxDev2);
+        res.poles = n;
+        if (maxDev2 <= dev2) { res.stop = ResampleStop::Converged; break; }
+        if (round + 1 >= rp.maxRounds) { res.stop = ResampleStop::MaxRounds; break; }
+        // Knot insertion only where the deviation is too large: split each failing span at the
+        // median parameter of its points (so both halves keep data), while poles < points.
+        f.add.clear();
+        std::size_t i0 = 0;
+        for (int s = kDeg; s < n && int(f.add.size()) + n < int(m); ++s) {
+            const int c = f.spanCount[std::size_t(s)];
+            if (f.spanErr[std::size_t(s)] > dev2 && c >= 1) {
+                while (i0 < m && f.u[i0] < f.U[std::size_t(s)]) ++i0;
+                const double um = c >= 2 ? 0.5 * (f.u[i0 + std::size_t(c / 2) - 1] + f.u[i0 + std::size_t(c / 2)])
+                                         : 0.5 * (f.U[std::size_t(s)] + f.U[std::size_t(s + 1)]);
+                if (um > f.U[std::size_t(s)] + 1e-12 && um < f.U[std::size_t(s + 1)] - 1e-12) f.add.push_back(um);
+            }
+        }
+        if (f.add.empty()) { res.stop = ResampleStop::CannotRefine; break; }
+        const std::size_t mid = f.interior.size();
+        f.interior.insert(f.interior.end(), f.add.begin(), f.add.end());
+        std::inplace_merge(f.interior.begin(), f.interior.begin() + std::ptrdiff_t(mid), f.interior.end());
+    }
+    if (res.stop == ResampleStop::Converged) buildPolys(f);
+    return res;
+}
+
+/// 3-point Gauss-Legendre on [t0, t1] of |C'(t)| of one span (exact for polynomials of degree 5).
+inline double spanLength(const SpanPoly& q, double t0, double t1) {
+    static constexpr double x[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+    static constexpr double wt[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+    const double h = 0.5 * (t1 - t0), c = 0.5 * (t1 + t0);
+    double s = 0;
+    for (int k = 0; k < 3; ++k) s += wt[k] * q.deriv(c + h * x[k]).norm();
+    return s * h;
+}
+
+/// Samples the fitted run at `count` equally spaced coordinates (arc length, or fan angle when
+/// `angle`), appending points and their interpolated weights. Coordinates are tabulated at
+/// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); each target is found by
+/// one forward pass over the table, linear interpolation, then one Newton step.
+void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
+               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
+    constexpr int kSub = 8;
+    const std::size_t S = f.polys.size();
+    const std::size_t T = S * kSub + 1;
+    f.cum.resize(T);
+    const Vec3 dir = line.fanDirection.normalized(), side = line.planeNormal.normalized().cross(dir);
+    auto angleAt = [&](const SpanPoly& q, double t) {
+        const Vec3 r = q.at(t) - line.laserOrigin;
+        return std::atan2(r.dot(side), r.dot(dir));
+    };
+    bool neg = false;  // angle decreasing along the curve: tabulate -angle
+    if (angle) {
+        for (std::size_t s = 0; s < S; ++s)
+            for (int k = 0; k < kSub; ++k) f.cum[s * kSub + std::size_t(k)] = angleAt(f.polys[s], double(k) / kSub);
+        f.cum[T - 1] = angleAt(f.polys[S - 1], 1.0);
+        bool inc = true, dec = true;
+        for (std::size_t j = 1; j < T; ++j) {
+            inc = inc && f.cum[j] > f.cum[j - 1];
+            dec = dec && f.cum[j] < f.cum[j - 1];
+        }
+        if (!inc && !dec) angle = false;  // not monotonic: arc length instead
+        else if (dec) {
+            neg = true;
+            for (auto& x : f.cum) x = -x;
+        }
+    }
+    if (!angle) {
+        f.cum[0] = 0;
+        for (std::size_t s = 0; s < S; ++s)
+            for (int k = 0; k < kSub; ++k) {
+                const std::size_t j = s * kSub + std::size_t(k);
+                f.cum[j + 1] = f.cum[j] + spanLength(f.polys[s], double(k) / kSub, double(k + 1) / kSub);
+            }
+    }
+    const double c0 = f.cum[0], total = f.cum[T - 1] - c0;
+    // spacing: mm (arc length) or degrees (fan angle, tabulated in radians); 0 = keep the count.
+    std::size_t count = m;
+    if (spacing > 0) {
+        const double unit = angle ? spacing * kPi / 180.0 : spacing;
+        count = std::max<std::size_t>(2, std::size_t(std::llround(total / unit)) + 1);
+    }
+    std::size_t j = 0, wi = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        const double target = c0 + total * double(k) / double(count - 1);
+        while (j + 2 < T && f.cum[j + 1] < target) ++j;
+        const std::size_t s = j / kSub;
+        const SpanPoly& q = f.polys[s];
+        const double ta = double(j % kSub) / kSub;
+        const double den = f.cum[j + 1] - f.cum[j];
+        const double a = den > 0 ? std::clamp((target - f.cum[j]) / den, 0.0, 1.0) : 0.0;
+        double t = ta + a / kSub;
+        if (angle && k > 0 && k + 1 < count && den > 0) {  // one Newton step on the angle
+            {
+                const Vec3 r = q.at(t) - line.laserOrigin, dr = q.deriv(t);
+                const double x = r.dot(dir), y = r.dot(side), dx = dr.dot(dir), dy = dr.dot(side);
+                const double sg = neg ? -1.0 : 1.0;
+                const double th = sg * std::atan2(y, x);
+                const double dth = sg * (x * dy - y * dx) / (x * x + y * y);
+                if (dth != 0) t -= (th - target) / dth;
+            }
+            t = std::clamp(t, ta, ta + 1.0 / kSub);
+        }
+        const Vec3 c = k + 1 == count ? f.polys[S - 1].at(1.0) : q.at(t);
+        if (cells) {
+            outP[cells[k]] = c;
+        } else {
+            outP.push_back(c);
+        }
+        if (haveW) {  // weight: linear in u between the input points
+            const double uk = k + 1 == count ? 1.0 : q.u0 + t * (q.u1 - q.u0);
+            while (wi < m && f.u[wi] <= uk) ++wi;
+            float wk;
+            if (wi == 0) wk = w[0];
+            else if (wi >= m) wk = w[m - 1];
+            else {
+                const double b = (uk - f.u[wi - 1]) / std::max(1e-300, f.u[wi] - f.u[wi - 1]);
+                wk = float((1 - b) * w[wi - 1] + b * w[wi]);
+            }
+            if (cells) outW[cells[k]] = wk;
+            else outW.push_back(wk);
+        }
+    }
+}
+
+}  // namespace qs::pre

@@ -1,0 +1,44 @@
+#pragma once
+/// \file LineResampling.h
+/// Cubic least-squares B-spline of a scanline run with knot refinement, and its resampling. Internal to core/preprocess.
+
+#include "core/preprocess/PreprocessCommon.h"
+#include "core/preprocess/ScanlinePreprocess.h"
+
+namespace qs::pre {
+
+/// One span of the curve in power form, C(t) = a + t (b + t (c + t d)), t in [0, 1] over
+/// [U_s, U_s+1]: evaluation and derivatives without basis functions.
+struct SpanPoly {
+    Vec3 a, b, c, d;
+    double u0 = 0, u1 = 0;
+    Vec3 at(double t) const { return a + t * (b + t * (c + t * d)); }
+    Vec3 deriv(double t) const { return b + t * (2.0 * c + t * 3.0 * d); }  // dC/dt
+};
+
+/// Buffers of the resampling, reused between runs and lines.
+struct FitBuffers {
+    std::vector<double> u, N, U, A, interior, add, spanErr, cum;
+    std::vector<int> span, spanCount;
+    std::vector<Vec3> rhs, P;
+    std::vector<SpanPoly> polys;
+};
+
+/// What fitRun reached: the largest deviation (mm), the pole count and why it stopped.
+struct RunFit {
+    double maxDev = 0;
+    int poles = 0;
+    ResampleStop stop = ResampleStop::Converged;
+};
+
+constexpr int kDeg = 3;
+
+/// Fits the run and refines the knots; on success f holds the curve (polys built).
+RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp, FitBuffers& f);
+
+/// Samples the fitted curve of a run at regular arc-length or projection-angle spacing into
+/// outP/outW (appended, or into the given organized cells).
+void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
+               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells);
+
+}  // namespace qs::pre

@@ -1,0 +1,22 @@
+#pragma once
+/// \file LineSmoothing.h
+/// Edge-preserving smoothing of one scanline with a bounded displacement. Internal to core/preprocess.
+
+#include "core/preprocess/PreprocessCommon.h"
+#include "core/preprocess/ScanlinePreprocess.h"
+
+namespace qs::pre {
+
+/// Float structure-of-arrays buffers of the smoothing, so the window loops vectorise.
+struct SmoothBuffers {
+    std::vector<float> ox, oy, oz, cx, cy, cz, tx, ty, tz, ax, ay, az, as, aw;
+    void resize(std::size_t n) {
+        for (auto* v : {&ox, &oy, &oz, &cx, &cy, &cz, &tx, &ty, &tz, &ax, &ay, &az, &as, &aw}) v->resize(n);
+    }
+};
+
+/// Bounded bilateral smoothing along the runs; returns the largest displacement (mm).
+double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
+              SmoothBuffers& s);
+
+}  // namespace qs::pre

@@ -1,0 +1,191 @@
+// LineWeights: see LineWeights.h.
+#include "core/preprocess/LineWeights.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace qs::pre {
+
+constexpr float kFarMm = 1e15f;
+
+/// The neighbour line's points into nx/ny/nz (non-finite -> kFarMm).
+void loadNeighbour(const Scanline& l, WeightBuffers& b) {
+    const std::size_t m = l.points.size();
+    b.nx.resize(m);
+    b.ny.resize(m);
+    b.nz.resize(m);
+    for (std::size_t j = 0; j < m; ++j) {
+        const Eigen::Vector3f& o = l.points[j];
+        const bool ok = std::isfinite(o.x()) && std::isfinite(o.y()) && std::isfinite(o.z());
+        b.nx[j] = ok ? o.x() : kFarMm;
+        b.ny[j] = ok ? o.y() : kFarMm;
+        b.nz[j] = ok ? o.z() : kFarMm;
+    }
+}
+
+/// Nearest point of the loaded neighbour line for every point of the line, tracked along it: the
+/// search starts at the previous answer (the lines run side by side, so it moves by about one
+/// point per step) and walks downhill in distance, bounded by `window` steps, to a local minimum.
+/// sign +1: s += q - p (next line), -1: s += p - q (previous line), so that with both lines
+/// s = q_next - q_prev, and with one the one-sided difference.
+void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCount, const std::size_t* src,
+                  int window, float sign, float* sx, float* sy, float* sz) {
+    const std::size_t m = wb.nx.size();
+    if (m == 0 || count == 0) return;
+    const float* X = wb.nx.data();
+    const float* Y = wb.ny.data();
+    const float* Z = wb.nz.data();
+    std::size_t c = srcCount > 1 ? std::size_t(std::llround(double(src[0]) * double(m - 1) / double(srcCount - 1))) : 0;
+    c = std::min(c, m - 1);
+    for (std::size_t i = 0; i < count; ++i) {
+        const float px = wb.x[i], py = wb.y[i], pz = wb.z[i];
+        auto dist = [&](std::size_t j) {
+            const float dx = X[j] - px, dy = Y[j] - py, dz = Z[j] - pz;
+            return dx * dx + dy * dy + dz * dz;
+        };
+        float dc = dist(c);
+        for (int step = 0; step < window; ++step) {
+            const float dl = c > 0 ? dist(c - 1) : 3e38f;
+            const float dr = c + 1 < m ? dist(c + 1) : 3e38f;
+            if (dl < dc && dl <= dr) { --c; dc = dl; }
+            else if (dr < dc) { ++c; dc = dr; }
+            else break;
+        }
+        if (X[c] == kFarMm) continue;  // only empty cells within reach
+        sx[i] += sign * (X[c] - px);
+        sy[i] += sign * (Y[c] - py);
+        sz[i] += sign * (Z[c] - pz);
+    }
+}
+
+/// Loop-invariant inputs of the weight kernel. The viewing vector is v = vBase + vScale * p
+/// (camera position: (cam, -1); far camera: (direction, 0); camera at the laser: (origin, -1)).
+struct WeightConsts {
+    float ox, oy, oz;           // laser origin
+    float pnx, pny, pnz;        // unit laser-plane normal
+    float vx, vy, vz, vScale;   // vBase and vScale
+    float cosEdgeMin, invEdgeRamp;  // edge term = clamp((cosEdgeMin - cos phi) * invEdgeRamp)
+};
+
+/// Weights of n points, from the chord ends a = p[i-k], b = p[i+k], the point c = p[i], the
+/// across-line directions s (0 where there is none) and the quality q (1 where absent). Cosines
+/// only: one square root per cosine, no angle. Branch-free and element-wise so that it vectorises.
+template <bool Pow>
+QS_SIMD_CLONES void weightKernel(std::size_t n, const float* __restrict ax, const float* __restrict ay,
+                                 const float* __restrict az, const float* __restrict cx, const float* __restrict cy,
+                                 const float* __restrict cz, const float* __restrict bx, const float* __restrict by,
+                                 const float* __restrict bz, const float* __restrict sx, const float* __restrict sy,
+                                 const float* __restrict sz, const float* __restrict q, float* __restrict w,
+                                 WeightConsts k, float ve, float le, float qe) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const float tx = bx[i] - ax[i], ty = by[i] - ay[i], tz = bz[i] - az[i];
+        const float tt = tx * tx + ty * ty + tz * tz;
+        // Across the lines, t x s, where s is not parallel to t; else within the laser plane,
+        // t x planeN.
+        const float ux = ty * sz[i] - tz * sy[i], uy = tz * sx[i] - tx * sz[i], uz = tx * sy[i] - ty * sx[i];
+        const float uu = ux * ux + uy * uy + uz * uz;
+        const float ss = sx[i] * sx[i] + sy[i] * sy[i] + sz[i] * sz[i];
+        const bool use = uu > 1e-12f * tt * std::max(ss, 1.0f);
+        const float nx = use ? ux : ty * k.pnz - tz * k.pny;
+        const float ny = use ? uy : tz * k.pnx - tx * k.pnz;
+        const float nz = use ? uz : tx * k.pny - ty * k.pnx;
+        const float nn = nx * nx + ny * ny + nz * nz;
+        const float lx = k.ox - cx[i], ly = k.oy - cy[i], lz = k.oz - cz[i];
+        const float ll = lx * lx + ly * ly + lz * lz;
+        const float vx = k.vx + k.vScale * cx[i], vy = k.vy + k.vScale * cy[i], vz = k.vz + k.vScale * cz[i];
+        const float vv = vx * vx + vy * vy + vz * vz;
+        const float dl = nx * lx + ny * ly + nz * lz, dv = nx * vx + ny * vy + nz * vz;
+        const float cl = std::min(1.0f, std::fabs(dl) / std::sqrt(std::max(nn * ll, 1e-30f)));
+        const float cv = std::min(1.0f, std::fabs(dv) / std::sqrt(std::max(nn * vv, 1e-30f)));
+        const float geom = Pow ? std::pow(cv, ve) * std::pow(cl, le) : cv * cl;
+        // Edge term from the cosine of the turning angle between p[i] - p[i-k] and p[i+k] - p[i].
+        const float ex = cx[i] - ax[i], ey = cy[i] - ay[i], ez = cz[i] - az[i];
+        const float fx = bx[i] - cx[i], fy = by[i] - cy[i], fz = bz[i] - cz[i];
+        const float ef = (ex * ex + ey * ey + ez * ez) * (fx * fx + fy * fy + fz * fz);
+        const float cosRaw = (ex * fx + ey * fy + ez * fz) / std::sqrt(std::max(ef, 1e-30f));
+        const float cosPhi = ef > 0.0f ? cosRaw : 1.0f;
+        const float edgeRaw = (k.cosEdgeMin - cosPhi) * k.invEdgeRamp;
+        const float edge = std::min(1.0f, std::max(0.0f, edgeRaw));
+        const float qi = std::min(1.0f, std::max(0.0f, q[i]));
+        const float wg = geom + (1.0f - geom) * edge;
+        const float wi = std::min(1.0f, std::max(0.0f, wg)) * (Pow ? std::pow(qi, qe) : qi);
+        const float nt = std::min(nn, tt);
+        w[i] = nt > 0.0f ? wi : 1.0f;  // degenerate chord: keep weight 1
+    }
+}
+
+void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std::vector<std::size_t>& src,
+                    const std::vector<Run>& runs, const WeightParams& wp, const Scanline* prev, const Scanline* next,
+                    std::vector<float>& w, WeightBuffers& wb) {
+    const std::size_t n = p.size();
+    wb.x.resize(n);
+    wb.y.resize(n);
+    wb.z.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        wb.x[i] = float(p[i].x());
+        wb.y[i] = float(p[i].y());
+        wb.z[i] = float(p[i].z());
+    }
+    WeightConsts k;
+    k.ox = float(line.laserOrigin.x());
+    k.oy = float(line.laserOrigin.y());
+    k.oz = float(line.laserOrigin.z());
+    const Vec3 planeN = line.planeNormal.normalized();
+    k.pnx = float(planeN.x());
+    k.pny = float(planeN.y());
+    k.pnz = float(planeN.z());
+    const Vec3 vBase = wp.cameraPositionMm ? *wp.cameraPositionMm
+                                           : (wp.cameraDirection ? wp.cameraDirection->normalized() : line.laserOrigin);
+    k.vx = float(vBase.x());
+    k.vy = float(vBase.y());
+    k.vz = float(vBase.z());
+    k.vScale = wp.cameraDirection && !wp.cameraPositionMm ? 0.0f : -1.0f;
+    const double cosMin = std::cos(wp.edgeMinDeg * kPi / 180.0), cosFull = std::cos(wp.edgeFullDeg * kPi / 180.0);
+    k.cosEdgeMin = float(cosMin);
+    k.invEdgeRamp = float(1.0 / std::max(1e-12, cosMin - cosFull));
+    const bool quality = line.hasQuality() && wp.qualityExponent > 0;
+    wb.q.resize(n);
+    for (std::size_t i = 0; i < n; ++i) wb.q[i] = quality ? line.quality[src[i]] : 1.0f;
+    const bool havePrev = prev && !prev->points.empty(), haveNext = next && !next->points.empty();
+    wb.sx.assign(n, 0.0f);
+    wb.sy.assign(n, 0.0f);
+    wb.sz.assign(n, 0.0f);
+    {
+        const std::size_t srcCount = line.points.size();
+        if (havePrev) {
+            loadNeighbour(*prev, wb);
+            nearestAlong(wb, n, srcCount, src.data(), wp.neighbourWindow, -1.0f, wb.sx.data(), wb.sy.data(),
+                         wb.sz.data());
+        }
+        if (haveNext) {
+            loadNeighbour(*next, wb);
+            nearestAlong(wb, n, srcCount, src.data(), wp.neighbourWindow, 1.0f, wb.sx.data(), wb.sy.data(),
+                         wb.sz.data());
+        }
+    }
+    w.resize(n);
+    const bool pw = wp.viewExponent != 1.0 || wp.laserExponent != 1.0 || (quality && wp.qualityExponent != 1.0);
+    const float ve = float(wp.viewExponent), le = float(wp.laserExponent), qe = float(wp.qualityExponent);
+    const float* X = wb.x.data();
+    const float* Y = wb.y.data();
+    const float* Z = wb.z.data();
+    auto kernel = [&](std::size_t cnt, std::size_t ia, std::size_t i, std::size_t ib) {
+        (pw ? weightKernel<true> : weightKernel<false>)(cnt, X + ia, Y + ia, Z + ia, X + i, Y + i, Z + i, X + ib,
+                                                        Y + ib, Z + ib, wb.sx.data() + i, wb.sy.data() + i,
+                                                        wb.sz.data() + i, wb.q.data() + i, w.data() + i, k, ve, le, qe);
+    };
+    const std::size_t kk = std::size_t(wp.baselinePoints);
+    for (const auto& [b, e] : runs) {
+        if (e - b > 2 * kk) {  // interior: the full chord, one vectorised call
+            kernel(e - b - 2 * kk, b, b + kk, b + 2 * kk);
+            for (std::size_t i = b; i < b + kk; ++i) kernel(1, b, i, std::min(e - 1, i + kk));
+            for (std::size_t i = e - kk; i < e; ++i) kernel(1, i - kk, i, e - 1);
+        } else {
+            for (std::size_t i = b; i < e; ++i) kernel(1, i >= b + kk ? i - kk : b, i, std::min(e - 1, i + kk));
+        }
+    }
+}
+
+}  // namespace qs::pre

@@ -1,0 +1,49 @@
+#pragma once
+/// \file PreprocessCommon.h
+/// Types and helpers shared by the pre-processing steps (LineWeights, LineSmoothing,
+/// LineResampling) and the ScanlinePreprocessor that chains them. Internal to core/preprocess (ScanlinePreprocess.cpp and its step files); not a public API.
+
+#include "core/common/Error.h"
+
+#include <Eigen/Geometry>
+
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+// The window loops get an AVX2 clone next to the baseline SSE2 one (chosen at load time by the
+// CPU), as the build targets plain x86-64.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define QS_SIMD_CLONES __attribute__((noinline, target_clones("avx2", "default")))
+#else
+#define QS_SIMD_CLONES
+#endif
+
+namespace qs::pre {
+
+using Vec3 = Eigen::Vector3d;
+using Run = std::pair<std::size_t, std::size_t>;  // [begin, end) in the compacted points
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+inline void require(bool ok, const std::string& what) {
+    if (!ok) throw InvalidArgument("preprocess: " + what);
+}
+
+/// Runs [begin, end) split where consecutive points are farther apart than gap.
+inline void splitRuns(const std::vector<Vec3>& p, double gap, std::vector<Run>& runs) {
+    runs.clear();
+    const double gap2 = gap * gap;
+    std::size_t b = 0;
+    for (std::size_t i = 1; i <= p.size(); ++i) {
+        if (i == p.size() || (p[i] - p[i - 1]).squaredNorm() > gap2) {
+            if (i > b) runs.emplace_back(b, i);
+            b = i;
+        }
+    }
+}
+
+}  // namespace qs::pre
