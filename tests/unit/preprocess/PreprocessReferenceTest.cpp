@@ -1,0 +1,194 @@
+// The optimised pre-processing chain against the reference copy of the code before the round-3
+// optimisations (ReferencePreprocess.cpp): the output must be bit-identical (points, weights,
+// removed points, the reported figures) for every step alone and the whole chain, on simulated
+// lines with neighbours, organized lines with NaN cells, edges, spikes, both resampling modes,
+// the power-law exponents and a reused ScanlinePreprocessor over lines of different lengths.
+#include "core/preprocess/ScanlinePreprocess.h"
+#include "tests/unit/preprocess/ReferencePreprocess.h"
+
+#include "core/io/InputLoader.h"
+#include "core/sim/ScanSimulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace qs {
+namespace {
+
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// Bit-identical results; the first difference is reported with its index.
+::testing::AssertionResult sameResult(const PreprocessResult& a, const PreprocessResult& b) {
+    if (a.line.points.size() != b.line.points.size())
+        return ::testing::AssertionFailure() << "points " << a.line.points.size() << " vs " << b.line.points.size();
+    for (std::size_t i = 0; i < a.line.points.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            if (!sameBits(a.line.points[i][c], b.line.points[i][c]))
+                return ::testing::AssertionFailure() << "point " << i << "[" << c << "] " << a.line.points[i][c]
+                                                     << " vs " << b.line.points[i][c];
+    if (a.line.quality.size() != b.line.quality.size())
+        return ::testing::AssertionFailure() << "quality " << a.line.quality.size() << " vs " << b.line.quality.size();
+    for (std::size_t i = 0; i < a.line.quality.size(); ++i)
+        if (!sameBits(a.line.quality[i], b.line.quality[i]))
+            return ::testing::AssertionFailure() << "quality " << i << " " << a.line.quality[i] << " vs "
+                                                 << b.line.quality[i];
+    if (a.removed.size() != b.removed.size())
+        return ::testing::AssertionFailure() << "removed " << a.removed.size() << " vs " << b.removed.size();
+    for (std::size_t i = 0; i < a.removed.size(); ++i)
+        if (a.removed[i].index != b.removed[i].index || a.removed[i].reason != b.removed[i].reason)
+            return ::testing::AssertionFailure() << "removed " << i;
+    if (!sameBits(a.maxDisplacementMm, b.maxDisplacementMm))
+        return ::testing::AssertionFailure() << "maxDisplacementMm " << a.maxDisplacementMm << " vs " << b.maxDisplacementMm;
+    if (!sameBits(a.maxFitDeviationMm, b.maxFitDeviationMm))
+        return ::testing::AssertionFailure() << "maxFitDeviationMm " << a.maxFitDeviationMm << " vs " << b.maxFitDeviationMm;
+    if (a.fitPoles != b.fitPoles || a.fitStop != b.fitStop)
+        return ::testing::AssertionFailure() << "poles " << a.fitPoles << " vs " << b.fitPoles << ", stop "
+                                             << int(a.fitStop) << " vs " << int(b.fitStop);
+    return ::testing::AssertionSuccess();
+}
+
+ScanPass spherePass(int lines, int points, double noise, std::uint64_t seed) {
+    SimSensorParams sp;
+    sp.pointsPerLine = points;
+    sp.noiseSigmaMm = noise;
+    sp.seed = seed;
+    SimScanParams sc;
+    sc.lines = lines;
+    sc.stepMm = {0.0, 0.1, 0.0};
+    return simulateScan(SyntheticSurface::sphere({0, 0, -150}, 200), sp, sc);
+}
+
+/// The bench's parameters (bench/preprocess), steps as in BM_Chain2048: 0 weights, 1 outliers,
+/// 2 smoothing, 3 resampling, 4 all.
+PreprocessParams benchParams(int steps) {
+    PreprocessParams p;
+    p.weights.enabled = steps == 0 || steps == 4;
+    p.outliers.enabled = steps == 1 || steps == 4;
+    p.smoothing.enabled = steps == 2 || steps == 4;
+    p.resample.enabled = steps == 3 || steps == 4;
+    p.smoothing.toleranceMm = 0.08;
+    p.resample.maxDeviationMm = 0.1;
+    return p;
+}
+
+/// Every line of the pass through one reused preprocessor and through the reference.
+void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool organized, const std::string& what) {
+    ScanlinePreprocessor pre(pp);
+    const std::size_t n = pass.lines.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const Scanline* prev = i > 0 ? &pass.lines[i - 1] : nullptr;
+        const Scanline* next = i + 1 < n ? &pass.lines[i + 1] : nullptr;
+        const PreprocessResult& got = organized ? pre.processOrganized(pass.lines[i], prev, next)
+                                                : pre.process(pass.lines[i], prev, next);
+        const PreprocessResult want = ref::referencePreprocess(pass.lines[i], pp, prev, next, organized);
+        ASSERT_TRUE(sameResult(got, want)) << what << ", line " << i;
+    }
+}
+
+TEST(PreprocessReference, BenchLineEveryStepAndChainBitIdentical) {
+    const ScanPass pass = spherePass(5, 2048, 0.02, 1);
+    for (int steps = 0; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
+}
+
+TEST(PreprocessReference, OptionsBitIdentical) {
+    ScanPass pass = spherePass(4, 1500, 0.03, 5);
+    // Extraction quality, spikes, a gap (two runs) and NaN cells.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> uq(0.2f, 1.0f);
+    for (auto& l : pass.lines) {
+        l.quality.resize(l.points.size());
+        for (auto& q : l.quality) q = uq(rng);
+        for (std::size_t i = 100; i < l.points.size(); i += 97) l.points[i].z() += 3.0f;
+        for (std::size_t i = 700; i < 705; ++i) l.points[i] = Eigen::Vector3f::Constant(std::nanf(""));
+        for (std::size_t i = 705; i < 800; ++i) l.points[i].x() += 5.0f;
+    }
+    PreprocessParams all = benchParams(4);
+    expectPassIdentical(pass, all, false, "all");
+    expectPassIdentical(pass, all, true, "all organized");
+    PreprocessParams p = all;
+    p.weights.viewExponent = 2.0;
+    p.weights.laserExponent = 0.5;
+    p.weights.qualityExponent = 1.5;
+    p.weights.cameraPositionMm = Eigen::Vector3d(80, 10, 250);
+    expectPassIdentical(pass, p, false, "exponents, camera position");
+    p = all;
+    p.weights.cameraDirection = Eigen::Vector3d(0.5, 0, 1);
+    p.weights.baselinePoints = 1;
+    p.weights.neighbourWindow = 2;
+    p.smoothing.radiusPoints = 3;
+    p.smoothing.iterations = 3;
+    p.smoothing.rangeSigmaMm = 0.05;
+    p.resample.spacing = 0.2;
+    expectPassIdentical(pass, p, false, "camera direction, small windows, arc-length spacing");
+    p = all;
+    p.resample.mode = ResampleSpacing::ProjectionAngle;
+    p.resample.spacing = 0.05;
+    p.resample.maxDeviationMm = 0.01;
+    p.smoothing.radiusPoints = 9;
+    expectPassIdentical(pass, p, false, "projection angle");
+    expectPassIdentical(pass, p, true, "projection angle organized");
+    p.outliers.gapMm = 0.5;
+    p.outliers.spikeMm = 1.0;
+    p.outliers.minRunPoints = 20;
+    expectPassIdentical(pass, p, false, "explicit gap and spike");
+}
+
+TEST(PreprocessReference, EdgesShortLinesAndReuseBitIdentical) {
+    // A step, a roof corner, short lines (fewer points than the windows) and lines of varying
+    // length through one preprocessor (buffers grown and reused).
+    std::vector<Scanline> lines;
+    auto lineFrom = [](const std::vector<Eigen::Vector3d>& pts) {
+        Scanline l;
+        l.laserOrigin = {0, 0, 300};
+        l.fanDirection = {0, 0, -1};
+        l.planeNormal = {0, 1, 0};
+        for (const auto& q : pts) l.points.push_back(q.cast<float>());
+        return l;
+    };
+    std::mt19937 rng(3);
+    std::normal_distribution<double> g(0.0, 0.02);
+    std::vector<Eigen::Vector3d> step;
+    for (int i = -100; i < 0; ++i) step.emplace_back(i * 0.1, 0, g(rng));
+    for (int i = 0; i < 20; ++i) step.emplace_back(g(rng), 0, i * 0.1);
+    for (int i = 0; i <= 100; ++i) step.emplace_back(i * 0.1, 0, 2.0 + g(rng));
+    lines.push_back(lineFrom(step));
+    std::vector<Eigen::Vector3d> roof;
+    for (int i = -200; i <= 200; ++i) roof.emplace_back(i * 0.05, 0, -std::abs(i * 0.05));
+    lines.push_back(lineFrom(roof));
+    for (int m : {1, 2, 3, 4, 5, 7, 13, 40}) {
+        std::vector<Eigen::Vector3d> s;
+        for (int i = 0; i < m; ++i) s.emplace_back(i * 0.1, 0, 0.01 * i * i + g(rng));
+        lines.push_back(lineFrom(s));
+    }
+    const ScanPass big = spherePass(1, 3000, 0.02, 9);
+    lines.push_back(big.lines[0]);
+    lines.push_back(lines[0]);
+    ScanPass pass;
+    pass.lines = lines;
+    for (int steps = 0; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
+    PreprocessParams p = benchParams(4);
+    p.resample.maxDeviationMm = 0.005;
+    p.resample.initialSpans = 1;
+    p.resample.maxRounds = 3;  // some runs stop at MaxRounds and are passed through
+    expectPassIdentical(pass, p, false, "max rounds");
+}
+
+TEST(PreprocessReference, BunnyOrganizedRowsBitIdentical) {
+    LoadedInput in = loadAnyInput(std::string(QS_TEST_DATA_DIR) + "/organized/stanford_bunny/bun045.ply");
+    ASSERT_EQ(in.passes.size(), 1u);
+    const ScanPass& pass = in.passes[0];
+    PreprocessParams pp;
+    pp.weights.enabled = pp.outliers.enabled = pp.smoothing.enabled = pp.resample.enabled = true;
+    pp.smoothing.toleranceMm = 0.2;
+    pp.resample.maxDeviationMm = 0.1;
+    expectPassIdentical(pass, pp, true, "bun045 organized");
+}
+
+}  // namespace
+}  // namespace qs
