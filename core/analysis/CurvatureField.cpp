@@ -3,25 +3,58 @@
 #include "core/nurbs/GridEvaluator.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <thread>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace qs {
 
+namespace {
+
+/// Asks the kernel to back [data, data + bytes) with transparent huge pages (2 MB) when it is
+/// touched first. A fresh 1 M-sample field is 73 MB: with 4 KB pages that is 18 700 page faults,
+/// which cost 230-260 ms CPU in this VM, more than the curvature itself; with huge pages the same
+/// first touch took 10-65 ms (docs/benchmarks.md). Only advice: without THP (or off Linux) nothing
+/// changes. Call it before the first write.
+void adviseHugePages(void* data, std::size_t bytes) noexcept {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr std::uintptr_t kPage = 4096;
+    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
+    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
+    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+    (void)data;
+    (void)bytes;
+#endif
+}
+
+/// Sizes v to n elements. Storage that already holds n elements is kept as it is; otherwise a
+/// large array is reserved first and advised for huge pages before resize() touches it.
+template <class T>
+void sizeArray(std::vector<T>& v, std::size_t n) {
+    if (v.capacity() >= n) {
+        v.resize(n);
+        return;
+    }
+    std::vector<T>().swap(v);  // release the old storage before the new one is faulted in
+    if (n * sizeof(T) >= (std::size_t(2) << 20)) {
+        v.reserve(n);
+        adviseHugePages(v.data(), n * sizeof(T));
+    }
+    v.resize(n);
+}
+
+}  // namespace
+
 void CurvatureField::resize(int rowCount, int colCount) {
-    rows = rowCount;
-    cols = colCount;
-    const std::size_t n = size();
-    valid.assign(n, 0);
-    point.assign(n, Eigen::Vector3f::Zero());
-    normal.assign(n, Eigen::Vector3f::Zero());
-    gaussian.assign(n, 0.0f);
-    mean.assign(n, 0.0f);
-    k1.assign(n, 0.0f);
-    k2.assign(n, 0.0f);
-    dir1.assign(n, Eigen::Vector3f::Zero());
-    dir2.assign(n, Eigen::Vector3f::Zero());
-    shapeIndex.assign(n, 0.0f);
-    curvedness.assign(n, 0.0f);
+    reshape(rowCount, colCount);
+    std::fill(valid.begin(), valid.end(), std::uint8_t(0));
+    const Eigen::Vector3f zero = Eigen::Vector3f::Zero();
+    for (auto* v : {&point, &normal, &dir1, &dir2}) std::fill(v->begin(), v->end(), zero);
+    for (auto* v : {&gaussian, &mean, &k1, &k2, &shapeIndex, &curvedness}) std::fill(v->begin(), v->end(), 0.0f);
 }
 
 void CurvatureField::set(std::size_t i, const CurvatureSample& s) {
@@ -46,18 +79,18 @@ void CurvatureField::reshape(int rowCount, int colCount) {
     rows = rowCount;
     cols = colCount;
     const std::size_t n = size();
-    // resize() keeps the existing storage (and values) when the size is unchanged.
-    valid.resize(n);
-    point.resize(n);
-    normal.resize(n);
-    gaussian.resize(n);
-    mean.resize(n);
-    k1.resize(n);
-    k2.resize(n);
-    dir1.resize(n);
-    dir2.resize(n);
-    shapeIndex.resize(n);
-    curvedness.resize(n);
+    // The existing storage (and values) is kept when it is large enough.
+    sizeArray(valid, n);
+    sizeArray(point, n);
+    sizeArray(normal, n);
+    sizeArray(gaussian, n);
+    sizeArray(mean, n);
+    sizeArray(k1, n);
+    sizeArray(k2, n);
+    sizeArray(dir1, n);
+    sizeArray(dir2, n);
+    sizeArray(shapeIndex, n);
+    sizeArray(curvedness, n);
 }
 
 void surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<double>& us, const std::vector<double>& vs,

@@ -259,6 +259,54 @@ TEST(CurvatureEquivalence, ReusedFieldEqualsAFreshOne) {
     EXPECT_FALSE(s.valid[s.index(10, 10)]);
 }
 
+// Arrays of 2 MB and more take the huge-page path of CurvatureField::reshape (reserve, advise,
+// then resize): a 600 x 600 field (1.4 MB validity, 4.3 MB Vector3f arrays) computed fresh, into a
+// smaller field that must grow, and into a larger one that must shrink, gives the same values;
+// resize() clears every array of a field that held values.
+TEST(CurvatureEquivalence, LargeFieldsAreTheSameFreshGrownAndShrunk) {
+    QuadGrid g = test::heightField(600, 600, 0.1, [](double x, double y) { return 2.0 * std::sin(x / 5.0) * std::cos(y / 7.0); });
+    g.invalidate(300, 300);
+    const MeshCurvatureParams prm{1, 6, {}, 2};
+    const CurvatureField fresh = meshCurvature(g, prm);
+    ASSERT_EQ(fresh.size(), std::size_t(360000));
+    EXPECT_GT(fresh.validCount(), std::size_t(359000));  // all but the hole, corners and some border windows
+    CurvatureField grown = meshCurvature(test::heightField(20, 30, 0.1, [](double x, double) { return x; }), prm);
+    meshCurvature(g, prm, grown);
+    CurvatureField shrunk = meshCurvature(test::heightField(700, 650, 0.1, [](double x, double y) { return x * y; }), prm);
+    meshCurvature(g, prm, shrunk);
+    for (const CurvatureField* f : {&grown, &shrunk}) {
+        EXPECT_EQ(f->rows, 600);
+        EXPECT_EQ(f->cols, 600);
+        EXPECT_EQ(f->valid, fresh.valid);
+        EXPECT_EQ(f->point, fresh.point);
+        EXPECT_EQ(f->normal, fresh.normal);
+        EXPECT_EQ(f->gaussian, fresh.gaussian);
+        EXPECT_EQ(f->mean, fresh.mean);
+        EXPECT_EQ(f->k1, fresh.k1);
+        EXPECT_EQ(f->k2, fresh.k2);
+        EXPECT_EQ(f->dir1, fresh.dir1);
+        EXPECT_EQ(f->dir2, fresh.dir2);
+        EXPECT_EQ(f->shapeIndex, fresh.shapeIndex);
+        EXPECT_EQ(f->curvedness, fresh.curvedness);
+    }
+    // The values themselves: the quadric's H at an interior knot against the analytic mean curvature.
+    const std::size_t i = fresh.index(200, 400);
+    const double x = (200 - 299.5) * 0.1, y = (400 - 299.5) * 0.1;
+    const double zx = 0.4 * std::cos(x / 5.0) * std::cos(y / 7.0), zy = -2.0 / 7.0 * std::sin(x / 5.0) * std::sin(y / 7.0);
+    const double zxx = -0.08 * std::sin(x / 5.0) * std::cos(y / 7.0), zyy = -2.0 / 49.0 * std::sin(x / 5.0) * std::cos(y / 7.0);
+    const double zxy = -0.4 / 7.0 * std::cos(x / 5.0) * std::sin(y / 7.0);
+    const double w = 1.0 + zx * zx + zy * zy;
+    const double H = ((1.0 + zy * zy) * zxx - 2.0 * zx * zy * zxy + (1.0 + zx * zx) * zyy) / (2.0 * std::pow(w, 1.5));
+    EXPECT_NEAR(fresh.mean[i], H, 2e-3 * std::abs(H) + 1e-5);
+
+    CurvatureField cleared = fresh;
+    cleared.resize(600, 600);
+    EXPECT_EQ(cleared.validCount(), 0u);
+    EXPECT_TRUE(std::all_of(cleared.mean.begin(), cleared.mean.end(), [](float v) { return v == 0.0f; }));
+    EXPECT_TRUE(std::all_of(cleared.dir1.begin(), cleared.dir1.end(), [](const Eigen::Vector3f& v) { return v.isZero(0.0f); }));
+    EXPECT_TRUE(std::all_of(cleared.curvedness.begin(), cleared.curvedness.end(), [](float v) { return v == 0.0f; }));
+}
+
 TEST(CurvatureEquivalence, MeshCurvatureAtRejectsKnotsOutsideTheGrid) {
     const QuadGrid g = test::heightField(10, 10, 1.0, [](double, double) { return 0.0; });
     EXPECT_THROW(meshCurvatureAt(g, 10, 0), InvalidArgument);
