@@ -7,7 +7,10 @@
 //   BM_BatchMeshPassCold    the same with the heap returned to the OS after every run: every run
 //                           pays first-touch page faults for its ~75 MB of output
 // main() sets M_MMAP_THRESHOLD/M_TRIM_THRESHOLD so that the glibc heap keeps freed blocks.
-//   BM_StreamingPush2048    one 2048-point scanline push incl. the gap update; p50/p99 in us
+//   BM_StreamingPush2048    one 2048-point scanline push incl. the gap update and report, over a
+//                           2400-line stream with gaps; p50/p99/p99.9 wall and thread CPU, in us,
+//                           and what the pushes do (page faults, allocations, gap completions)
+//   BM_StreamingPush2048NoPretouch  the same with rows reserved but not pre-touched (session)
 //   BM_GridMemory           grid bytes per knot
 //   BM_OrganizedMeshPass    organized 2000 x 1000 cloud mapped directly + quad faces
 //   BM_PclOrganizedFastMesh pcl::OrganizedFastMesh QUAD_MESH on the same cloud (if PCL found)
@@ -21,13 +24,31 @@
 #include <benchmark/benchmark.h>
 
 #include <malloc.h>
+#include <sys/resource.h>
 #include <time.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <new>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <vector>
+
+/// Counts operator new calls (the streaming benchmarks report pushes that allocate).
+std::atomic<std::uint64_t> g_allocs{0};
+
+void* operator new(std::size_t n) {
+    g_allocs.fetch_add(1, std::memory_order_relaxed);
+    if (void* p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -56,11 +77,6 @@ qs::ScanPass makeFreeform(int points, int lines) {
 
 const qs::ScanPass& freeform2000x1000() {
     static const qs::ScanPass pass = makeFreeform(2000, 1000);
-    return pass;
-}
-
-const qs::ScanPass& freeform2048() {
-    static const qs::ScanPass pass = makeFreeform(2048, 1000);
     return pass;
 }
 
@@ -135,46 +151,154 @@ void BM_BatchMeshPassCold(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchMeshPassCold)->Unit(benchmark::kMillisecond)->Iterations(5);
 
-void BM_StreamingPush2048(benchmark::State& state) {
-    const qs::ScanPass& pass = freeform2048();
+/// Per-push record of the streaming benchmarks.
+struct PushSample {
+    double wallUs, cpuUs;
+    long faults;           ///< minor + major page faults during the push (getrusage)
+    std::uint64_t allocs;  ///< operator new calls during the push
+    int row, gapsCompleted;
+};
+
+double pct(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
+}
+
+long pageFaults() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_minflt + ru.ru_majflt;
+}
+
+/// A long stream (2400 lines of 2048 points, 240 mm of the free-form part) with planted holes
+/// and random dropouts, so that gaps complete all along the stream.
+const qs::ScanPass& freeform2048Long() {
+    static const qs::ScanPass pass = [] {
+        qs::SimSensorParams s;
+        s.laserOriginMm = {0.0, 0.0, 300.0};
+        s.fanMinDeg = -20.0;
+        s.fanMaxDeg = 20.0;
+        s.pointsPerLine = 2048;
+        s.noiseSigmaMm = 0.01;
+        s.dropoutProbability = 0.002;
+        qs::SimScanParams p;
+        p.lines = 2400;
+        p.stepMm = {0.0, 0.1, 0.0};
+        p.startOffsetMm = {0.0, -120.0, 0.0};
+        for (int i = 0; i < 24; ++i) {
+            qs::PlantedHole h;
+            h.centerMm = {-60.0 + 5.0 * double(i), -115.0 + 10.0 * double(i), 0.0};
+            h.normal = Eigen::Vector3d::UnitZ();
+            h.radiusMm = 0.5 + 0.25 * double(i % 8);
+            h.centerMm.z() = qs::SyntheticSurface::castingPart().heightAt(h.centerMm.x(), h.centerMm.y());
+            p.holes.push_back(h);
+        }
+        return qs::simulateScan(qs::SyntheticSurface::castingPart(), s, p);
+    }();
+    return pass;
+}
+
+/// One push as a session does it: push, then the changed region and the gap report are read.
+/// pretouch = false reserves the rows without touching them (what core/session does today), so
+/// that the pushes pay the first-touch page faults of their rows.
+void streamingPush(benchmark::State& state, bool pretouch) {
+    const qs::ScanPass& pass = freeform2048Long();
     qs::MesherParams params;
     params.cols = 2048;
-    params.reserveRows = int(pass.lines.size());
-    std::vector<double> us, cpuUs;  // wall and thread-CPU latency of each push
-    us.reserve(1 << 20);
-    cpuUs.reserve(1 << 20);
-    auto mesher = std::make_unique<qs::QuadMesher>(params, pass.sensor);
-    std::size_t next = 0;
+    params.reserveRows = pretouch ? int(pass.lines.size()) : 0;
+    std::vector<PushSample> samples;
+    samples.reserve(1 << 20);
+    auto makeMesher = [&] {
+        auto m = std::make_unique<qs::QuadMesher>(params, pass.sensor);
+        if (!pretouch) m->reserve(int(pass.lines.size()), false);
+        return m;
+    };
+    auto mesher = makeMesher();
+    std::size_t next = 0, gapsSeen = 0;
     for (auto _ : state) {
         if (next == pass.lines.size()) {
             state.PauseTiming();
-            mesher = std::make_unique<qs::QuadMesher>(params, pass.sensor);
+            mesher.reset();
+            // A session's next pass gets fresh memory from the OS, not the previous pass's
+            // pages: return them, so that no-pretouch pushes pay their first-touch faults.
+            malloc_trim(0);
+            mesher = makeMesher();
             next = 0;
             state.ResumeTiming();
         }
+        const long f0 = pageFaults();
+        const std::uint64_t a0 = g_allocs.load(std::memory_order_relaxed);
         const auto t0 = Clock::now();
         const double c0 = threadCpuS();
-        const qs::ChangedRegion ch = mesher->push(pass.lines[next++]);
+        const qs::ChangedRegion ch = mesher->push(pass.lines[next]);
+        const std::vector<qs::Gap>& gaps = mesher->gaps();
+        gapsSeen += gaps.size();
         const double c1 = threadCpuS();
         const auto t1 = Clock::now();
+        const std::uint64_t a1 = g_allocs.load(std::memory_order_relaxed);
+        const long f1 = pageFaults();
         benchmark::DoNotOptimize(ch);
-        us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-        cpuUs.push_back(1e6 * (c1 - c0));
+        samples.push_back(PushSample{std::chrono::duration<double, std::micro>(t1 - t0).count(), 1e6 * (c1 - c0),
+                                     f1 - f0, a1 - a0, int(next), ch.gapsCompleted});
+        ++next;
     }
-    std::sort(us.begin(), us.end());
-    std::sort(cpuUs.begin(), cpuUs.end());
-    auto pct = [](const std::vector<double>& v, double q) {
-        return v.empty() ? 0.0 : v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
-    };
-    state.counters["p50_us"] = pct(us, 0.50);
-    state.counters["p99_us"] = pct(us, 0.99);
-    state.counters["max_us"] = us.empty() ? 0.0 : us.back();
+    benchmark::DoNotOptimize(gapsSeen);
+    std::vector<double> wall, cpu;
+    wall.reserve(samples.size());
+    cpu.reserve(samples.size());
+    for (const auto& s : samples) {
+        wall.push_back(s.wallUs);
+        cpu.push_back(s.cpuUs);
+    }
+    const double p50 = pct(wall, 0.50), cpuP50 = pct(cpu, 0.50), cpuP99 = pct(cpu, 0.99);
+    state.counters["p50_us"] = p50;
+    state.counters["p99_us"] = pct(wall, 0.99);
+    state.counters["p999_us"] = pct(wall, 0.999);
+    state.counters["max_us"] = pct(wall, 1.0);
     // Thread CPU time excludes preemption by other processes on this shared machine.
-    state.counters["cpu_p50_us"] = pct(cpuUs, 0.50);
-    state.counters["cpu_p99_us"] = pct(cpuUs, 0.99);
-    state.counters["pushes"] = double(us.size());
+    state.counters["cpu_p50_us"] = cpuP50;
+    state.counters["cpu_p99_us"] = cpuP99;
+    state.counters["cpu_p999_us"] = pct(cpu, 0.999);
+    state.counters["pushes"] = double(samples.size());
+    // What the pushes do: share of pushes that page-faulted / allocated / completed a gap, over
+    // all pushes and over the slow ones (CPU time above the CPU p99).
+    std::size_t faulted = 0, allocated = 0, slow = 0, slowFaulted = 0, slowAllocated = 0, slowGaps = 0;
+    double faults = 0.0;
+    for (const auto& s : samples) {
+        faulted += s.faults > 0 ? 1 : 0;
+        allocated += s.allocs > 0 ? 1 : 0;
+        faults += double(s.faults);
+        if (s.cpuUs > cpuP99) {
+            ++slow;
+            slowFaulted += s.faults > 0 ? 1 : 0;
+            slowAllocated += s.allocs > 0 ? 1 : 0;
+            slowGaps += s.gapsCompleted > 0 ? 1 : 0;
+        }
+    }
+    const double nS = double(std::max<std::size_t>(samples.size(), 1)), nSlow = double(std::max<std::size_t>(slow, 1));
+    state.counters["faults_per_push"] = faults / nS;
+    state.counters["pct_faulting"] = 100.0 * double(faulted) / nS;
+    state.counters["pct_allocating"] = 100.0 * double(allocated) / nS;
+    state.counters["slow_pct_faulting"] = 100.0 * double(slowFaulted) / nSlow;
+    state.counters["slow_pct_allocating"] = 100.0 * double(slowAllocated) / nSlow;
+    state.counters["slow_pct_gap"] = 100.0 * double(slowGaps) / nSlow;
+    if (const char* dump = std::getenv("QS_BENCH_PUSH_DUMP")) {
+        if (std::FILE* f = std::fopen(dump, "w")) {
+            std::fprintf(f, "row wall_us cpu_us faults allocs gaps\n");
+            for (const auto& s : samples)
+                std::fprintf(f, "%d %.3f %.3f %ld %llu %d\n", s.row, s.wallUs, s.cpuUs, s.faults,
+                             static_cast<unsigned long long>(s.allocs), s.gapsCompleted);
+            std::fclose(f);
+        }
+    }
 }
-BENCHMARK(BM_StreamingPush2048)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+
+void BM_StreamingPush2048(benchmark::State& state) { streamingPush(state, true); }
+BENCHMARK(BM_StreamingPush2048)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
+
+void BM_StreamingPush2048NoPretouch(benchmark::State& state) { streamingPush(state, false); }
+BENCHMARK(BM_StreamingPush2048NoPretouch)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 
 void BM_GridMemory(benchmark::State& state) {
     const qs::ScanPass& pass = freeform2000x1000();

@@ -164,9 +164,19 @@ void GapTracker::complete(QuadGrid& grid, std::int32_t root, ChangedRegion& chan
     ++changed.gapsCompleted;
 }
 
-void GapTracker::reserve(std::size_t runs, int cols) {
-    m_nodes.reserve(runs);
-    m_comps.reserve(runs);
+void GapTracker::reserve(std::size_t runs, int cols, bool pretouch) {
+    if (pretouch && runs > m_nodes.size()) {
+        // Grow, then shrink: the capacity and its mapped pages stay.
+        const std::size_t keep = m_nodes.size();
+        m_nodes.resize(runs);
+        m_comps.resize(runs);
+        m_nodes.resize(keep);
+        m_comps.resize(keep);
+    } else {
+        m_nodes.reserve(runs);
+        m_comps.reserve(runs);
+    }
+    m_gaps.reserve(runs / 4);
     // At most one run per two columns (runs are separated by valid knots).
     const std::size_t perRow = std::size_t(std::max(cols, 0)) / 2 + 1;
     m_prevRuns.reserve(perRow);

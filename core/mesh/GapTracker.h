@@ -34,9 +34,11 @@ public:
     /// End of scan: open components touch the last row and are outside. Idempotent.
     void finish();
     /// Reserves the run and component tables for `runs` runs of invalid knots (in total, over
-    /// all rows) and the per-row lists for `cols` columns, so that addRow() does not reallocate
-    /// before that many runs (streaming: no copy of the whole table in the middle of a push).
-    void reserve(std::size_t runs, int cols);
+    /// all rows), the gap report for runs / 4 gaps and the per-row lists for `cols` columns, so
+    /// that addRow() neither allocates nor copies a table before that many runs or gaps
+    /// (streaming: no copy of the whole table in the middle of a push). pretouch = true also
+    /// touches the run and component tables once (no first-touch page faults in addRow()).
+    void reserve(std::size_t runs, int cols, bool pretouch = false);
 
     /// Final gaps, in id order.
     const std::vector<Gap>& gaps() const noexcept { return m_gaps; }

@@ -50,12 +50,7 @@ QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout, Q
     m_layout.validate();
     m_grid = std::move(storage);
     m_grid.reset(m_layout.cols);
-    if (params.reserveRows > 0) {
-        m_grid.reserveRows(params.reserveRows);
-        // Gap tracker tables for 8 runs of invalid knots per row (a scan has a few: the
-        // borders, holes, occlusions), 480 bytes per row against the row's 21 bytes per knot.
-        m_gaps.reserve(std::size_t(params.reserveRows) * 8, m_layout.cols);
-    }
+    if (params.reserveRows > 0) reserve(params.reserveRows, true);
     if (m_layout.mode == ColumnLayout::Mode::Angular) {
         const int cols = m_layout.cols;
         const double step = cols > 1 ? (m_layout.thetaMaxRad - m_layout.thetaMinRad) / double(cols - 1) : 0.0;
@@ -75,6 +70,20 @@ QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout, Q
         m_endTolTan = cols > 1 ? 1e-3 * (m_tan.back() - m_tan.front()) / double(cols - 1) : 1e-9;
     }
     m_samples.reserve(kSpacingSamples);
+    // Scratch for lines of up to `cols` points (the default column count is the sensor's points
+    // per line): the first push does not allocate either. Longer lines grow it once.
+    m_a.reserve(std::size_t(m_layout.cols));
+    m_b.reserve(std::size_t(m_layout.cols));
+    m_seg.reserve(std::size_t(m_layout.cols));
+}
+
+void QuadMesher::reserve(int rows, bool pretouch) {
+    if (rows < 0) throw InvalidArgument("QuadMesher::reserve: rows must be >= 0, got " + std::to_string(rows));
+    m_grid.reserveRows(rows, pretouch);
+    // Gap tracker tables for 8 runs of invalid knots per row (a scan has a few: the borders,
+    // holes, occlusions), 480 bytes per row against the row's 21 bytes per knot, and a gap
+    // report of 2 gaps per row.
+    m_gaps.reserve(std::size_t(rows) * 8, m_layout.cols, pretouch);
 }
 
 QuadGrid QuadMesher::takeGrid() {

@@ -66,9 +66,12 @@ public:
     /// line does not hold gridCols points; the grid is unchanged then. Throws std::logic_error
     /// after finish().
     ChangedRegion push(const Scanline& line);
-    /// Reserves grid storage for `rows` rows (see QuadGrid::reserveRows; the constructor already
-    /// reserves and pre-touches MesherParams::reserveRows).
-    void reserve(int rows, bool pretouch = true) { m_grid.reserveRows(rows, pretouch); }
+    /// Reserves storage for `rows` rows: the grid (see QuadGrid::reserveRows) and the gap
+    /// tracker's tables for 8 runs of invalid knots per row (GapTracker::reserve), so that push()
+    /// neither reallocates nor copies a table before that many rows; pretouch = true also touches
+    /// the memory once, so that push() takes no first-touch page faults (the constructor already
+    /// does this for MesherParams::reserveRows). Throws InvalidArgument for rows < 0.
+    void reserve(int rows, bool pretouch = true);
     /// End of the scan: open gap components touching the last row become outside. Idempotent.
     void finish();
     bool finished() const noexcept { return m_finished; }

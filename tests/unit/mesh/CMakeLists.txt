@@ -8,3 +8,9 @@ qs_add_test(test_mesh
     RealDataTest.cpp
     MesherEquivalenceTest.cpp
   LIBS qs_core)
+
+# Own binary: replaces the global operator new with a counting one.
+qs_add_test(test_mesh_alloc
+  SOURCES
+    StreamingAllocationTest.cpp
+  LIBS qs_core)
