@@ -4,8 +4,12 @@
 //                          steps: 0 weights, 1 outliers, 2 smoothing, 3 resampling, 4 all
 //   BM_Chain2048_FreeFunction  the same through preprocessScanline (allocating per call)
 //   BM_Pass2M              a 1024-line x 2048-point pass through preprocessPass (all steps)
+//   BM_ChainAB/<steps>/<v> same-process A/B: v = 0 the reference code before round 3
+//                          (tests/unit/preprocess/ReferencePreprocess.cpp), v = 1 the current
+//                          code; run with --benchmark_enable_random_interleaving=true
 #include "core/preprocess/ScanlinePreprocess.h"
 #include "core/sim/ScanSimulator.h"
+#include "tests/unit/preprocess/ReferencePreprocess.h"
 
 #include <benchmark/benchmark.h>
 
@@ -43,6 +47,22 @@ void BM_Chain2048(benchmark::State& state) {
     state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(pass.lines[1].size()));
 }
 BENCHMARK(BM_Chain2048)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+/// A/B of the reference (before round 3) and the current code on the same line, same process.
+void BM_ChainAB(benchmark::State& state) {
+    const qs::ScanPass pass = makePass(3);
+    const qs::PreprocessParams p = params(int(state.range(0)));
+    qs::ScanlinePreprocessor pre(p);
+    qs::ref::ReferencePreprocessor refPre(p);
+    const bool current = state.range(1) != 0;
+    for (auto _ : state) {
+        const qs::PreprocessResult& r = current ? pre.process(pass.lines[1], &pass.lines[0], &pass.lines[2])
+                                                : refPre.process(pass.lines[1], &pass.lines[0], &pass.lines[2], false);
+        benchmark::DoNotOptimize(r.line.points.data());
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(pass.lines[1].size()));
+}
+BENCHMARK(BM_ChainAB)->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 /// Weights from the line alone (no neighbour lines: no across-line normal search).
 void BM_Weights2048_NoNeighbours(benchmark::State& state) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -43,44 +44,120 @@ QS_SIMD_CLONES void moveClipped(std::size_t n, float* __restrict cx, float* __re
     }
 }
 
-/// Window term of the bilateral filter for the pairs (i, i + off), i in [b, e - off) (forward,
-/// off > 0) or (i, i - off), i in [b + off, e) (backward): accumulates w, w d and w s for point i.
-/// Written as element-wise loops over i so that the compiler vectorises them.
-/// One window offset for n consecutive points: c = the points, j = their partners (c + offset),
-/// t = unit tangents; a* accumulate w d, w s and w for each point. Raw pointers (no aliasing)
-/// so that the loop vectorises.
-QS_SIMD_CLONES void accumulatePairs(std::size_t n, const float* __restrict cx, const float* __restrict cy,
-                                               const float* __restrict cz, const float* __restrict jx,
-                                               const float* __restrict jy, const float* __restrict jz,
-                                               const float* __restrict tx, const float* __restrict ty,
-                                               const float* __restrict tz, float* __restrict ax, float* __restrict ay,
-                                               float* __restrict az, float* __restrict as, float* __restrict aw, float iS,
-                                               float iR) {
-    for (std::size_t i = 0; i < n; ++i) {
-        const float dx = jx[i] - cx[i], dy = jy[i] - cy[i], dz = jz[i] - cz[i];
-        const float sd = dx * tx[i] + dy * ty[i] + dz * tz[i];
-        const float d2 = dx * dx + dy * dy + dz * dz;
-        const float h2r = d2 - sd * sd;
-        const float h2 = h2r > 0.0f ? h2r : 0.0f;
-        const float x = sd * sd * iS + h2 * iR;
-        const float wj = 1.0f / (1.0f + x + 0.5f * x * x);  // ~exp(-x), no libm call
-        ax[i] += wj * dx;
-        ay[i] += wj * dy;
-        az[i] += wj * dz;
-        as[i] += wj * sd;
-        aw[i] += wj;
-    }
+/// One pair term of the bilateral filter: point c with unit tangent t, partner j. The same
+/// operations in the same order as the vector kernel below (bit-identical results).
+struct PairSums {
+    float x = 0.0f, y = 0.0f, z = 0.0f, s = 0.0f, w = 1.0f;  // w d, w s and w; the point itself has weight 1
+};
+inline void addPair(PairSums& a, float cx, float cy, float cz, float jx, float jy, float jz, float tx, float ty,
+                    float tz, float iS, float iR) {
+    const float dx = jx - cx, dy = jy - cy, dz = jz - cz;
+    const float sd = dx * tx + dy * ty + dz * tz;
+    const float d2 = dx * dx + dy * dy + dz * dz;
+    const float h2r = d2 - sd * sd;
+    const float h2 = h2r > 0.0f ? h2r : 0.0f;
+    const float x = sd * sd * iS + h2 * iR;
+    const float wj = 1.0f / (1.0f + x + 0.5f * x * x);  // ~exp(-x), no libm call
+    a.x += wj * dx;
+    a.y += wj * dy;
+    a.z += wj * dz;
+    a.s += wj * sd;
+    a.w += wj;
 }
 
-/// Window term of the bilateral filter for the pairs (i, i + off), i in [b, e - off) (forward,
-/// off > 0) or (i, i - off), i in [b + off, e) (backward).
-void accumulateOffset(SmoothBuffers& s, std::size_t b, std::size_t e, std::ptrdiff_t off, float iS, float iR) {
-    const std::size_t lo = off > 0 ? b : b + std::size_t(-off);
-    const std::size_t hi = off > 0 ? e - std::size_t(off) : e;
-    const std::ptrdiff_t jo = std::ptrdiff_t(lo) + off;
-    accumulatePairs(hi - lo, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.cx.data() + jo, s.cy.data() + jo,
-                    s.cz.data() + jo, s.tx.data() + lo, s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo,
-                    s.ay.data() + lo, s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, iS, iR);
+/// Window sums of point i of the run [b, e) over the offsets +1, -1, +2, -2, ... +-r that stay
+/// inside the run (the run ends; the order is that of the vector kernel).
+inline void windowPoint(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t i, std::size_t r, float iS,
+                        float iR) {
+    PairSums a;
+    const float cx = s.cx[i], cy = s.cy[i], cz = s.cz[i], tx = s.tx[i], ty = s.ty[i], tz = s.tz[i];
+    for (std::size_t k = 1; k <= r; ++k) {
+        if (i + k < e) addPair(a, cx, cy, cz, s.cx[i + k], s.cy[i + k], s.cz[i + k], tx, ty, tz, iS, iR);
+        if (i >= b + k) addPair(a, cx, cy, cz, s.cx[i - k], s.cy[i - k], s.cz[i - k], tx, ty, tz, iS, iR);
+    }
+    s.ax[i] = a.x;
+    s.ay[i] = a.y;
+    s.az[i] = a.z;
+    s.as[i] = a.s;
+    s.aw[i] = a.w;
+}
+
+#if defined(__GNUC__)
+#define QS_SMOOTH_VECTOR 1
+/// 8 floats (GCC/Clang vector extension: AVX in the avx2 clone, two SSE halves otherwise).
+typedef float V8 __attribute__((vector_size(32)));
+// Unaligned loads and stores by memcpy (no V8 in a function signature: that would warn about the
+// ABI of the non-AVX clone).
+#define QS_LOAD8(v, ptr) std::memcpy(&(v), (ptr), sizeof(V8))
+#define QS_STORE8(ptr, v) std::memcpy((ptr), &(v), sizeof(V8))
+
+/// Window sums of the n points c[0, n) whose whole window c[-r, n + r) lies in the run, 8 at a
+/// time with the sums in registers (one pass over the window instead of one pass over the line
+/// per offset with the sums in memory). Returns how many points were done (a multiple of 8).
+QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const float* cxp, const float* cyp,
+                                          const float* czp, const float* txp, const float* typ, const float* tzp,
+                                          float* axp, float* ayp, float* azp, float* asp, float* awp, float iS,
+                                          float iR) {
+    const V8 zero = {0, 0, 0, 0, 0, 0, 0, 0};
+    const V8 one = zero + 1.0f, half = zero + 0.5f;
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        V8 cx, cy, cz, tx, ty, tz;
+        QS_LOAD8(cx, cxp + i);
+        QS_LOAD8(cy, cyp + i);
+        QS_LOAD8(cz, czp + i);
+        QS_LOAD8(tx, txp + i);
+        QS_LOAD8(ty, typ + i);
+        QS_LOAD8(tz, tzp + i);
+        V8 ax = zero, ay = zero, az = zero, as = zero, aw = one;
+        auto pair = [&](std::ptrdiff_t off) {
+            V8 jx, jy, jz;
+            QS_LOAD8(jx, cxp + std::ptrdiff_t(i) + off);
+            QS_LOAD8(jy, cyp + std::ptrdiff_t(i) + off);
+            QS_LOAD8(jz, czp + std::ptrdiff_t(i) + off);
+            const V8 dx = jx - cx, dy = jy - cy, dz = jz - cz;
+            const V8 sd = dx * tx + dy * ty + dz * tz;
+            const V8 d2 = dx * dx + dy * dy + dz * dz;
+            const V8 h2r = d2 - sd * sd;
+            const V8 h2 = h2r > zero ? h2r : zero;
+            const V8 x = sd * sd * iS + h2 * iR;
+            const V8 wj = one / (one + x + half * x * x);
+            ax += wj * dx;
+            ay += wj * dy;
+            az += wj * dz;
+            as += wj * sd;
+            aw += wj;
+        };
+        for (std::size_t k = 1; k <= r; ++k) {
+            pair(std::ptrdiff_t(k));
+            pair(-std::ptrdiff_t(k));
+        }
+        QS_STORE8(axp + i, ax);
+        QS_STORE8(ayp + i, ay);
+        QS_STORE8(azp + i, az);
+        QS_STORE8(asp + i, as);
+        QS_STORE8(awp + i, aw);
+    }
+    return i;
+}
+#undef QS_LOAD8
+#undef QS_STORE8
+#endif
+
+/// Window sums of every point of the run [b, e): the interior by the vector kernel, the rest
+/// (run ends, remainder) point by point in the same order.
+void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, float iS, float iR) {
+    std::size_t lo = b, hi = b;  // [lo, hi): done by the vector kernel
+#ifdef QS_SMOOTH_VECTOR
+    if (e - b > 2 * r) {
+        lo = b + r;
+        hi = lo + windowInterior(e - b - 2 * r, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo,
+                                 s.tx.data() + lo, s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo,
+                                 s.ay.data() + lo, s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, iS, iR);
+    }
+#endif
+    for (std::size_t i = b; i < lo; ++i) windowPoint(s, b, e, i, r, iS, iR);
+    for (std::size_t i = hi; i < e; ++i) windowPoint(s, b, e, i, r, iS, iR);
 }
 
 double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
@@ -114,15 +191,7 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
                 s.ty[i] = y * inv;
                 s.tz[i] = z * inv;
             }
-            std::fill(s.ax.begin() + std::ptrdiff_t(b), s.ax.begin() + std::ptrdiff_t(e), 0.0f);
-            std::fill(s.ay.begin() + std::ptrdiff_t(b), s.ay.begin() + std::ptrdiff_t(e), 0.0f);
-            std::fill(s.az.begin() + std::ptrdiff_t(b), s.az.begin() + std::ptrdiff_t(e), 0.0f);
-            std::fill(s.as.begin() + std::ptrdiff_t(b), s.as.begin() + std::ptrdiff_t(e), 0.0f);
-            std::fill(s.aw.begin() + std::ptrdiff_t(b), s.aw.begin() + std::ptrdiff_t(e), 1.0f);  // the point itself
-            for (std::ptrdiff_t k = 1; k <= r && std::size_t(k) < e - b; ++k) {
-                accumulateOffset(s, b, e, k, iS, iR);
-                accumulateOffset(s, b, e, -k, iS, iR);
-            }
+            windowSums(s, b, e, std::size_t(r), iS, iR);
         }
         // Move along the normal component of the weighted mean offset, clipped to the
         // tolerance from the input position. Jacobi update: the window loops above used the old

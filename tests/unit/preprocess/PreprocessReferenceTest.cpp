@@ -80,14 +80,24 @@ PreprocessParams benchParams(int steps) {
 /// Every line of the pass through one reused preprocessor and through the reference.
 void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool organized, const std::string& what) {
     ScanlinePreprocessor pre(pp);
+    ref::ReferencePreprocessor refPre(pp);
     const std::size_t n = pass.lines.size();
     for (std::size_t i = 0; i < n; ++i) {
         const Scanline* prev = i > 0 ? &pass.lines[i - 1] : nullptr;
         const Scanline* next = i + 1 < n ? &pass.lines[i + 1] : nullptr;
         const PreprocessResult& got = organized ? pre.processOrganized(pass.lines[i], prev, next)
                                                 : pre.process(pass.lines[i], prev, next);
-        const PreprocessResult want = ref::referencePreprocess(pass.lines[i], pp, prev, next, organized);
+        const PreprocessResult& want = refPre.process(pass.lines[i], prev, next, organized);
         ASSERT_TRUE(sameResult(got, want)) << what << ", line " << i;
+    }
+    // The allocating free functions agree too.
+    const std::size_t mid = n / 2;
+    const Scanline* prev = mid > 0 ? &pass.lines[mid - 1] : nullptr;
+    const Scanline* next = mid + 1 < n ? &pass.lines[mid + 1] : nullptr;
+    if (n > 0 && !organized) {
+        ASSERT_TRUE(sameResult(preprocessScanline(pass.lines[mid], pp, prev, next),
+                               ref::referencePreprocess(pass.lines[mid], pp, prev, next, false)))
+            << what << ", free function";
     }
 }
 

@@ -1,6 +1,6 @@
 // Reference copy of the scanline pre-processing as of commit 6849aee (before the round-3
 // optimisations), kept verbatim apart from the namespace (qs::ref), the dropped target_clones
-// and the workspace as locals: the optimised core/preprocess must reproduce its output
+// and the class renamed ReferencePreprocessor: the optimised core/preprocess must reproduce its output
 // bit for bit (PreprocessReferenceTest). Compiled with the test's default flags.
 #include "tests/unit/preprocess/ReferencePreprocess.h"
 
@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -727,7 +728,7 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
 
 
 // ---- ScanlinePreprocess.cpp (ScanlinePreprocessor::run with local buffers)
-struct Workspace {
+struct ReferencePreprocessor::Workspace {
     std::vector<Vec3> p, outP;
     std::vector<std::size_t> src, cells;
     std::vector<float> w, outW;
@@ -739,15 +740,25 @@ struct Workspace {
     FitBuffers fit;
 };
 
+ReferencePreprocessor::ReferencePreprocessor(const PreprocessParams& params)
+    : m_params(params), m_ws(std::make_unique<Workspace>()) {}
+ReferencePreprocessor::~ReferencePreprocessor() = default;
+
 PreprocessResult referencePreprocess(const Scanline& line, const PreprocessParams& params, const Scanline* prev,
                                      const Scanline* next, bool organized) {
+    ReferencePreprocessor pre(params);
+    return pre.process(line, prev, next, organized);
+}
+
+const PreprocessResult& ReferencePreprocessor::process(const Scanline& line, const Scanline* prev, const Scanline* next,
+                                                       bool organized) {
     if (line.hasQuality() && line.quality.size() != line.points.size())
         throw InvalidArgument("preprocess: line " + std::to_string(line.id) + " has " +
                               std::to_string(line.quality.size()) + " quality values for " +
                               std::to_string(line.points.size()) + " points");
-    Workspace wsLocal;
-    Workspace& ws = wsLocal;
-    PreprocessResult res;
+    const PreprocessParams& params = m_params;
+    Workspace& ws = *m_ws;
+    PreprocessResult& res = m_result;
     // Geometry fields of the line; the point buffers keep their capacity.
     res.line.id = line.id;
     res.line.timestampS = line.timestampS;
