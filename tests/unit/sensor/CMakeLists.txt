@@ -8,6 +8,7 @@ qs_add_test(test_sensor
     CameraReplayTest.cpp
     SampleObjectsTest.cpp
     ProfileRayCasterTest.cpp
+    CalibrationTargetTest.cpp
   LIBS qs_hardware qs_core ${OpenCV_LIBS})
 target_include_directories(test_sensor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
