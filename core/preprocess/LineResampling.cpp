@@ -48,16 +48,41 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
     f.A.assign(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
     f.rhs.assign(std::size_t(n), Vec3::Zero());
     double* A = f.A.data();
-    for (std::size_t i = 0; i < m; ++i) {
-        const int s = f.span[i];
-        const double* N = &f.N[4 * i];
-        const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
-        for (int a = 0; a <= kDeg; ++a) {
-            const int r = s - kDeg + a;
-            const double wa = wi * N[a];
-            f.rhs[std::size_t(r)] += wa * p[i];
-            for (int b = 0; b <= a; ++b) A[r * bw + (a - b)] += wa * N[b];
+    // The points of one span add to the same 10 matrix and 4 right-hand-side entries: they are
+    // summed in registers over the span (loaded at its first point, stored after its last), the
+    // same additions in the same order as entry by entry in memory.
+    for (std::size_t i0 = 0; i0 < m;) {
+        const int s = f.span[i0];
+        std::size_t i1 = i0 + 1;
+        while (i1 < m && f.span[i1] == s) ++i1;
+        double a[kDeg + 1][kDeg + 1];  // a[r][k] = A[(s - 3 + r) * bw + k], k <= r
+        double rx[kDeg + 1], ry[kDeg + 1], rz[kDeg + 1];
+        for (int r = 0; r <= kDeg; ++r) {
+            const int row = s - kDeg + r;
+            for (int k = 0; k <= r; ++k) a[r][k] = A[row * bw + k];
+            const Vec3& q = f.rhs[std::size_t(row)];
+            rx[r] = q.x();
+            ry[r] = q.y();
+            rz[r] = q.z();
         }
+        for (std::size_t i = i0; i < i1; ++i) {
+            const double* N = &f.N[4 * i];
+            const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
+            const double px = p[i].x(), py = p[i].y(), pz = p[i].z();
+            for (int r = 0; r <= kDeg; ++r) {
+                const double wa = wi * N[r];
+                rx[r] += wa * px;
+                ry[r] += wa * py;
+                rz[r] += wa * pz;
+                for (int b = 0; b <= r; ++b) a[r][r - b] += wa * N[b];
+            }
+        }
+        for (int r = 0; r <= kDeg; ++r) {
+            const int row = s - kDeg + r;
+            for (int k = 0; k <= r; ++k) A[row * bw + k] = a[r][k];
+            f.rhs[std::size_t(row)] = Vec3(rx[r], ry[r], rz[r]);
+        }
+        i0 = i1;
     }
     double tr = 0;
     for (int i = 0; i < n; ++i) tr += A[i * bw];
@@ -239,45 +264,59 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
         const double unit = angle ? spacing * kPi / 180.0 : spacing;
         count = std::max<std::size_t>(2, std::size_t(std::llround(total / unit)) + 1);
     }
-    std::size_t j = 0, wi = 0;
-    for (std::size_t k = 0; k < count; ++k) {
-        const double target = c0 + total * double(k) / double(count - 1);
-        while (j + 2 < T && f.cum[j + 1] < target) ++j;
+    // Output slots written in place (no push_back per sample).
+    const std::size_t outBase = outP.size();
+    if (!cells) {
+        outP.resize(outBase + count);
+        if (haveW) outW.resize(outBase + count);
+    }
+    // u with a +inf sentinel at u[m], so that the weight walk below needs no bound test.
+    f.u.resize(m + 1);
+    f.u[m] = kInf;
+    // Samples are generated interval by interval of the table (the interval of sample k is the
+    // first one, from that of sample k - 1 on, whose end is not below the target, or the last):
+    // one unpredictable branch per interval instead of one per sample.
+    std::size_t k = 0, wi = 0;
+    for (std::size_t j = 0; j + 1 < T && k < count; ++j) {
+        const bool last = j + 2 >= T;
         const std::size_t s = j / kSub;
         const SpanPoly& q = f.polys[s];
         const double ta = double(j % kSub) / kSub;
         const double den = f.cum[j + 1] - f.cum[j];
-        const double a = den > 0 ? std::clamp((target - f.cum[j]) / den, 0.0, 1.0) : 0.0;
-        double t = ta + a / kSub;
-        if (angle && k > 0 && k + 1 < count && den > 0) {  // one Newton step on the angle
-            {
-                const Vec3 r = q.at(t) - line.laserOrigin, dr = q.deriv(t);
-                const double x = r.dot(dir), y = r.dot(side), dx = dr.dot(dir), dy = dr.dot(side);
-                const double sg = neg ? -1.0 : 1.0;
-                const double th = sg * std::atan2(y, x);
-                const double dth = sg * (x * dy - y * dx) / (x * x + y * y);
-                if (dth != 0) t -= (th - target) / dth;
+        for (; k < count; ++k) {
+            const double target = c0 + total * double(k) / double(count - 1);
+            if (!last && f.cum[j + 1] < target) break;  // belongs to a later interval
+            const double a = den > 0 ? std::clamp((target - f.cum[j]) / den, 0.0, 1.0) : 0.0;
+            double t = ta + a / kSub;
+            if (angle && k > 0 && k + 1 < count && den > 0) {  // one Newton step on the angle
+                {
+                    const Vec3 r = q.at(t) - line.laserOrigin, dr = q.deriv(t);
+                    const double x = r.dot(dir), y = r.dot(side), dx = dr.dot(dir), dy = dr.dot(side);
+                    const double sg = neg ? -1.0 : 1.0;
+                    const double th = sg * std::atan2(y, x);
+                    const double dth = sg * (x * dy - y * dx) / (x * x + y * y);
+                    if (dth != 0) t -= (th - target) / dth;
+                }
+                t = std::clamp(t, ta, ta + 1.0 / kSub);
             }
-            t = std::clamp(t, ta, ta + 1.0 / kSub);
-        }
-        const Vec3 c = k + 1 == count ? f.polys[S - 1].at(1.0) : q.at(t);
-        if (cells) {
-            outP[cells[k]] = c;
-        } else {
-            outP.push_back(c);
-        }
-        if (haveW) {  // weight: linear in u between the input points
-            const double uk = k + 1 == count ? 1.0 : q.u0 + t * (q.u1 - q.u0);
-            while (wi < m && f.u[wi] <= uk) ++wi;
-            float wk;
-            if (wi == 0) wk = w[0];
-            else if (wi >= m) wk = w[m - 1];
-            else {
-                const double b = (uk - f.u[wi - 1]) / std::max(1e-300, f.u[wi] - f.u[wi - 1]);
-                wk = float((1 - b) * w[wi - 1] + b * w[wi]);
+            const Vec3 c = k + 1 == count ? f.polys[S - 1].at(1.0) : q.at(t);
+            outP[cells ? cells[k] : outBase + k] = c;
+            if (haveW) {  // weight: linear in u between the input points
+                const double uk = k + 1 == count ? 1.0 : q.u0 + t * (q.u1 - q.u0);
+                // Advances by about one input point per sample: two steps without a branch (a
+                // step past the first u[wi] > uk does nothing), then the rare rest.
+                wi += std::size_t(f.u[wi] <= uk);
+                wi += std::size_t(f.u[wi] <= uk);
+                while (f.u[wi] <= uk) ++wi;
+                float wk;
+                if (wi == 0) wk = w[0];
+                else if (wi >= m) wk = w[m - 1];
+                else {
+                    const double b = (uk - f.u[wi - 1]) / std::max(1e-300, f.u[wi] - f.u[wi - 1]);
+                    wk = float((1 - b) * w[wi - 1] + b * w[wi]);
+                }
+                outW[cells ? cells[k] : outBase + k] = wk;
             }
-            if (cells) outW[cells[k]] = wk;
-            else outW.push_back(wk);
         }
     }
 }

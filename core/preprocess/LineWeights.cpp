@@ -46,13 +46,23 @@ void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCou
             return dx * dx + dy * dy + dz * dz;
         };
         float dc = dist(c);
-        for (int step = 0; step < window; ++step) {
-            const float dl = c > 0 ? dist(c - 1) : 3e38f;
-            const float dr = c + 1 < m ? dist(c + 1) : 3e38f;
-            if (dl < dc && dl <= dr) { --c; dc = dl; }
-            else if (dr < dc) { ++c; dc = dr; }
-            else break;
-        }
+        // One downhill step; at a local minimum it changes nothing, so the first steps are taken
+        // without testing for the minimum (the walk moves by 0, 1 or 2 points at random with the
+        // noise: a branch per step would be mispredicted about every other point). Returns
+        // whether it moved.
+        auto step = [&]() {
+            const float dl = dist(c > 0 ? c - 1 : 0), dr = dist(c + 1 < m ? c + 1 : c);
+            const float l = c > 0 ? dl : 3e38f, r = c + 1 < m ? dr : 3e38f;
+            const bool left = l < dc && l <= r, right = !left && r < dc;
+            c = left ? c - 1 : (right ? c + 1 : c);
+            dc = left ? l : (right ? r : dc);
+            return left || right;
+        };
+        constexpr int kFree = 2;
+        bool moved = true;
+        for (int s = 0; s < std::min(window, kFree); ++s) moved = step();
+        if (moved)
+            for (int s = kFree; s < window && step();) ++s;
         if (X[c] == kFarMm) continue;  // only empty cells within reach
         sx[i] += sign * (X[c] - px);
         sy[i] += sign * (Y[c] - py);
