@@ -13,10 +13,14 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <thread>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <mutex>
+#include <thread>
 
+#include <dirent.h>
 #include <time.h>
 
 namespace {
@@ -43,6 +47,32 @@ public:
     std::size_t snapshots = 0;
 };
 
+/// On-CPU time of every live thread of this process, seconds, by thread id (Linux
+/// /proc/self/task/<tid>/schedstat, first field: nanoseconds run).
+std::map<int, double> threadCpuS() {
+    std::map<int, double> out;
+    DIR* d = opendir("/proc/self/task");
+    if (!d) return out;
+    while (dirent* e = readdir(d)) {
+        const int tid = std::atoi(e->d_name);
+        if (tid <= 0) continue;
+        const std::string path = std::string("/proc/self/task/") + e->d_name + "/schedstat";
+        if (FILE* f = std::fopen(path.c_str(), "r")) {
+            unsigned long long ns = 0;
+            if (std::fscanf(f, "%llu", &ns) == 1) out[tid] = 1e-9 * double(ns);
+            std::fclose(f);
+        }
+    }
+    closedir(d);
+    return out;
+}
+
+/// CPU seconds of the sensor threads of the benchmark's own sensors (measured by each thread).
+std::atomic<double>& sensorThreadCpuS() {
+    static std::atomic<double> s{0.0};
+    return s;
+}
+
 double percentile(std::vector<double> v, double q) {
     if (v.empty()) return 0.0;
     std::sort(v.begin(), v.end());
@@ -63,12 +93,24 @@ void runScan(benchmark::State& state, const ScanPlan& plan, const SessionDevices
         clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
         return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
     };
+    // Threads alive before the scan: this one and the stage's (driver, poll, simulator). Their
+    // CPU is read again at the end; the sensors measure their own; the rest is the pipeline
+    // (controller, journal and mesher threads, which have ended by then).
+    const std::map<int, double> before = threadCpuS();
+    sensorThreadCpuS() = 0.0;
     const double cpu0 = cpuNowS();
     const auto t0 = std::chrono::steady_clock::now();
     session.start();
     session.waitFinished(std::chrono::steady_clock::now() + std::chrono::minutes(5));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = cpuNowS() - cpu0;  // all threads: sensors, stage client, pipeline
+    for (auto& sensor : devices.sensors) sensor->stop();  // the precomputed sensors report their CPU on stop
+    const std::map<int, double> after = threadCpuS();
+    double preexisting = 0.0;
+    for (const auto& [tid, c] : after) {
+        auto it = before.find(tid);
+        if (it != before.end()) preexisting += c - it->second;
+    }
     const Json sum = session.summary();
     const SessionProgress pr = session.progress();
     state.counters["lines"] = double(pr.scanlinesDone);
@@ -80,7 +122,15 @@ void runScan(benchmark::State& state, const ScanPlan& plan, const SessionDevices
     state.counters["mesher_q_waits"] = sum.at("overflow").at("mesher_queue_back_pressure").asNumber();
     // Load-independent cost: process CPU time per scanline (all threads, including the sensors
     // and the stage simulator's client); 2000 lines/s need it below 1000 us on 2 cores.
-    state.counters["cpu_us_per_line"] = 1e6 * cpu / std::max(1.0, double(pr.scanlinesDone));
+    const double perLine = 1e6 / std::max(1.0, double(pr.scanlinesDone));
+    state.counters["cpu_us_per_line"] = cpu * perLine;
+    // Split (precomputed sensors only; 0 for the simulated ones, which are not instrumented):
+    // the stage's threads and the main thread, the sensors' threads, and the rest = the session's
+    // controller, journal and mesher threads.
+    const double sensorsCpu = sensorThreadCpuS().load();
+    state.counters["stage_cpu_us_per_line"] = preexisting * perLine;
+    state.counters["sensor_cpu_us_per_line"] = sensorsCpu * perLine;
+    if (sensorsCpu > 0.0) state.counters["pipeline_cpu_us_per_line"] = (cpu - preexisting - sensorsCpu) * perLine;
     {
         std::lock_guard<std::mutex> l(lat.m);
         state.counters["latency_p50_ms"] = 1000.0 * percentile(lat.latencies, 0.5);
@@ -101,6 +151,9 @@ void runScan(benchmark::State& state, const ScanPlan& plan, const SessionDevices
             t1c = std::max(t1c, l.timestampS);
         }
     state.counters["sweep_lines_per_s"] = t1c > t0c ? double(n) / (t1c - t0c) : 0.0;
+    // Start-up (connect, homing, moves to the start, run-up) excluded from the sustained rate:
+    // session start to the first capture.
+    state.counters["startup_s"] = t1c > t0c ? t0c - std::chrono::duration<double>(t0.time_since_epoch()).count() : 0.0;
     std::filesystem::remove_all(sp.outputDir);
 }
 
@@ -158,6 +211,8 @@ public:
         beginRun();
         m_stop = false;
         m_thread = std::thread([this] {
+            timespec c0{};
+            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
             auto next = std::chrono::steady_clock::now();
             std::int64_t seq = 0;
             while (!m_stop) {
@@ -171,6 +226,11 @@ public:
                 countFrame();
                 publish(std::move(p));
             }
+            timespec c1{};
+            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+            const double used = double(c1.tv_sec - c0.tv_sec) + 1e-9 * double(c1.tv_nsec - c0.tv_nsec);
+            double cur = sensorThreadCpuS().load();
+            while (!sensorThreadCpuS().compare_exchange_weak(cur, cur + used)) {}
         });
     }
     void stop() override {

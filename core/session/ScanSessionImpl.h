@@ -10,6 +10,7 @@
 #include "core/mesh/QuadMesher.h"
 #include "core/preprocess/ScanlinePreprocess.h"
 #include "core/session/ScanSession.h"
+#include "core/session/ScanlinePool.h"
 
 #include <atomic>
 #include <condition_variable>
@@ -51,7 +52,7 @@ struct LiveMesh {
     /// line i+1 arrives (its neighbours are the raw lines i-1 and i+1, as in preprocessPass), so
     /// the mesher lags one line behind the journal; finishMesh flushes the last line.
     std::unique_ptr<ScanlinePreprocessor> preprocessor;
-    std::optional<Scanline> rawPrev, rawCur;
+    std::shared_ptr<const Scanline> rawPrev, rawCur;
     PassPreprocessResult preprocessStats;
     /// Rows changed since the last snapshot (inclusive), empty when rowMin > rowMax.
     int dirtyRowMin = 0;
@@ -60,13 +61,14 @@ struct LiveMesh {
 };
 
 /// What flows through the pipeline: a mesh declaration, a scanline of a mesh, or the end of a
-/// mesh's pass.
+/// mesh's pass. The scanline is immutable once recorded and shared, not copied, by the journal
+/// and mesher threads (its buffers return to the ScanlinePool after meshing).
 struct PipelineItem {
     enum class Kind { Declare, Line, EndOfPass };
     Kind kind = Kind::Line;
     int meshId = 0;
     int sensor = 0;
-    Scanline line;
+    std::shared_ptr<const Scanline> line;
 };
 
 /// Recycles the buffers of published snapshots: a snapshot whose last reference is dropped
@@ -137,6 +139,8 @@ struct ScanSession::Impl {
     std::map<int, LiveMesh> meshes;  ///< by journal mesh id
     std::uint64_t snapshotSeq = 0;
     std::shared_ptr<SnapshotPool> snapshotPool = std::make_shared<SnapshotPool>();
+    /// Scanline buffers, recycled after meshing (about 2 x queueCapacity lines in flight at most).
+    std::shared_ptr<ScanlinePool> scanlinePool = std::make_shared<ScanlinePool>(64);
     double newestCaptureS = 0.0;
 
     std::thread controllerThread;
@@ -177,7 +181,7 @@ struct ScanSession::Impl {
     StagePose currentPose() const;
     /// Waits for a profile of `sensor` exposed at or after `notBeforeS`.
     LineProfile captureAfter(int sensor, double notBeforeS);
-    void record(int meshId, std::int64_t captureIndex, Scanline line);
+    void record(int meshId, std::int64_t captureIndex, std::shared_ptr<const Scanline> line);
     bool isRecorded(int meshId, std::int64_t captureIndex) const;
     void setLaser(bool on);
 
@@ -189,7 +193,7 @@ struct ScanSession::Impl {
     LiveMesh& ensureMesh(int meshId, int sensor);
     /// Meshes one raw (journaled) scanline, through the pass's pre-processing when enabled;
     /// updates the dirty rows and the newest capture time. Caller holds meshMutex.
-    void meshLine(LiveMesh& mesh, Scanline raw);
+    void meshLine(LiveMesh& mesh, std::shared_ptr<const Scanline> raw);
     /// Pre-processes and meshes the held-back last line of a pre-processed mesh.
     void flushPreprocess(LiveMesh& mesh);
     /// Pushes a (pre-processed) line into the mesher.

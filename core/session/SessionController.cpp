@@ -147,9 +147,10 @@ void ScanSession::Impl::scanStepAndShoot(int pass, int attempt) {
                 const int meshId = meshIdOf(attempt, pass, s);
                 if (isRecorded(meshId, i)) continue;
                 LineProfile prof = captureAfter(s, settledS);
-                Scanline line = toScanline(prof, geometry[std::size_t(s)], devices.kinematics, pose);
-                line.id = i;
-                line.sensorId = std::uint32_t(s);
+                std::shared_ptr<Scanline> line = scanlinePool->acquire();
+                toScanlineInto(prof, geometry[std::size_t(s)], devices.kinematics, pose, *line);
+                line->id = i;
+                line->sensorId = std::uint32_t(s);
                 record(meshId, i, std::move(line));
             }
         });
@@ -255,13 +256,13 @@ void ScanSession::Impl::scanContinuous(int pass, int attempt) {
                         while (next[k] < n && f > next[k] + 0.5) {
                             if (!isRecorded(meshId, next[k])) {
                                 const Eigen::Isometry3d m2s = devices.kinematics.machineToStage(pose);
-                                Scanline empty;
-                                empty.id = next[k];
-                                empty.sensorId = std::uint32_t(s);
-                                empty.stagePose = pose;
-                                empty.laserOrigin = m2s * geometry[std::size_t(s)].laserOrigin;
-                                empty.fanDirection = (m2s.linear() * geometry[std::size_t(s)].fanDirection).normalized();
-                                empty.planeNormal = (m2s.linear() * geometry[std::size_t(s)].planeNormal).normalized();
+                                std::shared_ptr<Scanline> empty = scanlinePool->acquire();
+                                empty->id = next[k];
+                                empty->sensorId = std::uint32_t(s);
+                                empty->stagePose = pose;
+                                empty->laserOrigin = m2s * geometry[std::size_t(s)].laserOrigin;
+                                empty->fanDirection = (m2s.linear() * geometry[std::size_t(s)].fanDirection).normalized();
+                                empty->planeNormal = (m2s.linear() * geometry[std::size_t(s)].planeNormal).normalized();
                                 record(meshId, next[k], std::move(empty));
                                 ++missedCaptures;
                             }
@@ -269,9 +270,10 @@ void ScanSession::Impl::scanContinuous(int pass, int attempt) {
                         }
                         if (next[k] < n && std::fabs(f - next[k]) <= 0.5) {
                             if (!isRecorded(meshId, next[k])) {
-                                Scanline line = toScanline(prof, geometry[std::size_t(s)], devices.kinematics, pose);
-                                line.id = next[k];
-                                line.sensorId = std::uint32_t(s);
+                                std::shared_ptr<Scanline> line = scanlinePool->acquire();
+                                toScanlineInto(prof, geometry[std::size_t(s)], devices.kinematics, pose, *line);
+                                line->id = next[k];
+                                line->sensorId = std::uint32_t(s);
                                 record(meshId, next[k], std::move(line));
                             }
                             ++next[k];
@@ -410,7 +412,7 @@ bool ScanSession::Impl::isRecorded(int meshId, std::int64_t captureIndex) const 
     return it != recorded.end() && it->second.count(captureIndex) != 0;
 }
 
-void ScanSession::Impl::record(int meshId, std::int64_t captureIndex, Scanline line) {
+void ScanSession::Impl::record(int meshId, std::int64_t captureIndex, std::shared_ptr<const Scanline> line) {
     {
         std::lock_guard<std::mutex> lock(recMutex);
         if (!recorded[meshId].insert(captureIndex).second) return;  // never twice

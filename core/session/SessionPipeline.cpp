@@ -3,6 +3,7 @@
 
 #include "core/common/Error.h"
 #include "core/mesh/GapClosing.h"
+#include "core/session/MemoryAdvice.h"
 #include "core/session/ScanSessionImpl.h"
 
 #include <algorithm>
@@ -60,9 +61,9 @@ void ScanSession::Impl::runJournal() {
             if (item->kind == PipelineItem::Kind::Declare) {
                 journal->declarePass(passMetadata(item->meshId, item->sensor, models[std::size_t(item->sensor)]));
             } else if (item->kind == PipelineItem::Kind::Line) {
-                journal->append(item->meshId, item->line);
+                journal->append(item->meshId, *item->line);
                 linesJournaled.fetch_add(1);
-                pointsJournaled.fetch_add(item->line.points.size());
+                pointsJournaled.fetch_add(item->line->points.size());
             }
         } catch (const std::exception& e) {
             failed = true;
@@ -105,6 +106,13 @@ LiveMesh& ScanSession::Impl::ensureMesh(int meshId, int sensor) {
     // Address space for the planned rows (no reallocation while scanning); pages are touched as
     // rows arrive, spread over the pass.
     m.mesher->reserve(plan.passes[std::size_t(pass)].captureCount(), false);
+    // ... and backed by huge pages where the kernel allows it (first-touch faults per 2 MiB
+    // instead of per 4 KiB; measured in bench_session, see docs/session.md).
+    const QuadGrid& g = m.mesher->grid();
+    adviseHugePages(g.positions().data(), g.positions().capacity() * sizeof(Eigen::Vector3f));
+    adviseHugePages(g.weights().data(), g.weights().capacity() * sizeof(float));
+    adviseHugePages(g.validity().data(), g.validity().capacity() * sizeof(std::uint8_t));
+    adviseHugePages(g.gapIds().data(), g.gapIds().capacity() * sizeof(std::int32_t));
     const PreprocessParams& pre = plan.passes[std::size_t(pass)].preprocess;
     if (anyPreprocessStep(pre)) m.preprocessor = std::make_unique<ScanlinePreprocessor>(pre);
     return m;
@@ -130,14 +138,14 @@ void ScanSession::Impl::pushToMesher(LiveMesh& m, const Scanline& line) {
     newestCaptureS = std::max(newestCaptureS, line.timestampS);
 }
 
-void ScanSession::Impl::meshLine(LiveMesh& m, Scanline raw) {
+void ScanSession::Impl::meshLine(LiveMesh& m, std::shared_ptr<const Scanline> raw) {
     if (!m.preprocessor) {
-        pushToMesher(m, raw);
+        pushToMesher(m, *raw);
         return;
     }
     if (m.rawCur) {
         try {
-            const PreprocessResult& r = m.preprocessor->process(*m.rawCur, m.rawPrev ? &*m.rawPrev : nullptr, &raw);
+            const PreprocessResult& r = m.preprocessor->process(*m.rawCur, m.rawPrev.get(), raw.get());
             accumulatePreprocessResult(m.preprocessStats, r);
             pushToMesher(m, r.line);
         } catch (const InvalidArgument&) {
@@ -151,7 +159,7 @@ void ScanSession::Impl::meshLine(LiveMesh& m, Scanline raw) {
 void ScanSession::Impl::flushPreprocess(LiveMesh& m) {
     if (m.preprocessor && m.rawCur) {
         try {
-            const PreprocessResult& r = m.preprocessor->process(*m.rawCur, m.rawPrev ? &*m.rawPrev : nullptr, nullptr);
+            const PreprocessResult& r = m.preprocessor->process(*m.rawCur, m.rawPrev.get(), nullptr);
             accumulatePreprocessResult(m.preprocessStats, r);
             pushToMesher(m, r.line);
         } catch (const InvalidArgument&) {
@@ -164,14 +172,31 @@ void ScanSession::Impl::flushPreprocess(LiveMesh& m) {
 void ScanSession::Impl::finishMesh(LiveMesh& m) {
     if (m.finished || !m.mesher) return;
     flushPreprocess(m);
+    // Finishing the gap tracker changes no knot (components touching the last row are outside,
+    // not gaps); closing gaps changes knots only inside each closed gap's bounding box. So the
+    // final snapshot carries the rows not yet published plus those boxes, not the whole grid
+    // (which doubled the rows copied per line).
     m.mesher->finish();
     m.gaps = m.mesher->takeGaps();
     m.grid = m.mesher->takeGrid();
     m.mesher.reset();
-    if (m.fillGapsKnots > 0) closeGaps(m.grid, m.gaps, m.fillGapsKnots);
+    if (m.fillGapsKnots > 0) {
+        std::vector<bool> wasClosed(m.gaps.size());
+        for (std::size_t k = 0; k < m.gaps.size(); ++k) wasClosed[k] = m.gaps[k].closed;
+        closeGaps(m.grid, m.gaps, m.fillGapsKnots);
+        for (std::size_t k = 0; k < m.gaps.size(); ++k) {
+            const Gap& g = m.gaps[k];
+            if (!g.closed || wasClosed[k]) continue;
+            if (m.dirtyRowMin > m.dirtyRowMax) {
+                m.dirtyRowMin = g.rowMin;
+                m.dirtyRowMax = g.rowMax;
+            } else {
+                m.dirtyRowMin = std::min(m.dirtyRowMin, g.rowMin);
+                m.dirtyRowMax = std::max(m.dirtyRowMax, g.rowMax);
+            }
+        }
+    }
     m.finished = true;
-    m.dirtyRowMin = 0;
-    m.dirtyRowMax = m.grid.rows() - 1;
     m.dirtyFinished = true;
 }
 
@@ -184,7 +209,7 @@ void ScanSession::Impl::runMesher() {
             std::lock_guard<std::mutex> lock(meshMutex);
             LiveMesh& m = ensureMesh(item->meshId, item->sensor);
             if (item->kind == PipelineItem::Kind::Line && m.mesher) {
-                meshLine(m, std::move(item->line));
+                meshLine(m, std::move(item->line));  // the last reference: the buffers go back to the pool
             } else if (item->kind == PipelineItem::Kind::EndOfPass) {
                 finishMesh(m);
             }

@@ -46,7 +46,7 @@ void ScanSession::Impl::recoverJournal() {
             if (!recorded[meshId].insert(line.id).second) continue;  // defensive: never mesh a line twice
             ++recoveredLines;
             pointsJournaled += line.points.size();
-            meshLine(m, line);  // through the pass's pre-processing, as when it was scanned
+            meshLine(m, std::make_shared<const Scanline>(line));  // through the pass's pre-processing, as when it was scanned
         }
     }
     linesJournaled = recoveredLines;

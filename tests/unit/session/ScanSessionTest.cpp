@@ -16,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <set>
 
@@ -546,4 +547,97 @@ TEST(ScanSession, PreprocessInThePlanWeightsKnotsAndEqualsProcessOfTheJournal) {
     ASSERT_GT(n, 10u);
     std::printf("[ info ] grazing knots: mean weight raw %.3f, pre-processed %.3f\n", rawGrazing / double(n), preGrazing / double(n));
     EXPECT_LT(preGrazing, 0.8 * rawGrazing);
+}
+
+namespace {
+
+/// Rebuilds every mesh from the snapshots alone, as a GUI observer does (rows changed since the
+/// previous snapshot, applied in sequence).
+class GridRebuilder : public SessionObserver {
+public:
+    void onSnapshot(const SessionSnapshotPtr& s) override {
+        std::lock_guard<std::mutex> l(m);
+        for (const MeshRowsUpdate& u : s->meshes) {
+            Mesh& g = meshes[u.meshId];
+            g.cols = u.cols;
+            g.rows = u.rows;
+            const std::size_t n = std::size_t(u.rows) * std::size_t(u.cols);
+            if (g.positions.size() < n) {
+                g.positions.resize(n, Eigen::Vector3f::Constant(-1.0f));
+                g.valid.resize(n, 2);  // 2: never received
+                g.gapIds.resize(n, -2);
+            }
+            const std::size_t base = std::size_t(u.rowStart) * std::size_t(u.cols);
+            std::copy(u.positions.begin(), u.positions.end(), g.positions.begin() + std::ptrdiff_t(base));
+            std::copy(u.valid.begin(), u.valid.end(), g.valid.begin() + std::ptrdiff_t(base));
+            std::copy(u.gapIds.begin(), u.gapIds.end(), g.gapIds.begin() + std::ptrdiff_t(base));
+            g.gaps = u.gaps;
+            g.finished = u.finished;
+            rowsReceived += std::size_t(u.rowCount);
+        }
+    }
+    struct Mesh {
+        int rows = 0, cols = 0;
+        std::vector<Eigen::Vector3f> positions;
+        std::vector<std::uint8_t> valid;
+        std::vector<std::int32_t> gapIds;
+        std::vector<Gap> gaps;
+        bool finished = false;
+    };
+    std::mutex m;
+    std::map<int, Mesh> meshes;
+    std::size_t rowsReceived = 0;
+};
+
+}  // namespace
+
+TEST(ScanSession, SnapshotsCarryOnlyChangedRowsAndAddUpToTheFinalMeshes) {
+    // The wall object's shadow is a gap; fill_gaps closes it when the pass ends, which changes
+    // knots in rows published long before: the final snapshot must carry them (it no longer
+    // carries the whole grid). Observers that apply the updates in order hold exactly the
+    // session's final meshes, knot for knot.
+    TriangleMesh m;
+    addBox(m, {-50.f, -50.f, 0.f}, {50.f, 50.f, 3.f});
+    addBox(m, {-1.f, -20.f, 3.f}, {1.f, 20.f, 15.f});
+    const std::string stl = freshDir("wall_object_fill") + ".stl";
+    saveMeshStlBinary(m, stl);
+    app::SimulatedBackendParams bp;
+    bp.object = stl;
+    bp.sensors = 1;
+    bp.noiseMm = 0.0;
+    app::SimulatedBackend backend(bp);
+    ScanPlan plan = backend.defaultPlan();
+    plan.passes[0].mesher.fillGapsKnots = 1000000;
+    SessionParams sp;
+    sp.outputDir = freshDir("snapshot_rows");
+    ScanSession session(plan, backend.devices(), sp);
+    GridRebuilder rebuilt;
+    session.addObserver(&rebuilt);
+    session.start();
+    ASSERT_TRUE(session.waitFinished(in(120)));
+    ASSERT_EQ(session.state(), SessionState::Completed) << session.transitions().back().reason;
+    const auto meshes = session.meshes();
+    ASSERT_EQ(meshes.size(), 1u);
+    const QuadGrid& g = meshes[0].grid;
+    std::lock_guard<std::mutex> l(rebuilt.m);
+    ASSERT_EQ(rebuilt.meshes.count(meshes[0].meshId), 1u);
+    const GridRebuilder::Mesh& r = rebuilt.meshes[meshes[0].meshId];
+    EXPECT_TRUE(r.finished);
+    ASSERT_EQ(r.rows, g.rows());
+    ASSERT_EQ(r.cols, g.cols());
+    int closed = 0;
+    for (const Gap& gap : meshes[0].gaps) closed += gap.closed ? 1 : 0;
+    ASSERT_GT(closed, 0) << "the shadow was not closed: the test does not exercise the end-of-pass rows";
+    ASSERT_EQ(r.gaps.size(), meshes[0].gaps.size());
+    for (std::size_t k = 0; k < r.gaps.size(); ++k) EXPECT_EQ(r.gaps[k].closed, meshes[0].gaps[k].closed);
+    std::size_t diff = 0;
+    for (std::size_t i = 0; i < g.knotCount(); ++i) {
+        const bool same = r.valid[i] == g.validity()[i] && r.gapIds[i] == g.gapIds()[i] &&
+                          (!g.validity()[i] || r.positions[i] == g.positions()[i]);
+        diff += same ? 0 : 1;
+    }
+    EXPECT_EQ(diff, 0u) << "knots of the rebuilt mesh differ from the session's";
+    // Before, the final snapshot carried the whole grid, so every row came at least twice; now
+    // rows come again only when a completed or closed gap changed them (here 347 rows for 212).
+    EXPECT_LT(rebuilt.rowsReceived, std::size_t(2 * g.rows()));
 }
