@@ -30,7 +30,6 @@ struct BuildBox {
 };
 
 constexpr int kBins = 16;
-constexpr float kBaryEps = 2e-5f;  // float round-off of u, v is ~1e-6 relative to |o - v0|
 
 }  // namespace
 
@@ -161,6 +160,21 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
         stack.push_back({left, task.first, mid - task.first, task.depth + 1});
     }
 
+    // Padding (see the header): covers the barycentric tolerance (2 kBaryEps times an edge, at most
+    // the box diagonal) and the float round-off of the slab test (~1e-7 of the coordinates).
+    for (Node& node : m_nodes) {
+        float diag2 = 0.0f, big = 0.0f;
+        for (int k = 0; k < 3; ++k) {
+            const float e = node.bmax[k] - node.bmin[k];
+            diag2 += e * e;
+            big = std::max({big, std::fabs(node.bmin[k]), std::fabs(node.bmax[k])});
+        }
+        const float pad = 1e-4f * std::sqrt(diag2) + 4e-6f * big + 1e-30f;
+        for (int k = 0; k < 3; ++k) {
+            node.bmin[k] -= pad;
+            node.bmax[k] += pad;
+        }
+    }
     m_tris.resize(n);
     m_triIndex = order;
     for (std::size_t i = 0; i < n; ++i) {
@@ -289,31 +303,6 @@ bool Bvh::traverse(const Ray& ray, double tMinD, double tMaxD, RayHit* hit) cons
     if (bestTri < 0) return false;
     if (hit) fillHit(ray, static_cast<std::uint32_t>(bestTri), tBest, bestU, bestV, *hit);
     return true;
-}
-
-inline bool Bvh::testTriangle(const RayF& r, std::uint32_t i, float tMin, float tBest, float& t, float& u,
-                              float& v) const {
-    const float* o = r.o;
-    const float* d = r.d;
-    const Tri& tr = m_tris[i];
-    // Moeller-Trumbore.
-    const float px = d[1] * tr.e2[2] - d[2] * tr.e2[1];
-    const float py = d[2] * tr.e2[0] - d[0] * tr.e2[2];
-    const float pz = d[0] * tr.e2[1] - d[1] * tr.e2[0];
-    const float det = tr.e1[0] * px + tr.e1[1] * py + tr.e1[2] * pz;
-    if (std::fabs(det) < 1e-20f) return false;
-    const float invDet = 1.0f / det;
-    const float sx = o[0] - tr.v0[0], sy = o[1] - tr.v0[1], sz = o[2] - tr.v0[2];
-    u = (sx * px + sy * py + sz * pz) * invDet;
-    // A small tolerance keeps rays through shared edges/vertices from slipping between triangles.
-    if (u < -kBaryEps || u > 1.0f + kBaryEps) return false;
-    const float qx = sy * tr.e1[2] - sz * tr.e1[1];
-    const float qy = sz * tr.e1[0] - sx * tr.e1[2];
-    const float qz = sx * tr.e1[1] - sy * tr.e1[0];
-    v = (d[0] * qx + d[1] * qy + d[2] * qz) * invDet;
-    if (v < -kBaryEps || u + v > 1.0f + kBaryEps) return false;
-    t = (tr.e2[0] * qx + tr.e2[1] * qy + tr.e2[2] * qz) * invDet;
-    return !(t <= tMin || t > tBest);
 }
 
 void Bvh::fillHit(const Ray& ray, std::uint32_t tri, float tBest, float bestU, float bestV, RayHit& out) const {

@@ -7,12 +7,18 @@
 /// `maxLeafSize` triangles. Triangles are stored re-ordered as (v0, e1, e2) in float for a
 /// Moeller-Trumbore test (Moeller & Trumbore 1997). Traversal: closest-hit, near child first,
 /// explicit stack. Memory: 32 bytes per node + 36 bytes per triangle.
+/// Node boxes are padded (1e-4 of their diagonal + 4e-6 of their largest coordinate) so that
+/// every triangle the float test accepts (it has a small barycentric tolerance) is reached, also
+/// by a ray that runs in a box face (a laser plane on a mesh grid line): the closest hit is then
+/// the minimum of (float t, stored index) over all accepting triangles, whatever the visiting
+/// order, and batched casts over candidate sets (ProfileRayCaster) give the same triangle.
 /// Typical figures (bench_sensor): 1 M triangles build in about 1 s; one ray ~0.2 us.
 
 #include "core/scene/Aabb.h"
 #include "core/scene/Ray.h"
 #include "core/scene/TriangleMesh.h"
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -72,6 +78,37 @@ public:
     /// when `tris` holds every triangle the ray can hit).
     bool occludedTriangles(const Ray& ray, double tMin, double tMax, const std::uint32_t* tris, std::size_t n) const;
 
+    /// A ray converted to float as the traversal does it (the input of testTriangle()).
+    struct FloatRay {
+        float o[3], d[3];
+    };
+    static FloatRay toFloat(const Ray& ray) noexcept {
+        FloatRay r;
+        for (int k = 0; k < 3; ++k) {
+            r.o[k] = static_cast<float>(ray.origin[k]);
+            r.d[k] = static_cast<float>(ray.direction[k]);
+        }
+        return r;
+    }
+    /// A stored triangle: first vertex and the two edges from it (float, mesh frame).
+    struct StoredTriangle {
+        float v0[3];
+        float e1[3];
+        float e2[3];
+    };
+    /// The stored triangles (triangleCount() of them; index = stored-triangle index).
+    const StoredTriangle* storedTriangles() const noexcept { return m_tris.data(); }
+    /// Barycentric tolerance of testTriangle().
+    static constexpr float kBaryEps = 2e-5f;  // float round-off of u, v is ~1e-6 relative to |o - v0|
+    /// The float Moeller-Trumbore test of the traversal: true when stored triangle `i` is hit
+    /// with t in (tMin, tBest]; fills t and the barycentrics u, v. Batched callers that run it
+    /// on a superset of the reachable triangles and keep the minimum (t, i) get intersect()'s hit.
+    inline bool testTriangle(const FloatRay& r, std::uint32_t i, float tMin, float tBest, float& t, float& u,
+                             float& v) const;
+    /// The hit intersect() reports for stored triangle `tri` found at float t `tBest` with
+    /// barycentrics (u, v) (double t from the triangle plane, point, unit normal, face index).
+    void fillHit(const Ray& ray, std::uint32_t tri, float tBest, float u, float v, RayHit& hit) const;
+
     Aabb bounds() const;
     std::size_t nodeCount() const noexcept { return m_nodes.size(); }
     std::size_t triangleCount() const noexcept { return m_tris.size(); }
@@ -85,18 +122,8 @@ private:
         float bmax[3];
         std::uint32_t count;  // 0 for interior nodes
     };
-    struct Tri {
-        float v0[3];
-        float e1[3];
-        float e2[3];
-    };
-    struct RayF {
-        float o[3], d[3];
-    };
-    /// Moeller-Trumbore in float with the barycentric tolerance; t in (tMin, tBest].
-    inline bool testTriangle(const RayF& r, std::uint32_t i, float tMin, float tBest, float& t, float& u,
-                             float& v) const;
-    void fillHit(const Ray& ray, std::uint32_t tri, float tBest, float u, float v, RayHit& hit) const;
+    using Tri = StoredTriangle;
+    using RayF = FloatRay;
     template <bool AnyHit>
     bool traverse(const Ray& ray, double tMin, double tMax, RayHit* hit) const;
 
@@ -105,5 +132,30 @@ private:
     std::vector<std::uint32_t> m_triIndex;  // original face index of each stored triangle
     int m_depth = 0;
 };
+
+inline bool Bvh::testTriangle(const FloatRay& r, std::uint32_t i, float tMin, float tBest, float& t, float& u,
+                              float& v) const {
+    const float* o = r.o;
+    const float* d = r.d;
+    const Tri& tr = m_tris[i];
+    // Moeller-Trumbore.
+    const float px = d[1] * tr.e2[2] - d[2] * tr.e2[1];
+    const float py = d[2] * tr.e2[0] - d[0] * tr.e2[2];
+    const float pz = d[0] * tr.e2[1] - d[1] * tr.e2[0];
+    const float det = tr.e1[0] * px + tr.e1[1] * py + tr.e1[2] * pz;
+    if (std::fabs(det) < 1e-20f) return false;
+    const float invDet = 1.0f / det;
+    const float sx = o[0] - tr.v0[0], sy = o[1] - tr.v0[1], sz = o[2] - tr.v0[2];
+    u = (sx * px + sy * py + sz * pz) * invDet;
+    // A small tolerance keeps rays through shared edges/vertices from slipping between triangles.
+    if (u < -kBaryEps || u > 1.0f + kBaryEps) return false;
+    const float qx = sy * tr.e1[2] - sz * tr.e1[1];
+    const float qy = sz * tr.e1[0] - sx * tr.e1[2];
+    const float qz = sx * tr.e1[1] - sy * tr.e1[0];
+    v = (d[0] * qx + d[1] * qy + d[2] * qz) * invDet;
+    if (v < -kBaryEps || u + v > 1.0f + kBaryEps) return false;
+    t = (tr.e2[0] * qx + tr.e2[1] * qy + tr.e2[2] * qz) * invDet;
+    return !(t <= tMin || t > tBest);
+}
 
 }  // namespace qs

@@ -5,28 +5,47 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace qs {
 
 namespace {
 
-/// Compressed lists: offsets[r]..offsets[r + 1] index `entries` for ray r; built from (ray, tri) pairs.
-void buildLists(std::size_t rays, std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs,
-                std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& entries) {
-    offsets.assign(rays + 1, 0);
-    for (const auto& p : pairs) ++offsets[p.first + 1];
-    for (std::size_t r = 0; r < rays; ++r) offsets[r + 1] += offsets[r];
-    entries.resize(pairs.size());
-    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (const auto& p : pairs) entries[fill[p.first]++] = p.second;
-}
+constexpr std::size_t kPacket = 16;
 
-struct BoxD {
-    Eigen::Vector3d c, h;
+/// Visibility rays of one packet, structure of arrays (float, as Bvh::occluded() converts them).
+struct Packet {
+    alignas(32) float ox[kPacket], oy[kPacket], oz[kPacket], dx[kPacket], dy[kPacket], dz[kPacket];
+    alignas(32) float tMin[kPacket], tMax[kPacket];
+    alignas(32) int hit[kPacket];
 };
-inline BoxD boxOf(const float* bmin, const float* bmax) {
-    const Eigen::Vector3d lo(bmin[0], bmin[1], bmin[2]), hi(bmax[0], bmax[1], bmax[2]);
-    return {0.5 * (lo + hi), 0.5 * (hi - lo)};
+
+/// Bvh::testTriangle() for every ray of the packet against one stored triangle, with the same
+/// float operations in the same order (so the same answers) but without branches, so that the
+/// compiler vectorises the loop; hit[k] |= "triangle hit with t in (tMin, tMax)", the any-hit
+/// condition of Bvh::occluded().
+inline void testPacket(Packet& p, const Bvh::StoredTriangle& tr) {
+    const float e1x = tr.e1[0], e1y = tr.e1[1], e1z = tr.e1[2];
+    const float e2x = tr.e2[0], e2y = tr.e2[1], e2z = tr.e2[2];
+    const float v0x = tr.v0[0], v0y = tr.v0[1], v0z = tr.v0[2];
+    constexpr float eps = Bvh::kBaryEps;
+    for (std::size_t k = 0; k < kPacket; ++k) {
+        const float px = p.dy[k] * e2z - p.dz[k] * e2y;
+        const float py = p.dz[k] * e2x - p.dx[k] * e2z;
+        const float pz = p.dx[k] * e2y - p.dy[k] * e2x;
+        const float det = e1x * px + e1y * py + e1z * pz;
+        const float invDet = 1.0f / det;
+        const float sx = p.ox[k] - v0x, sy = p.oy[k] - v0y, sz = p.oz[k] - v0z;
+        const float u = (sx * px + sy * py + sz * pz) * invDet;
+        const float qx = sy * e1z - sz * e1y;
+        const float qy = sz * e1x - sx * e1z;
+        const float qz = sx * e1y - sy * e1x;
+        const float v = (p.dx[k] * qx + p.dy[k] * qy + p.dz[k] * qz) * invDet;
+        const float t = (e2x * qx + e2y * qy + e2z * qz) * invDet;
+        const int ok = int(!(std::fabs(det) < 1e-20f)) & int(!(u < -eps)) & int(!(u > 1.0f + eps)) &
+                       int(!(v < -eps)) & int(!(u + v > 1.0f + eps)) & int(!(t <= p.tMin[k])) & int(t < p.tMax[k]);
+        p.hit[k] |= ok;
+    }
 }
 
 }  // namespace
@@ -36,7 +55,7 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
     const std::size_t n = dirs.size();
     hits.assign(n, RayHit{});
     bool fast = n >= 2;
-    Eigen::Vector3d nrm, e1, e2;
+    Eigen::Vector3d nrm = Eigen::Vector3d::Zero(), e1 = nrm, e2 = nrm;
     if (fast) {
         const Eigen::Vector3d a = dirs.front().normalized(), b = dirs.back().normalized();
         nrm = a.cross(b);
@@ -63,6 +82,33 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         for (std::size_t i = 0; i < n; ++i) count += scene.intersect(Ray{origin, dirs[i]}, tMin, tMax, hits[i]);
         return count;
     }
+    // Lookup table over the keys: table[c] = first ray whose key >= key0 + c * cellW, so a
+    // lower/upper bound is one look-up (one cell back against round-off) plus a short scan.
+    const double key0 = ws.key.front(), keyN = ws.key.back();
+    const std::size_t cells = 2 * n;
+    const double cellW = keyN > key0 ? (keyN - key0) / double(cells) : 1.0;
+    const double invCellW = 1.0 / cellW;
+    ws.keyTable.resize(cells + 1);
+    for (std::size_t c = 0, i = 0; c <= cells; ++c) {
+        const double start = key0 + double(c) * cellW;
+        while (i < n && ws.key[i] < start) ++i;
+        ws.keyTable[c] = std::uint32_t(i);
+    }
+    auto firstCandidate = [&](double x) -> std::size_t {
+        const double c = std::floor((x - key0) * invCellW) - 1.0;
+        if (!(c > 0.0)) return 0;  // also NaN
+        return ws.keyTable[std::size_t(std::min(c, double(cells)))];
+    };
+    auto lowerBound = [&](double x) {
+        std::size_t i = firstCandidate(x);
+        while (i < n && ws.key[i] < x) ++i;
+        return i;
+    };
+    auto upperBound = [&](double x) {
+        std::size_t i = firstCandidate(x);
+        while (i < n && ws.key[i] <= x) ++i;
+        return i;
+    };
     std::vector<double> best(n, tMax);
     for (std::size_t j = 0; j < scene.size(); ++j) {
         const SceneObject& ob = scene.object(j);
@@ -89,57 +135,74 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         const Aabb rootBox = bvh.bounds();
         // Absolute slack for float round-off (constant, so node tests stay monotone down the tree).
         const double m0 = 1e-5 * ((rootBox.centre() - ol).norm() + rootBox.extent().norm() + ol.norm()) + 1e-9;
+        const double nAbs[3] = {std::fabs(nl.x()), std::fabs(nl.y()), std::fabs(nl.z())};
+        const double sOrigin = ol.dot(nl);
         ws.tris.clear();
         bvh.collectLeafTriangles(
             [&](const float* bmin, const float* bmax) {
-                const BoxD b = boxOf(bmin, bmax);
-                const double s = (b.c - ol).dot(nl);
-                const double r = nl.cwiseAbs().dot(b.h);
-                const double m = 2e-3 * b.h.norm() + m0;
+                double s = -sOrigin, r = 0.0, h2 = 0.0;
+                for (int k = 0; k < 3; ++k) {
+                    const double c = 0.5 * (double(bmin[k]) + double(bmax[k])), h = 0.5 * (double(bmax[k]) - double(bmin[k]));
+                    s += c * nl[k];
+                    r += h * nAbs[k];
+                    h2 += h * h;
+                }
+                // 2e-3 |h| >= 2e-3 of any edge inside: well above the test's tolerance.
+                const double m = 2e-3 * std::sqrt(h2) + m0;
                 return s - r <= m && s + r >= -m;
             },
             ws.tris);
-        ws.pairs.clear();
+        // Per-ray state of the float closest-hit search, as Bvh::intersect() keeps it.
+        ws.floatRays.resize(n);
+        ws.bestT.resize(n);
+        ws.bestU.resize(n);
+        ws.bestV.resize(n);
+        ws.bestTri.assign(n, -1);
+        for (std::size_t i = 0; i < n; ++i) {
+            ws.floatRays[i] = Bvh::toFloat(Ray{ol, inv.linear() * dirs[i]});
+            ws.bestT[i] = static_cast<float>(std::min(best[i], double(std::numeric_limits<float>::max())));
+        }
+        const float tMinF = static_cast<float>(tMin);
+        const Bvh::StoredTriangle* st = bvh.storedTriangles();
         for (const std::uint32_t t : ws.tris) {
-            std::array<Eigen::Vector3d, 3> v;
-            bvh.triangleVertices(t, v[0], v[1], v[2]);
-            double sLo = 1e300, sHi = -1e300, xLo = 1e300, xHi = -1e300;
-            std::array<double, 3> x{}, y{};
-            for (int k = 0; k < 3; ++k) {
-                const Eigen::Vector3d q = v[k] - ol;
-                const double s = q.dot(nl);
-                sLo = std::min(sLo, s);
-                sHi = std::max(sHi, s);
-                x[k] = q.dot(e1l);
-                y[k] = q.dot(e2l);
-                xLo = std::min(xLo, x[k]);
-                xHi = std::max(xHi, x[k]);
-            }
-            const double edge = std::max({(v[1] - v[0]).norm(), (v[2] - v[0]).norm(), (v[2] - v[1]).norm()});
-            const double m = 1e-3 * edge + m0;
-            if (sLo > m || sHi < -m || xHi < -m) continue;
+            const Bvh::StoredTriangle& tr = st[t];
+            const Eigen::Vector3d a(tr.v0[0], tr.v0[1], tr.v0[2]);
+            const Eigen::Vector3d ea(tr.e1[0], tr.e1[1], tr.e1[2]), eb(tr.e2[0], tr.e2[1], tr.e2[2]);
+            const Eigen::Vector3d q0 = a - ol, q1 = q0 + ea, q2 = q0 + eb;
+            const double s0 = q0.dot(nl), s1 = q1.dot(nl), s2 = q2.dot(nl);
+            const double edge2 = std::max({ea.squaredNorm(), eb.squaredNorm(), (eb - ea).squaredNorm()});
+            const double m = 1e-3 * std::sqrt(edge2) + m0;
+            if (std::min({s0, s1, s2}) > m || std::max({s0, s1, s2}) < -m) continue;
+            const double x[3] = {q0.dot(e1l), q1.dot(e1l), q2.dot(e1l)};
+            const double xLo = std::min({x[0], x[1], x[2]}), xHi = std::max({x[0], x[1], x[2]});
+            if (xHi < -m) continue;
             std::size_t lo = 0, hi = n;
             if (xLo > m) {
-                double aLo = 1e300, aHi = -1e300;
-                for (int k = 0; k < 3; ++k) {
-                    const double a = y[k] / x[k];
-                    aLo = std::min(aLo, a);
-                    aHi = std::max(aHi, a);
-                }
+                const double y[3] = {q0.dot(e2l), q1.dot(e2l), q2.dot(e2l)};
+                const double k0 = y[0] / x[0], k1 = y[1] / x[1], k2 = y[2] / x[2];
+                const double aLo = std::min({k0, k1, k2}), aHi = std::max({k0, k1, k2});
                 // An angle margin of 1e-6 + m / xLo rad, in tan units.
                 const double margin = (1e-6 + m / xLo) * (1.0 + 2.0 * std::max(aLo * aLo, aHi * aHi)) + 1e-12;
-                lo = std::size_t(std::lower_bound(ws.key.begin(), ws.key.end(), aLo - margin) - ws.key.begin());
-                hi = std::size_t(std::upper_bound(ws.key.begin(), ws.key.end(), aHi + margin) - ws.key.begin());
+                lo = lowerBound(aLo - margin);
+                hi = upperBound(aHi + margin);
             }
-            for (std::size_t i = lo; i < hi; ++i) ws.pairs.emplace_back(std::uint32_t(i), t);
+            for (std::size_t i = lo; i < hi; ++i) {
+                float tt, u, v;
+                if (!bvh.testTriangle(ws.floatRays[i], t, tMinF, ws.bestT[i], tt, u, v)) continue;
+                // The traversal's rule: exact float ties go to the lower stored index.
+                if (!(tt < ws.bestT[i] || (ws.bestTri[i] >= 0 && t < ws.bestTri[i]))) continue;
+                ws.bestT[i] = tt;
+                ws.bestTri[i] = t;
+                ws.bestU[i] = u;
+                ws.bestV[i] = v;
+            }
         }
-        buildLists(n, ws.pairs, ws.offsets, ws.entries);
         for (std::size_t i = 0; i < n; ++i) {
-            const std::uint32_t b = ws.offsets[i], e = ws.offsets[i + 1];
-            if (b == e) continue;
+            if (ws.bestTri[i] < 0) continue;
             RayHit h;
-            if (bvh.intersectTriangles(Ray{ol, inv.linear() * dirs[i]}, tMin, best[i], ws.entries.data() + b, e - b, h))
-                record(i, h);
+            bvh.fillHit(Ray{ol, inv.linear() * dirs[i]}, std::uint32_t(ws.bestTri[i]), ws.bestT[i], ws.bestU[i],
+                        ws.bestV[i], h);
+            record(i, h);
         }
     }
     for (const RayHit& h : hits) count += h.hit();
@@ -169,7 +232,6 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
     }
     for (std::size_t i = 0; i < n; ++i)
         if (slow[i]) occluded[i] = scene.occluded(rays[i], tMin[i], tMax[i]);
-    constexpr std::size_t kChunk = 16;
     for (std::size_t j = 0; j < scene.size(); ++j) {
         const SceneObject& ob = scene.object(j);
         const Eigen::Isometry3d inv = ob.pose.inverse();
@@ -183,145 +245,106 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         const Bvh& bvh = mesh->bvh();
         const Eigen::Vector3d cl = inv * target, az = inv.linear() * axis;
         const Eigen::Vector3d ax = az.unitOrthogonal(), ay = az.cross(ax);
+        ws.live.clear();
+        for (std::size_t i = 0; i < n; ++i)
+            if (!slow[i] && !occluded[i]) ws.live.push_back(std::uint32_t(i));
+        if (ws.live.empty()) continue;
         // Gnomonic coordinates seen from the target: (q - C).(ax, ay) / (q - C).az.
-        std::vector<Eigen::Vector2d> proj(n);
-        std::vector<double> farZ(n, 0.0);
+        const std::size_t nLive = ws.live.size();
+        std::vector<Eigen::Vector2d> proj(nLive);
+        std::vector<double> farZ(nLive, 0.0);
+        ws.floatRays.resize(nLive);
         double dev = 0.0;  // how far the rays' lines pass from the target, mm (plus float round-off)
-        for (std::size_t i = 0; i < n; ++i) {
-            if (slow[i] || occluded[i]) continue;
-            const Eigen::Vector3d o = inv * rays[i].origin, d = inv.linear() * rays[i].direction;
-            const Eigen::Vector3d q = o - cl;
-            farZ[i] = q.dot(az) + std::fabs(tMin[i]) * d.norm();
-            const Eigen::Vector3d du = d.normalized();
-            dev = std::max(dev, (q - q.dot(du) * du).norm() + 1e-6 * (o.norm() + cl.norm()));
-            proj[i] = Eigen::Vector2d(q.dot(ax), q.dot(ay)) / q.dot(az);
-        }
-        struct Chunk {
-            Eigen::Vector2d lo, hi;
-            double farZ;
-            std::size_t first, last;
-        };
-        std::vector<Chunk> chunks;
-        for (std::size_t c = 0; c < n; c += kChunk) {
-            Chunk ch{Eigen::Vector2d::Constant(1e300), Eigen::Vector2d::Constant(-1e300), -1e300, c, std::min(n, c + kChunk)};
-            bool any = false;
-            for (std::size_t i = ch.first; i < ch.last; ++i) {
-                if (slow[i] || occluded[i]) continue;
-                any = true;
-                ch.lo = ch.lo.cwiseMin(proj[i]);
-                ch.hi = ch.hi.cwiseMax(proj[i]);
-                ch.farZ = std::max(ch.farZ, farZ[i]);
-            }
-            if (any) chunks.push_back(ch);
-        }
-        if (chunks.empty()) continue;
-        // Groups of kGroup consecutive chunks with their union, so a node is tested against
-        // n / (kChunk * kGroup) group boxes first and only then against the chunks of a hit group.
-        constexpr std::size_t kGroup = 8;
-        std::vector<Chunk> groups;
-        Chunk all = chunks.front();
-        for (const Chunk& ch : chunks) {
-            all.lo = all.lo.cwiseMin(ch.lo);
-            all.hi = all.hi.cwiseMax(ch.hi);
-            all.farZ = std::max(all.farZ, ch.farZ);
-        }
-        for (std::size_t g = 0; g < chunks.size(); g += kGroup) {
-            Chunk u = chunks[g];
-            u.first = g;
-            u.last = std::min(chunks.size(), g + kGroup);
-            for (std::size_t c = g + 1; c < u.last; ++c) {
-                u.lo = u.lo.cwiseMin(chunks[c].lo);
-                u.hi = u.hi.cwiseMax(chunks[c].hi);
-                u.farZ = std::max(u.farZ, chunks[c].farZ);
-            }
-            groups.push_back(u);
+        for (std::size_t k = 0; k < nLive; ++k) {
+            const std::size_t i = ws.live[k];
+            const Ray local{inv * rays[i].origin, inv.linear() * rays[i].direction};
+            ws.floatRays[k] = Bvh::toFloat(local);
+            const Eigen::Vector3d q = local.origin - cl;
+            farZ[k] = q.dot(az) + std::fabs(tMin[i]) * local.direction.norm();
+            const Eigen::Vector3d du = local.direction.normalized();
+            dev = std::max(dev, (q - q.dot(du) * du).norm() + 1e-6 * (local.origin.norm() + cl.norm()));
+            proj[k] = Eigen::Vector2d(q.dot(ax), q.dot(ay)) / q.dot(az);
         }
         const Aabb rootBox = bvh.bounds();
         const double mz0 = 1e-5 * ((rootBox.centre() - cl).norm() + rootBox.extent().norm() + cl.norm() + 1.0);
-        const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, test everywhere
-        // Projected bounds of points p (all with (p - C).az > zNear), with margin for the rays' offset.
-        auto project = [&](const Eigen::Vector3d* p, int count, Eigen::Vector2d& lo, Eigen::Vector2d& hi, double& zMin) {
-            lo.setConstant(1e300);
-            hi.setConstant(-1e300);
-            zMin = 1e300;
-            for (int k = 0; k < count; ++k) {
-                const Eigen::Vector3d q = p[k] - cl;
-                const double z = q.dot(az);
-                zMin = std::min(zMin, z);
-                if (z <= zNear) return false;
-                const Eigen::Vector2d u(q.dot(ax) / z, q.dot(ay) / z);
-                lo = lo.cwiseMin(u);
-                hi = hi.cwiseMax(u);
+        const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, keep
+        const Bvh::StoredTriangle* st = bvh.storedTriangles();
+        Packet pk;
+        for (std::size_t p0 = 0; p0 < nLive; p0 += kPacket) {
+            const std::size_t cnt = std::min(kPacket, nLive - p0);
+            double xLo = 1e300, xHi = -1e300, yLo = 1e300, yHi = -1e300, zFar = -1e300, big = 0.0;
+            for (std::size_t k = p0; k < p0 + cnt; ++k) {
+                xLo = std::min(xLo, proj[k].x());
+                xHi = std::max(xHi, proj[k].x());
+                yLo = std::min(yLo, proj[k].y());
+                yHi = std::max(yHi, proj[k].y());
+                zFar = std::max(zFar, farZ[k]);
+                big = std::max(big, proj[k].cwiseAbs().maxCoeff());
             }
-            const double m = 1e-3 * (hi - lo).maxCoeff() + 4.0 * dev / zMin * (1.0 + std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff())) + 1e-9;
-            lo.array() -= m;
-            hi.array() += m;
-            return true;
-        };
-        auto overlaps = [](const Chunk& ch, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double zMin, double mz) {
-            return lo.x() <= ch.hi.x() && hi.x() >= ch.lo.x() && lo.y() <= ch.hi.y() && hi.y() >= ch.lo.y() &&
-                   zMin <= ch.farZ + mz;
-        };
-        ws.tris.clear();
-        bvh.collectLeafTriangles(
-            [&](const float* bmin, const float* bmax) {
-                // Interval bounds of the gnomonic coordinates N / D over the box (D = depth > 0):
-                // looser than projecting the corners but a handful of dot products.
-                const BoxD b = boxOf(bmin, bmax);
-                const Eigen::Vector3d q = b.c - cl;
-                const double zc = q.dot(az), zr = az.cwiseAbs().dot(b.h);
-                const double zMin = zc - zr, zMax = zc + zr;
-                if (zMin <= zNear) return true;  // near / behind the target: keep
-                const double mz = 2e-3 * b.h.norm() + mz0;
-                if (zMin > all.farZ + mz) return false;
-                const double nx = q.dot(ax), rx = ax.cwiseAbs().dot(b.h), ny = q.dot(ay), ry = ay.cwiseAbs().dot(b.h);
-                auto lowQ = [&](double lo) { return lo >= 0 ? lo / zMax : lo / zMin; };
-                auto highQ = [&](double hi) { return hi >= 0 ? hi / zMin : hi / zMax; };
-                Eigen::Vector2d lo(lowQ(nx - rx), lowQ(ny - ry)), hi(highQ(nx + rx), highQ(ny + ry));
-                const double m = 1e-3 * (hi - lo).maxCoeff() +
-                                 4.0 * dev / zMin * (1.0 + std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff())) + 1e-9;
-                lo.array() -= m;
-                hi.array() += m;
-                if (!overlaps(all, lo, hi, zMin, mz)) return false;
-                for (const Chunk& g : groups) {
-                    if (!overlaps(g, lo, hi, zMin, mz)) continue;
-                    for (std::size_t k = g.first; k < g.last; ++k)
-                        if (overlaps(chunks[k], lo, hi, zMin, mz)) return true;
-                }
-                return false;
-            },
-            ws.tris);
-        ws.pairs.clear();
-        for (const std::uint32_t t : ws.tris) {
-            std::array<Eigen::Vector3d, 3> v;
-            bvh.triangleVertices(t, v[0], v[1], v[2]);
-            Eigen::Vector2d lo, hi;
-            double zMin;
-            const bool bounded = project(v.data(), 3, lo, hi, zMin);
-            const double edge = std::max({(v[1] - v[0]).norm(), (v[2] - v[0]).norm(), (v[2] - v[1]).norm()});
-            const double mz = 1e-3 * edge + mz0;
-            for (std::size_t c = 0; c < chunks.size(); ++c) {
-                const Chunk& ch = chunks[c];
-                if (c % kGroup == 0 && bounded && !overlaps(groups[c / kGroup], lo, hi, zMin, mz)) {
-                    c += kGroup - 1;
-                    continue;
-                }
-                if (bounded && !overlaps(ch, lo, hi, zMin, mz)) continue;
-                for (std::size_t i = ch.first; i < ch.last; ++i) {
-                    if (slow[i] || occluded[i]) continue;
-                    if (bounded && !(proj[i].x() >= lo.x() && proj[i].x() <= hi.x() && proj[i].y() >= lo.y() &&
-                                     proj[i].y() <= hi.y() && zMin <= farZ[i] + mz))
-                        continue;
-                    ws.pairs.emplace_back(std::uint32_t(i), t);
+            // Frustum with its apex at C: a point p of ray k's segment (depth z = (p - C).az >= 0)
+            // has |(p - C).ax - proj_k.x z| <= 2 dev sqrt(1 + proj_k.x^2) (the functional vanishes
+            // on the line through C and the ray's origin), so x >= xLo z - delta, x <= xHi z + delta.
+            const double delta = 4.0 * dev * (1.0 + big) + 1e-9;
+            const Eigen::Vector3d planes[4] = {ax - xLo * az, xHi * az - ax, ay - yLo * az, yHi * az - ay};
+            double pn[4][3], pa[4][3], pOff[4], pL1[4];
+            for (int f = 0; f < 4; ++f) {
+                pOff[f] = planes[f].dot(cl);
+                pL1[f] = 0.0;
+                for (int k = 0; k < 3; ++k) {
+                    pn[f][k] = planes[f][k];
+                    pa[f][k] = std::fabs(planes[f][k]);
+                    pL1[f] += pa[f][k];
                 }
             }
-        }
-        buildLists(n, ws.pairs, ws.offsets, ws.entries);
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::uint32_t b = ws.offsets[i], e = ws.offsets[i + 1];
-            if (b == e || slow[i] || occluded[i]) continue;
-            occluded[i] = bvh.occludedTriangles(Ray{inv * rays[i].origin, inv.linear() * rays[i].direction}, tMin[i],
-                                                tMax[i], ws.entries.data() + b, e - b);
+            const double azA[3] = {std::fabs(az.x()), std::fabs(az.y()), std::fabs(az.z())};
+            const double azL1 = azA[0] + azA[1] + azA[2], azOff = az.dot(cl);
+            ws.tris.clear();
+            bvh.collectLeafTriangles(
+                [&](const float* bmin, const float* bmax) {
+                    double c[3], h[3];
+                    for (int k = 0; k < 3; ++k) {
+                        c[k] = 0.5 * (double(bmin[k]) + double(bmax[k]));
+                        h[k] = 0.5 * (double(bmax[k]) - double(bmin[k]));
+                    }
+                    const double zc = c[0] * az.x() + c[1] * az.y() + c[2] * az.z() - azOff;
+                    const double zr = h[0] * azA[0] + h[1] * azA[1] + h[2] * azA[2];
+                    if (zc - zr <= zNear) return true;  // near / behind the target: keep
+                    // Widen the box by more than the triangle test's tolerance and round-off.
+                    const double m = 1e-3 * (h[0] + h[1] + h[2]) + mz0;
+                    if (zc - zr - m * azL1 > zFar + mz0) return false;
+                    for (int f = 0; f < 4; ++f) {
+                        const double s = c[0] * pn[f][0] + c[1] * pn[f][1] + c[2] * pn[f][2] - pOff[f];
+                        const double r = h[0] * pa[f][0] + h[1] * pa[f][1] + h[2] * pa[f][2] + m * pL1[f];
+                        if (s + r < -delta) return false;
+                    }
+                    return true;
+                },
+                ws.tris);
+            for (std::size_t k = 0; k < kPacket; ++k) {
+                const bool on = k < cnt;
+                const Bvh::FloatRay& r = ws.floatRays[on ? p0 + k : p0];
+                pk.ox[k] = r.o[0];
+                pk.oy[k] = r.o[1];
+                pk.oz[k] = r.o[2];
+                pk.dx[k] = r.d[0];
+                pk.dy[k] = r.d[1];
+                pk.dz[k] = r.d[2];
+                const std::size_t i = ws.live[on ? p0 + k : p0];
+                // Unused lanes get an empty range: t > +inf never holds.
+                pk.tMin[k] = on ? static_cast<float>(tMin[i]) : std::numeric_limits<float>::infinity();
+                pk.tMax[k] = static_cast<float>(std::min(tMax[i], double(std::numeric_limits<float>::max())));
+                pk.hit[k] = 0;
+            }
+            for (std::size_t c = 0; c < ws.tris.size(); ++c) {
+                testPacket(pk, st[ws.tris[c]]);
+                if ((c & 7) == 7) {
+                    int all = 1;
+                    for (std::size_t k = 0; k < cnt; ++k) all &= pk.hit[k];
+                    if (all) break;
+                }
+            }
+            for (std::size_t k = 0; k < cnt; ++k)
+                if (pk.hit[k]) occluded[ws.live[p0 + k]] = 1;
         }
     }
 }

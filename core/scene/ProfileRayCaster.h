@@ -4,16 +4,21 @@
 /// each ray through Scene::intersect() / Scene::occluded().
 ///
 /// Laser fan (castFan): all rays start at one origin and lie in one plane, so once per profile
-/// the BVH collects the triangles whose boxes straddle that plane, each triangle's angular
-/// interval in the plane (with a conservative margin) is mapped to the range of fan rays it can
-/// meet, and each ray tests only its bucket with the BVH's own float Moeller-Trumbore test.
-/// Visibility (occludedTowards): all rays end near one point (the camera centre C), so the
-/// triangles are indexed by their gnomonic projection seen from C: a BVH query keeps the nodes
-/// whose projected box overlaps a chunk of the rays' projections (and lies nearer to C than
-/// those rays' far ends), and each ray tests only the triangles whose projected box contains
-/// its own projection. The candidate sets are supersets of the triangles a ray can hit, so the
-/// answers are those of the per-ray BVH traversal. Analytic shapes are cast per ray.
+/// the BVH collects the triangles whose boxes straddle that plane (the plane cuts the mesh in a
+/// polyline: O(sqrt(N)) leaves), each triangle's angular interval in the plane (with a
+/// conservative margin) is mapped through a uniform lookup table to the fan rays it can meet,
+/// and those rays run the BVH's own float Moeller-Trumbore test (Bvh::testTriangle), keeping the
+/// minimum (t, stored index) per ray: O(crossings + rays) instead of one traversal per ray.
+/// Visibility (occludedTowards): all rays end near one point (the camera centre C). Packets of
+/// 16 consecutive rays are bounded by a frustum with its apex at C (four planes through C from
+/// the rays' gnomonic projections, widened by how far the rays pass from C, and a depth plane
+/// behind the farthest ray origin); one BVH query per packet collects the leaves that meet the
+/// frustum, and every candidate triangle is tested against the packet's rays in a branch-free
+/// loop (the same float operations as Bvh::testTriangle, vectorised by the compiler).
+/// The candidate sets are supersets of the triangles a ray can hit, so the answers are those of
+/// the per-ray BVH traversal (bit-identical points and normals). Analytic shapes are cast per ray.
 
+#include "core/scene/Bvh.h"
 #include "core/scene/Ray.h"
 #include "core/scene/Scene.h"
 
@@ -27,10 +32,12 @@ namespace qs {
 /// Reusable scratch buffers (keep one per caller to avoid allocations per profile).
 struct ProfileRayCasterWorkspace {
     std::vector<std::uint32_t> tris;
-    std::vector<std::uint32_t> offsets;
-    std::vector<std::uint32_t> entries;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
     std::vector<double> key;
+    std::vector<std::uint32_t> keyTable;
+    std::vector<Bvh::FloatRay> floatRays;
+    std::vector<float> bestT, bestU, bestV;
+    std::vector<std::int64_t> bestTri;
+    std::vector<std::uint32_t> live;
 };
 
 /// Closest hit of every ray `origin + t * dirs[i]`, t in (tMin, tMax), stage frame; hits[i]
