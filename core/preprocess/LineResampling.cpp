@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -27,6 +28,68 @@ inline void basis(const double* U, int span, double u, double* N) {
 
 
 
+#if defined(__GNUC__)
+/// 4 doubles (GCC/Clang vector extension: AVX in the avx2 clone, two SSE halves otherwise).
+typedef double V4d __attribute__((vector_size(32)));
+
+/// basis() for 4 points at a time: the same operations in the same order (A2.2 unrolled for
+/// degree 3, including the additions to the initial 0), so the values are bit-identical, with
+/// the six divisions of each point done 4 wide. Returns how many points were done.
+QS_SIMD_CLONES std::size_t basis4(std::size_t m, const double* __restrict u, const int* __restrict span,
+                                  const double* __restrict U, double* __restrict N) {
+    const V4d zero = {0, 0, 0, 0};
+    const V4d one = zero + 1.0;
+    std::size_t i = 0;
+    for (; i + 4 <= m; i += 4) {
+        const int s0 = span[i], s1 = span[i + 1], s2 = span[i + 2], s3 = span[i + 3];
+        const V4d x = {u[i], u[i + 1], u[i + 2], u[i + 3]};
+        // U[s + o] for o = -2 .. 3
+        const V4d um2 = {U[s0 - 2], U[s1 - 2], U[s2 - 2], U[s3 - 2]};
+        const V4d um1 = {U[s0 - 1], U[s1 - 1], U[s2 - 1], U[s3 - 1]};
+        const V4d u0 = {U[s0], U[s1], U[s2], U[s3]};
+        const V4d up1 = {U[s0 + 1], U[s1 + 1], U[s2 + 1], U[s3 + 1]};
+        const V4d up2 = {U[s0 + 2], U[s1 + 2], U[s2 + 2], U[s3 + 2]};
+        const V4d up3 = {U[s0 + 3], U[s1 + 3], U[s2 + 3], U[s3 + 3]};
+        const V4d left1 = x - u0, right1 = up1 - x;
+        const V4d left2 = x - um1, right2 = up2 - x;
+        const V4d left3 = x - um2, right3 = up3 - x;
+        V4d n0 = one, n1, n2, n3, tmp, saved;
+        // j = 1
+        tmp = n0 / (right1 + left1);
+        n0 = zero + right1 * tmp;
+        saved = left1 * tmp;
+        n1 = saved;
+        // j = 2
+        tmp = n0 / (right1 + left2);
+        n0 = zero + right1 * tmp;
+        saved = left2 * tmp;
+        tmp = n1 / (right2 + left1);
+        n1 = saved + right2 * tmp;
+        saved = left1 * tmp;
+        n2 = saved;
+        // j = 3
+        tmp = n0 / (right1 + left3);
+        n0 = zero + right1 * tmp;
+        saved = left3 * tmp;
+        tmp = n1 / (right2 + left2);
+        n1 = saved + right2 * tmp;
+        saved = left2 * tmp;
+        tmp = n2 / (right3 + left1);
+        n2 = saved + right3 * tmp;
+        saved = left1 * tmp;
+        n3 = saved;
+        for (int l = 0; l < 4; ++l) {
+            double* o = N + 4 * (i + std::size_t(l));
+            o[0] = n0[l];
+            o[1] = n1[l];
+            o[2] = n2[l];
+            o[3] = n3[l];
+        }
+    }
+    return i;
+}
+#endif
+
 /// Spans and basis values of all points (u sorted: one forward pass over the knots).
 void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
     f.span.resize(m);
@@ -36,8 +99,12 @@ void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
         const double ui = f.u[i];
         while (s < nPoles - 1 && ui >= f.U[std::size_t(s + 1)]) ++s;
         f.span[i] = s;
-        basis(f.U.data(), s, ui, &f.N[4 * i]);
     }
+    std::size_t done = 0;
+#if defined(__GNUC__)
+    done = basis4(m, f.u.data(), f.span.data(), f.U.data(), f.N.data());
+#endif
+    for (std::size_t i = done; i < m; ++i) basis(f.U.data(), f.span[i], f.u[i], &f.N[4 * i]);
 }
 
 /// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);

@@ -53,10 +53,13 @@ void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCou
         auto step = [&]() {
             const float dl = dist(c > 0 ? c - 1 : 0), dr = dist(c + 1 < m ? c + 1 : c);
             const float l = c > 0 ? dl : 3e38f, r = c + 1 < m ? dr : 3e38f;
-            const bool left = l < dc && l <= r, right = !left && r < dc;
-            c = left ? c - 1 : (right ? c + 1 : c);
-            dc = left ? l : (right ? r : dc);
-            return left || right;
+            // Integer flags and a min (the new distance is the smallest of the three whichever
+            // way it moves) keep GCC from turning the selects back into branches.
+            const std::size_t left = std::size_t(l < dc) & std::size_t(l <= r);
+            const std::size_t right = std::size_t(r < dc) & (left ^ 1u);
+            c = c + right - left;
+            dc = std::min(dc, std::min(l, r));
+            return (left | right) != 0;
         };
         constexpr int kFree = 2;
         bool moved = true;
