@@ -20,6 +20,7 @@
 #include <QVBoxLayout>
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 
 namespace qs::ui {
@@ -131,8 +132,19 @@ DevicePanel::DevicePanel(SessionController* session, QWidget* parent)
     });
 
     if (session) {
+        // The session asks for the devices before it creates a scan and gives them back at its
+        // end; sessionStarted also covers a session opened without asking.
+        QPointer<DevicePanel> self(this);
+        DeviceHandover handover;
+        handover.acquire = [self](std::function<void(const QString&)> granted) {
+            if (self) self->acquireForSession(std::move(granted));
+            else granted(QStringLiteral("the device panel is closed"));
+        };
+        handover.release = [self] {
+            if (self) self->setSessionOwnsDevices(false);
+        };
+        session->setDeviceHandover(std::move(handover));
         connect(session, &SessionController::sessionStarted, this, [this] { setSessionOwnsDevices(true); });
-        connect(session, &SessionController::sessionFinished, this, [this] { setSessionOwnsDevices(false); });
     }
     rebuild();
 }
@@ -213,6 +225,10 @@ void DevicePanel::setDevices(DeviceHandles handles) {
         showError(tr("The devices cannot be changed while a scan runs."));
         return;
     }
+    replaceDevices(std::move(handles));
+}
+
+void DevicePanel::replaceDevices(DeviceHandles handles) {
     DeviceHandles old = std::move(m_handles);
     m_handles = std::move(handles);
     ++m_generation;
@@ -282,10 +298,57 @@ void DevicePanel::setSessionOwnsDevices(bool owned) {
     if (owned == m_sessionOwns) return;
     m_sessionOwns = owned;
     if (!owned) {
+        ++m_handoverTicket;  // a barrier still running belongs to the ended hand-over
+        m_pendingGrant = nullptr;
         m_stage->setLaserChecked(false);  // the session switches the laser off at its end
         if (m_wantConnected) startSensors();
     }
     updateEnabled();
+}
+
+void DevicePanel::acquireForSession(std::function<void(const QString&)> granted) {
+    m_sessionOwns = true;
+    ++m_handoverTicket;
+    m_pendingGrant = std::move(granted);
+    updateEnabled();
+    if (m_opening) {
+        // Connect is still opening the set: the scan gets it when it is open (openChoice).
+        m_description->setText(m_description->text() + tr(" (the scan starts when the devices are open)"));
+        return;
+    }
+    if (m_handles.empty()) {
+        grant(m_handoverTicket, QString());  // nothing open, nothing to drain
+        return;
+    }
+    handOver();
+}
+
+void DevicePanel::handOver() {
+    // Each lane runs its jobs in order: when the barrier job of every lane has run, the sensor
+    // starts of Connect, the polls and the stage commands posted before are done. The panel's
+    // sensors are stopped so the session starts them itself (its queue size, cleared counters).
+    const std::uint64_t ticket = m_handoverTicket;
+    auto remaining = std::make_shared<std::atomic<int>>(1 + int(m_handles.sensors.size()));
+    auto arrive = [this, remaining, ticket] {
+        // On a lane; the lanes are drained in the destructor, so `this` is alive here.
+        if (remaining->fetch_sub(1) == 1)
+            QMetaObject::invokeMethod(this, [this, ticket] { grant(ticket, QString()); }, Qt::QueuedConnection);
+    };
+    m_stageLane->post(arrive);
+    for (std::size_t i = 0; i < m_handles.sensors.size(); ++i) {
+        std::shared_ptr<LineSensor> s = m_handles.sensors[i];
+        m_sensorLanes[i]->post([s, arrive] {
+            s->stop();
+            arrive();
+        });
+    }
+}
+
+void DevicePanel::grant(std::uint64_t ticket, const QString& refusal) {
+    if (ticket != m_handoverTicket || !m_pendingGrant) return;
+    auto granted = std::move(m_pendingGrant);
+    m_pendingGrant = nullptr;
+    granted(refusal);
 }
 
 void DevicePanel::connectDevices() {
@@ -332,11 +395,16 @@ void DevicePanel::openChoice(const QString& choice) {
             m_opening = false;
             if (!opened) {
                 rebuild();
-                showError(tr("Cannot open %1: %2").arg(choice == simulatedChoice() ? tr("the simulated devices") : choice, error));
+                const QString msg = tr("Cannot open %1: %2").arg(choice == simulatedChoice() ? tr("the simulated devices") : choice, error);
+                showError(msg);
+                if (m_pendingGrant) grant(m_handoverTicket, msg);
+                updateEnabled();
                 return;
             }
-            setDevices(std::move(*opened));
-            if (m_wantConnected) startSensors();
+            replaceDevices(std::move(*opened));
+            // A scan waiting for this set gets it now; its end restarts the sensors.
+            if (m_pendingGrant) handOver();
+            else if (m_wantConnected) startSensors();
             updateEnabled();
         });
     });

@@ -11,10 +11,13 @@
 /// a bounded rate (default 10 Hz, at most one poll in flight per device; camera images 5 Hz).
 ///
 /// Ownership: outside a scan the panel uses the devices ("idle-connected": sensors streaming
-/// after Connect, the panel takes their profiles). From SessionController::sessionStarted to
-/// sessionFinished the session owns them: the panel only shows status and camera images, takes
-/// no profiles and disables jog/home/laser/connect; afterwards it restarts the sensors if it
-/// was connected.
+/// after Connect, the panel takes their profiles). The panel implements the session's
+/// DeviceHandover: when a scan asks for the devices the panel at once stops using them (no jog,
+/// home, laser, connect; polls take no profiles), waits for a Connect still opening the set, lets
+/// the device lanes finish their queued jobs (a sensor start of Connect, a poll, a jog), stops its
+/// sensors (the session starts them itself) and only then grants them, so Start right after
+/// Connect scans on the opened set and no sensor has two owners. Until the release the panel
+/// only shows status and camera images; afterwards it restarts the sensors if it was connected.
 
 #include "core/device/StageStatus.h"
 #include "core/device/SensorStatus.h"
@@ -67,7 +70,14 @@ public:
     /// Whether the operator asked to be connected (sensors streaming outside scans).
     bool isConnected() const noexcept { return m_wantConnected; }
     bool sessionOwnsDevices() const noexcept { return m_sessionOwns; }
+    /// true (read-only) / false (released: sensors restart if connected). Also ends a pending
+    /// hand-over. Tests and the session's DeviceHandover use it.
     void setSessionOwnsDevices(bool owned);
+    /// The session's DeviceHandover::acquire: read-only at once, `granted` when the devices are
+    /// free for the session (or with the reason they are not, e.g. the open failed).
+    void acquireForSession(std::function<void(const QString& refusal)> granted);
+    /// true while an acquire waits (open in progress or device lanes finishing).
+    bool handOverPending() const noexcept { return bool(m_pendingGrant); }
     void setPollIntervalMs(int ms);
 
     /// The last stage status received (empty before the first poll).
@@ -114,6 +124,11 @@ private:
     struct SensorPoll;
     void rebuild();
     void openChoice(const QString& choice);
+    /// setDevices without the session check (the set a hand-over waited for).
+    void replaceDevices(DeviceHandles handles);
+    /// Barrier jobs on every device lane (sensors stopped), then grants the pending acquire.
+    void handOver();
+    void grant(std::uint64_t ticket, const QString& refusal);
     void startSensors();
     void stopSensors();
     void poll();
@@ -133,6 +148,8 @@ private:
     bool m_wantConnected = false;
     bool m_sessionOwns = false;
     bool m_opening = false;
+    std::function<void(const QString&)> m_pendingGrant;
+    std::uint64_t m_handoverTicket = 0;
     bool m_stagePollBusy = false;
     StageStatus m_stageStatus;
 

@@ -67,6 +67,7 @@ bool SessionController::open(const SessionRequest& request, const QString& what)
         if (t.to == SessionState::Completed || t.to == SessionState::Aborted || t.to == SessionState::Faulted) {
             m_rescanPass = -1;
             emit sessionFinished(t.to, reason);
+            releaseDevices();
         }
     });
     connect(a, &SessionObserverAdapter::progressChanged, this, &SessionController::progressChanged);
@@ -82,14 +83,31 @@ bool SessionController::open(const SessionRequest& request, const QString& what)
 void SessionController::start() {
     if (m_recoveredPending && hasSession() && m_state == SessionState::Idle) {
         m_recoveredPending = false;
-        runOnLane([](ScanSession& s) { s.start(); }, "continue");
+        withDevices([this] { runOnLane([](ScanSession& s) { s.start(); }, "continue"); });
         return;
+    }
+    if (m_hold == DeviceHold::Acquiring) {
+        emit devicesPending(tr("Start is already waiting for the devices"));
+        return;
+    }
+    if (hasSession()) {
+        const SessionState s = m_state;
+        if (s == SessionState::Connecting || s == SessionState::Homing || s == SessionState::Scanning ||
+            s == SessionState::Paused) {
+            emit errorOccurred(tr("A scan is already running; stop it first."));
+            return;
+        }
     }
     m_recoveredPending = false;
     SessionRequest request;
     request.plan = m_plan;
-    if (!open(request, tr("Cannot start the scan"))) return;
-    runOnLane([](ScanSession& s) { s.start(); }, "start");
+    withDevices([this, request] {
+        if (!open(request, tr("Cannot start the scan"))) {
+            releaseDevices();
+            return;
+        }
+        runOnLane([](ScanSession& s) { s.start(); }, "start");
+    });
 }
 
 bool SessionController::recover(const QString& dir) {
@@ -98,8 +116,48 @@ bool SessionController::recover(const QString& dir) {
     m_recoveredPending = false;
     if (!open(request, tr("Cannot recover the session in %1").arg(dir))) return false;
     m_recoveredPending = true;
+    // The recovered session moves nothing until start(); the devices are handed over meanwhile.
+    withDevices([] {});
     emit recovered(m_running->session->recoveredScanlines());
     return true;
+}
+
+void SessionController::withDevices(std::function<void()> then) {
+    if (!m_handover.acquire || m_hold == DeviceHold::Held) {
+        then();
+        return;
+    }
+    m_afterGrant = std::move(then);
+    if (m_hold == DeviceHold::Acquiring) return;  // the pending grant runs the newest request
+    m_hold = DeviceHold::Acquiring;
+    const std::uint64_t ticket = ++m_holdTicket;
+    QPointer<SessionController> self(this);
+    m_handover.acquire([self, ticket](const QString& refusal) {
+        if (self) self->onDevicesGranted(ticket, refusal);
+    });
+    if (m_hold == DeviceHold::Acquiring && ticket == m_holdTicket)  // not granted at once
+        emit devicesPending(tr("Waiting for the devices to finish connecting ..."));
+}
+
+void SessionController::onDevicesGranted(std::uint64_t ticket, const QString& refusal) {
+    if (ticket != m_holdTicket || m_hold != DeviceHold::Acquiring) return;  // cancelled meanwhile
+    std::function<void()> then = std::move(m_afterGrant);
+    m_afterGrant = nullptr;
+    if (!refusal.isEmpty()) {
+        releaseDevices();
+        emit errorOccurred(tr("Cannot start the scan: %1").arg(refusal));
+        return;
+    }
+    m_hold = DeviceHold::Held;
+    if (then) then();
+}
+
+void SessionController::releaseDevices() {
+    if (m_hold == DeviceHold::Released) return;
+    m_hold = DeviceHold::Released;
+    ++m_holdTicket;
+    m_afterGrant = nullptr;
+    if (m_handover.release) m_handover.release();
 }
 
 void SessionController::runOnLane(std::function<void(ScanSession&)> command, const char* what) {
@@ -121,7 +179,13 @@ void SessionController::runOnLane(std::function<void(ScanSession&)> command, con
 
 void SessionController::pause() { runOnLane([](ScanSession& s) { s.pause(); }, "pause"); }
 void SessionController::resume() { runOnLane([](ScanSession& s) { s.resume(); }, "resume"); }
-void SessionController::stop() { runOnLane([](ScanSession& s) { s.stop(); }, "stop"); }
+void SessionController::stop() {
+    if (m_hold == DeviceHold::Acquiring) {
+        releaseDevices();
+        emit errorOccurred(tr("Start cancelled while waiting for the devices"));
+    }
+    runOnLane([](ScanSession& s) { s.stop(); }, "stop");
+}
 void SessionController::rescanPass(int pass) {
     if (!hasSession()) return;
     const int passes = int(m_running->session->plan().passes.size());
@@ -135,6 +199,10 @@ void SessionController::rescanPass(int pass) {
 }
 
 void SessionController::emergencyStop() {
+    if (m_hold == DeviceHold::Acquiring) {
+        releaseDevices();
+        emit errorOccurred(tr("Start cancelled by the emergency stop"));
+    }
     if (!hasSession()) return;
     ScanSession* s = m_running->session.get();
     // Not behind the lane: an emergency stop must not wait for a queued command.

@@ -12,6 +12,7 @@
 #include <QObject>
 #include <QString>
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -33,6 +34,18 @@ struct SessionRequest {
 };
 /// A factory that honours the request (the app's). Same error contract as SessionFactory.
 using SessionRequestFactory = std::function<std::unique_ptr<ScanSession>(const SessionRequest&)>;
+
+/// The hand-over of the devices between their idle user (the device panel) and a session, so
+/// that a Connect still opening the set or starting sensors never races a scan. Both functions
+/// are called on the GUI thread. acquire(granted) comes before a session is created (start) or
+/// after it was opened (recover): the owner stops using the devices at once, lets its queued
+/// device work finish, and then calls granted on the GUI thread, with "" when the session may
+/// take the devices or with the reason it may not. release() follows every acquire (also a
+/// refused one) when the session finished, could not be created or the start was cancelled.
+struct DeviceHandover {
+    std::function<void(std::function<void(const QString& refusal)> granted)> acquire;
+    std::function<void()> release;
+};
 
 class SessionController : public QObject {
     Q_OBJECT
@@ -58,10 +71,16 @@ public:
     int rescanningPass() const noexcept { return m_rescanPass; }
     /// true after recover() until start() continues the recovered session.
     bool recoveredPending() const noexcept { return m_recoveredPending; }
+    /// Installs the device hand-over (the device panel does). Without one, start() creates the
+    /// session at once (tests, set-ups without a panel).
+    void setDeviceHandover(DeviceHandover handover) { m_handover = std::move(handover); }
+    /// true while a start() waits for the hand-over of the devices (e.g. a Connect in progress).
+    bool waitingForDevices() const noexcept { return m_hold == DeviceHold::Acquiring; }
 
 public slots:
     /// Starts a new session (the previous one, if finished, is torn down on a worker); after
-    /// recover(), continues the recovered session instead.
+    /// recover(), continues the recovered session instead. With a device hand-over the session
+    /// is created once the devices are handed over (devicesPending is emitted meanwhile).
     void start();
     /// Opens the interrupted session in `dir` (journal replayed, recovered scanlines meshed)
     /// without moving anything; sessionStarted + recovered follow; start() continues the scan.
@@ -69,6 +88,7 @@ public slots:
     bool recover(const QString& dir);
     void pause();
     void resume();
+    /// Also cancels a start that still waits for the devices.
     void stop();
     /// Emergency stop: MotionStage::emergencyStop runs on its own thread at once, not queued
     /// behind other commands.
@@ -88,14 +108,25 @@ signals:
     /// The session finished (Completed, Aborted or Faulted).
     void sessionFinished(qs::SessionState state, const QString& reason);
     void errorOccurred(const QString& message);
+    /// start() waits for the devices (a Connect still opening them or starting the sensors).
+    void devicesPending(const QString& message);
 
 private:
+    enum class DeviceHold { Released, Acquiring, Held };
+    /// Runs `then` once the devices are handed over (at once without a hand-over).
+    void withDevices(std::function<void()> then);
+    void onDevicesGranted(std::uint64_t ticket, const QString& refusal);
+    void releaseDevices();
     struct Running;
     void runOnLane(std::function<void(ScanSession&)> command, const char* what);
     void retire();
     bool open(const SessionRequest& request, const QString& what);
 
     SessionRequestFactory m_factory;
+    DeviceHandover m_handover;
+    DeviceHold m_hold = DeviceHold::Released;
+    std::uint64_t m_holdTicket = 0;
+    std::function<void()> m_afterGrant;
     std::optional<ScanPlan> m_plan;
     int m_rescanPass = -1;
     bool m_recoveredPending = false;

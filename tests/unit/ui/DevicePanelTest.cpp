@@ -12,6 +12,7 @@
 #include "ui/devices/DevicePanel.h"
 #include "ui/devices/ProfilePlotWidget.h"
 #include "ui/devices/StageControlsWidget.h"
+#include "ui/widgets/ScanControls.h"
 #include "ui/windows/MainWindow.h"
 
 #include <QFile>
@@ -25,6 +26,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 
 namespace qs {
 namespace {
@@ -343,6 +345,118 @@ TEST(DevicePanelSession, AScanOwnsTheDevicesAndHandsThemBack) {
     EXPECT_TRUE(test::waitUntil([&] { return panel->sensorStatusLabel(0)->text().startsWith("running"); }, kDeadlineMs))
         << panel->sensorStatusLabel(0)->text().toStdString();
     ASSERT_FALSE(window.controller()->session()->meshes().empty());
+}
+
+// Connect pressed right before Start (issue 7, devices): the session must neither scan a
+// half-open set nor share a sensor with the panel's Connect. Start waits for the hand-over
+// (open finished, the panel's lanes drained, its sensors stopped) and then scans to completion;
+// afterwards the panel is connected, interactive and streaming again on the same set.
+class DevicePanelConnectThenStart : public ::testing::Test {
+protected:
+    void SetUp() override {
+        app::SimulatedBackendParams p;
+        p.sensors = 1;
+        p.noiseMm = 0.0;
+        devices.emplace(app::DeviceSet::simulated(p));
+        const app::CurrentDevices d = *devices;
+        const QString dir = root.path();
+        window = std::make_unique<ui::MainWindow>(
+            [d, dir]() {
+                SessionParams sp;
+                sp.outputDir = (dir + "/session").toStdString();
+                ScanPlan plan = d->defaultPlan();
+                plan.passes[0].endMm = plan.passes[0].startMm + 4.0;  // 9 lines: a short scan
+                return std::make_unique<ScanSession>(plan, d->devices(), sp);
+            },
+            QStringLiteral("test devices"));
+        app::wireDevices(*window, d);
+        window->resize(1260, 960);
+        window->show();
+        panel = window->devicePanel();
+        auto* dock = qobject_cast<QDockWidget*>(panel->parentWidget());
+        ASSERT_NE(dock, nullptr);
+        dock->show();
+        dock->raise();
+    }
+    void TearDown() override {
+        window.reset();
+        devices.reset();
+    }
+    bool finished() const {
+        const SessionState s = window->controller()->state();
+        return s == SessionState::Completed || s == SessionState::Faulted || s == SessionState::Aborted;
+    }
+    // Clicks Connect and Start back to back (no event processing in between), then checks the
+    // scan and the panel.
+    void clickConnectThenStartAndCheck() {
+        QPushButton* start = window->controls()->startButton();
+        ASSERT_TRUE(start->isEnabled());
+        ASSERT_TRUE(panel->connectButton()->isEnabled());
+        QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
+        QTest::mouseClick(start, Qt::LeftButton);
+        // The panel is read-only from the click on, whether or not the hand-over is done.
+        EXPECT_TRUE(panel->sessionOwnsDevices());
+        EXPECT_FALSE(panel->connectButton()->isEnabled());
+        EXPECT_FALSE(panel->stageControls()->homeButton()->isEnabled());
+        std::printf("[ info ] after the clicks: start %s\n", window->controller()->waitingForDevices() ? "waits for the devices" : "ran at once");
+        ASSERT_TRUE(test::waitUntil([&] { return finished(); }, 180000))
+            << "state " << int(window->controller()->state()) << ", waiting " << window->controller()->waitingForDevices()
+            << ", panel: " << panel->lastError().toStdString();
+        ASSERT_EQ(window->controller()->state(), SessionState::Completed)
+            << (window->controller()->transitions().empty() ? std::string() : window->controller()->transitions().back().reason);
+        EXPECT_FALSE(window->controller()->waitingForDevices());
+        ASSERT_NE(window->controller()->session(), nullptr);
+        EXPECT_FALSE(window->controller()->session()->meshes().empty());
+        // The scan ran on the set the panel opened, and the panel has it back.
+        EXPECT_FALSE(panel->sessionOwnsDevices());
+        EXPECT_FALSE(panel->handOverPending());
+        EXPECT_TRUE(panel->isConnected());
+        ASSERT_FALSE(panel->devices().empty());
+        EXPECT_EQ(panel->devices().owner, devices->get());
+        EXPECT_TRUE(test::waitUntil([&] { return panel->stageControls()->jogButton(0, 1)->isEnabled(); }, kDeadlineMs));
+        EXPECT_TRUE(test::waitUntil([&] { return panel->sensorStatusLabel(0)->text().startsWith("running"); }, kDeadlineMs))
+            << panel->sensorStatusLabel(0)->text().toStdString();
+        EXPECT_TRUE(panel->lastError().isEmpty()) << panel->lastError().toStdString();
+        EXPECT_FALSE(panel->connectButton()->isEnabled());  // connected: Disconnect is the way out
+        EXPECT_TRUE(panel->disconnectButton()->isEnabled());
+    }
+
+    QTemporaryDir root;
+    std::optional<app::CurrentDevices> devices;
+    std::unique_ptr<ui::MainWindow> window;
+    ui::DevicePanel* panel = nullptr;
+};
+
+// The set is still being opened (after a Disconnect) when Start arrives.
+TEST_F(DevicePanelConnectThenStart, WhileTheSetIsOpeningStartWaitsAndScans) {
+    QTest::mouseClick(panel->disconnectButton(), Qt::LeftButton);
+    ASSERT_TRUE(panel->devices().empty());
+    ASSERT_EQ(devices->get(), nullptr);
+    clickConnectThenStartAndCheck();
+}
+
+// The set is open but idle: Connect's sensor start is still queued when Start arrives.
+TEST_F(DevicePanelConnectThenStart, WhileTheSensorsAreStartingStartWaitsAndScans) {
+    ASSERT_FALSE(panel->devices().empty());
+    ASSERT_FALSE(panel->isConnected());
+    clickConnectThenStartAndCheck();
+}
+
+// Stop while the start waits for the devices cancels it: no session, the panel is released.
+TEST_F(DevicePanelConnectThenStart, StopCancelsAStartWaitingForTheDevices) {
+    QTest::mouseClick(panel->disconnectButton(), Qt::LeftButton);
+    QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
+    window->controller()->start();
+    ASSERT_TRUE(window->controller()->waitingForDevices());  // the open runs on a worker
+    window->controller()->stop();
+    EXPECT_FALSE(window->controller()->waitingForDevices());
+    EXPECT_FALSE(window->controller()->hasSession());
+    EXPECT_FALSE(panel->sessionOwnsDevices());
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->devices().empty() && panel->sensorCount() == 1 &&
+                                             panel->sensorStatusLabel(0)->text().startsWith("running"); },
+                                kDeadlineMs));
+    EXPECT_FALSE(window->controller()->hasSession());
+    EXPECT_TRUE(panel->isConnected());
 }
 
 }  // namespace
