@@ -1,5 +1,8 @@
 list(APPEND QS_HARDWARE_SOURCES
   stagesim/SimFault.cpp
+  stagesim/StageSimDynamics.cpp
+  stagesim/StageSimRegisters.cpp
+  stagesim/StageSimServers.cpp
   stagesim/StageSimulator.cpp
   stagesim/TrapezoidMove.cpp
 )
