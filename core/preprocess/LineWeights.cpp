@@ -46,26 +46,16 @@ void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCou
             return dx * dx + dy * dy + dz * dz;
         };
         float dc = dist(c);
-        // One downhill step; at a local minimum it changes nothing, so the first steps are taken
-        // without testing for the minimum (the walk moves by 0, 1 or 2 points at random with the
-        // noise: a branch per step would be mispredicted about every other point). Returns
-        // whether it moved.
-        auto step = [&]() {
-            const float dl = dist(c > 0 ? c - 1 : 0), dr = dist(c + 1 < m ? c + 1 : c);
-            const float l = c > 0 ? dl : 3e38f, r = c + 1 < m ? dr : 3e38f;
-            // Integer flags and a min (the new distance is the smallest of the three whichever
-            // way it moves) keep GCC from turning the selects back into branches.
-            const std::size_t left = std::size_t(l < dc) & std::size_t(l <= r);
-            const std::size_t right = std::size_t(r < dc) & (left ^ 1u);
-            c = c + right - left;
-            dc = std::min(dc, std::min(l, r));
-            return (left | right) != 0;
-        };
-        constexpr int kFree = 2;
-        bool moved = true;
-        for (int s = 0; s < std::min(window, kFree); ++s) moved = step();
-        if (moved)
-            for (int s = kFree; s < window && step();) ++s;
+        // Branches, not selects: the walk usually moves by one point, which the predictor
+        // follows; a branch-free step puts the distance computations on the critical path from
+        // one point's answer to the next point's start (tried: 3x slower).
+        for (int step = 0; step < window; ++step) {
+            const float dl = c > 0 ? dist(c - 1) : 3e38f;
+            const float dr = c + 1 < m ? dist(c + 1) : 3e38f;
+            if (dl < dc && dl <= dr) { --c; dc = dl; }
+            else if (dr < dc) { ++c; dc = dr; }
+            else break;
+        }
         if (X[c] == kFarMm) continue;  // only empty cells within reach
         sx[i] += sign * (X[c] - px);
         sy[i] += sign * (Y[c] - py);
