@@ -142,14 +142,26 @@ void GapTracker::complete(QuadGrid& grid, std::int32_t root, ChangedRegion& chan
             ++areaSamples;
         }
     };
+    // Rim samples are visited in the same order as by calling addRim for the knots above and
+    // below every gap knot; only calls that would return at once (invalid or outside neighbour:
+    // most of them inside a large gap) are skipped by testing the validity bytes directly, so the
+    // sums are bit for bit those of the plain loop. O(knots of the gap), a byte test per knot.
+    static const std::uint8_t kNone[1] = {0};
     for (std::int32_t run = comp.firstRun; run >= 0; run = m_nodes[std::size_t(run)].nextRun) {
         const Node& nd = m_nodes[std::size_t(run)];
-        for (int cc = nd.c0; cc <= nd.c1; ++cc) grid.setGapId(nd.row, cc, g.id);
+        std::fill_n(grid.gapIds().data() + grid.index(nd.row, nd.c0), std::size_t(nd.c1 - nd.c0 + 1), g.id);
         addRim(nd.row, nd.c0 - 1);
         addRim(nd.row, nd.c1 + 1);
+        // Validity of the rows above and below (a row of zeros outside the grid, stride 0).
+        const bool hasUp = nd.row - 1 >= 0, hasDown = nd.row + 1 < rows;
+        const std::uint8_t* up = hasUp ? val.data() + grid.index(nd.row - 1, 0) : kNone;
+        const std::uint8_t* down = hasDown ? val.data() + grid.index(nd.row + 1, 0) : kNone;
+        const int upStride = hasUp ? 1 : 0, downStride = hasDown ? 1 : 0;
         for (int cc = nd.c0; cc <= nd.c1; ++cc) {
-            addRim(nd.row - 1, cc);
-            addRim(nd.row + 1, cc);
+            const std::uint8_t u = up[cc * upStride], dn = down[cc * downStride];
+            if ((u | dn) == 0) continue;
+            if (u) addRim(nd.row - 1, cc);
+            if (dn) addRim(nd.row + 1, cc);
         }
     }
     g.rimKnots = rim;

@@ -6,8 +6,10 @@
 #include "core/mesh/QuadMesher.h"
 #include "tests/unit/mesh/MeshTestScenes.h"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -334,4 +336,114 @@ TEST(PlantedHoles, HoleOnANoisySphereHasTheAreaOfItsCap) {
     EXPECT_NEAR(cap->areaMm2, capArea, tol) << "tolerance " << tol;
     EXPECT_NEAR(cap->centroidMm.x(), 0.0, 0.3);
     EXPECT_NEAR(cap->centroidMm.y(), 0.0, 0.3);
+}
+
+namespace {
+
+/// Reference gap statistics from a finished grid, independent of the tracker's run order: every
+/// valid 4-neighbour of every knot with this gap id is one rim sample (so a rim knot next to
+/// several gap knots counts once per adjacency, as documented in GapTracker). The tracker
+/// computes a gap when the row after its last one arrives, so the reference sees only the rows
+/// up to rowMax + 1 of the gap (a rim knot of that row has no forward row difference yet).
+struct RefGap {
+    std::size_t knots = 0, rim = 0;
+    int rowMin = 1 << 30, rowMax = -1;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+    double areaSum = 0.0;
+    std::size_t areaSamples = 0;
+};
+
+std::vector<RefGap> referenceGaps(const QuadGrid& g, std::size_t count) {
+    std::vector<RefGap> out(count);
+    for (int r = 0; r < g.rows(); ++r)
+        for (int c = 0; c < g.cols(); ++c)
+            if (const std::int32_t id = g.gapId(r, c); id >= 0) {
+                RefGap& ref = out[std::size_t(id)];
+                ++ref.knots;
+                ref.rowMin = std::min(ref.rowMin, r);
+                ref.rowMax = std::max(ref.rowMax, r);
+            }
+    int rowLimit = g.rows();
+    auto ok = [&](int r, int c) { return r < rowLimit && g.inside(r, c) && g.valid(r, c); };
+    auto p = [&](int r, int c) { return g.position(r, c).cast<double>(); };
+    for (int r = 0; r < g.rows(); ++r)
+        for (int c = 0; c < g.cols(); ++c) {
+            const std::int32_t id = g.gapId(r, c);
+            if (id < 0) continue;
+            RefGap& ref = out[std::size_t(id)];
+            rowLimit = ref.rowMax + 2;
+            const int nb[4][2] = {{r, c - 1}, {r, c + 1}, {r - 1, c}, {r + 1, c}};
+            for (const auto& n : nb) {
+                const int rr = n[0], cc = n[1];
+                if (!ok(rr, cc)) continue;
+                const Eigen::Vector3d q = p(rr, cc);
+                ref.sum += q;
+                ref.lo = ref.lo.cwiseMin(q);
+                ref.hi = ref.hi.cwiseMax(q);
+                ++ref.rim;
+                Eigen::Vector3d ec, er;
+                bool hasC = true, hasR = true;
+                if (ok(rr, cc + 1)) ec = p(rr, cc + 1) - q;
+                else if (ok(rr, cc - 1)) ec = q - p(rr, cc - 1);
+                else hasC = false;
+                if (ok(rr + 1, cc)) er = p(rr + 1, cc) - q;
+                else if (ok(rr - 1, cc)) er = q - p(rr - 1, cc);
+                else hasR = false;
+                if (hasC && hasR) {
+                    ref.areaSum += ec.cross(er).norm();
+                    ++ref.areaSamples;
+                }
+            }
+        }
+    return out;
+}
+
+}  // namespace
+
+TEST(StreamingGaps, GapStatisticsEqualAReferenceFromTheFinalGrid) {
+    // Free-form part with planted holes of several sizes and random dropouts: many gaps, large
+    // and small, completed while streaming. The tracker's statistics (summed in its run order)
+    // must equal the reference (row-major order): counts and boxes exactly, sums to 1e-9.
+    SimSensorParams s = downSensor(600);
+    s.noiseSigmaMm = 0.01;
+    s.dropoutProbability = 0.004;
+    SimScanParams p = alongY(300, 0.2, -30.0);
+    const SyntheticSurface part = SyntheticSurface::castingPart();
+    for (int i = 0; i < 8; ++i) {
+        PlantedHole h;
+        h.centerMm = {-40.0 + 11.0 * double(i), -26.0 + 7.0 * double(i), 0.0};
+        h.centerMm.z() = part.heightAt(h.centerMm.x(), h.centerMm.y());
+        h.radiusMm = 0.8 + 0.6 * double(i % 4);
+        p.holes.push_back(h);
+    }
+    const ScanPass pass = simulateScan(part, s, p);
+    MesherParams mp;
+    mp.reserveRows = p.lines;
+    QuadMesher m(mp, pass.sensor);
+    for (const auto& l : pass.lines) m.push(l);
+    m.finish();
+    const std::vector<Gap>& gaps = m.gaps();
+    ASSERT_GE(gaps.size(), 8u);
+    const std::vector<RefGap> ref = referenceGaps(m.grid(), gaps.size());
+    std::size_t large = 0;
+    for (std::size_t i = 0; i < gaps.size(); ++i) {
+        const Gap& g = gaps[i];
+        const RefGap& r = ref[i];
+        SCOPED_TRACE("gap " + std::to_string(i));
+        EXPECT_EQ(g.knots, r.knots);
+        EXPECT_EQ(g.rowMin, r.rowMin);
+        EXPECT_EQ(g.rowMax, r.rowMax);
+        EXPECT_EQ(g.rimKnots, r.rim);
+        ASSERT_GT(r.rim, 0u);
+        large += g.knots >= 100 ? 1 : 0;
+        EXPECT_EQ(g.bboxMinMm, r.lo);
+        EXPECT_EQ(g.bboxMaxMm, r.hi);
+        const Eigen::Vector3d c = r.sum / double(r.rim);
+        EXPECT_LE((g.centroidMm - c).norm(), 1e-9 * (1.0 + c.norm()));
+        ASSERT_GT(r.areaSamples, 0u);
+        const double area = double(r.knots) * r.areaSum / double(r.areaSamples);
+        EXPECT_NEAR(g.areaMm2, area, 1e-9 * area);
+    }
+    EXPECT_GE(large, 4u);  // the planted holes
 }
