@@ -203,6 +203,9 @@ void BM_ControlNet2000x1000(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_ControlNet2000x1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+// The same with the CPU time of the whole process: the deviation pass runs a second worker thread
+// on grids of more than 200 000 knots, whose time the main-thread CPU column above leaves out.
+BENCHMARK(BM_ControlNet2000x1000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(5);
 
 }  // namespace
 
