@@ -337,54 +337,82 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
         outP.resize(outBase + count);
         if (haveW) outW.resize(outBase + count);
     }
-    // u with a +inf sentinel at u[m], so that the weight walk below needs no bound test.
-    f.u.resize(m + 1);
-    f.u[m] = kInf;
-    // Samples are generated interval by interval of the table (the interval of sample k is the
-    // first one, from that of sample k - 1 on, whose end is not below the target, or the last):
-    // one unpredictable branch per interval instead of one per sample.
-    std::size_t k = 0, wi = 0;
-    for (std::size_t j = 0; j + 1 < T && k < count; ++j) {
-        const bool last = j + 2 >= T;
-        const std::size_t s = j / kSub;
-        const SpanPoly& q = f.polys[s];
+    // In passes over the samples, so that the three divisions per sample are independent of
+    // one another and of the table walk (the same expressions as one loop per sample, so the
+    // values are the same). Targets:
+    f.tgt.resize(count);
+    f.tk.resize(count);
+    f.jk.resize(count);
+    for (std::size_t k = 0; k < count; ++k) f.tgt[k] = c0 + total * double(k) / double(count - 1);
+    // The table interval of sample k: the first one from that of sample k - 1 on whose end is
+    // not below the target, or the last one.
+    {
+        std::size_t j = 0;
+        for (std::size_t k = 0; k < count; ++k) {
+            while (j + 2 < T && f.cum[j + 1] < f.tgt[k]) ++j;
+            f.jk[k] = j;
+        }
+    }
+    // Curve parameter within the span, t in [0, 1].
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t j = f.jk[k];
         const double ta = double(j % kSub) / kSub;
         const double den = f.cum[j + 1] - f.cum[j];
-        for (; k < count; ++k) {
-            const double target = c0 + total * double(k) / double(count - 1);
-            if (!last && f.cum[j + 1] < target) break;  // belongs to a later interval
-            const double a = den > 0 ? std::clamp((target - f.cum[j]) / den, 0.0, 1.0) : 0.0;
-            double t = ta + a / kSub;
-            if (angle && k > 0 && k + 1 < count && den > 0) {  // one Newton step on the angle
-                {
-                    const Vec3 r = q.at(t) - line.laserOrigin, dr = q.deriv(t);
-                    const double x = r.dot(dir), y = r.dot(side), dx = dr.dot(dir), dy = dr.dot(side);
-                    const double sg = neg ? -1.0 : 1.0;
-                    const double th = sg * std::atan2(y, x);
-                    const double dth = sg * (x * dy - y * dx) / (x * x + y * y);
-                    if (dth != 0) t -= (th - target) / dth;
-                }
-                t = std::clamp(t, ta, ta + 1.0 / kSub);
+        const double a = den > 0 ? std::clamp((f.tgt[k] - f.cum[j]) / den, 0.0, 1.0) : 0.0;
+        f.tk[k] = ta + a / kSub;
+    }
+    if (angle)
+        for (std::size_t k = 1; k + 1 < count; ++k) {  // one Newton step on the angle
+            const std::size_t j = f.jk[k];
+            if (!(f.cum[j + 1] - f.cum[j] > 0)) continue;
+            const SpanPoly& q = f.polys[j / kSub];
+            const double ta = double(j % kSub) / kSub;
+            double t = f.tk[k];
+            {
+                const Vec3 r = q.at(t) - line.laserOrigin, dr = q.deriv(t);
+                const double x = r.dot(dir), y = r.dot(side), dx = dr.dot(dir), dy = dr.dot(side);
+                const double sg = neg ? -1.0 : 1.0;
+                const double th = sg * std::atan2(y, x);
+                const double dth = sg * (x * dy - y * dx) / (x * x + y * y);
+                if (dth != 0) t -= (th - f.tgt[k]) / dth;
             }
-            const Vec3 c = k + 1 == count ? f.polys[S - 1].at(1.0) : q.at(t);
-            outP[cells ? cells[k] : outBase + k] = c;
-            if (haveW) {  // weight: linear in u between the input points
-                const double uk = k + 1 == count ? 1.0 : q.u0 + t * (q.u1 - q.u0);
-                // Advances by about one input point per sample: two steps without a branch (a
-                // step past the first u[wi] > uk does nothing), then the rare rest.
-                wi += std::size_t(f.u[wi] <= uk);
-                wi += std::size_t(f.u[wi] <= uk);
-                while (f.u[wi] <= uk) ++wi;
-                float wk;
-                if (wi == 0) wk = w[0];
-                else if (wi >= m) wk = w[m - 1];
-                else {
-                    const double b = (uk - f.u[wi - 1]) / std::max(1e-300, f.u[wi] - f.u[wi - 1]);
-                    wk = float((1 - b) * w[wi - 1] + b * w[wi]);
-                }
-                outW[cells ? cells[k] : outBase + k] = wk;
-            }
+            f.tk[k] = std::clamp(t, ta, ta + 1.0 / kSub);
         }
+    for (std::size_t k = 0; k < count; ++k) {
+        const SpanPoly& q = f.polys[f.jk[k] / kSub];
+        const Vec3 c = k + 1 == count ? f.polys[S - 1].at(1.0) : q.at(f.tk[k]);
+        outP[cells ? cells[k] : outBase + k] = c;
+    }
+    if (!haveW) return;
+    // Weights: linear in u between the input points. u gets a +inf sentinel at u[m], so that
+    // the walk needs no bound test; tgt is reused for the u of the samples.
+    f.u.resize(m + 1);
+    f.u[m] = kInf;
+    for (std::size_t k = 0; k < count; ++k) {
+        const SpanPoly& q = f.polys[f.jk[k] / kSub];
+        f.tgt[k] = k + 1 == count ? 1.0 : q.u0 + f.tk[k] * (q.u1 - q.u0);
+    }
+    std::size_t wi = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        const double uk = f.tgt[k];
+        // Advances by about one input point per sample: two steps without a branch (a step
+        // past the first u[wi] > uk does nothing), then the rare rest.
+        wi += std::size_t(f.u[wi] <= uk);
+        wi += std::size_t(f.u[wi] <= uk);
+        while (f.u[wi] <= uk) ++wi;
+        f.jk[k] = wi;
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t i = f.jk[k];
+        const double uk = f.tgt[k];
+        float wk;
+        if (i == 0) wk = w[0];
+        else if (i >= m) wk = w[m - 1];
+        else {
+            const double b = (uk - f.u[i - 1]) / std::max(1e-300, f.u[i] - f.u[i - 1]);
+            wk = float((1 - b) * w[i - 1] + b * w[i]);
+        }
+        outW[cells ? cells[k] : outBase + k] = wk;
     }
 }
 

@@ -68,7 +68,7 @@ struct ScanlinePreprocessor::Workspace {
     std::vector<Vec3> p, outP;
     std::vector<std::size_t> src, cells;
     std::vector<float> w, outW;
-    std::vector<double> spacing;
+    std::vector<double> spacing, seg2;
     std::vector<char> drop;
     std::vector<Run> runs;
     SmoothBuffers smooth;
@@ -120,20 +120,32 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     std::vector<Vec3>& p = ws.p;
     std::vector<std::size_t>& src = ws.src;
     std::vector<float>& w = ws.w;
-    p.clear();
-    src.clear();
-    w.clear();
+    // Written in place into buffers sized for every point (no push_back per point).
+    p.resize(line.points.size());
+    src.resize(line.points.size());
+    std::size_t kept = 0;
     for (std::size_t i = 0; i < line.points.size(); ++i) {
         const Eigen::Vector3f& q = line.points[i];
         if (std::isfinite(q.x()) && std::isfinite(q.y()) && std::isfinite(q.z())) {
-            p.push_back(q.cast<double>());
-            src.push_back(i);
+            p[kept] = q.cast<double>();
+            src[kept] = i;
+            ++kept;
         } else {
             res.removed.push_back({i, RemovalReason::NotFinite});
         }
     }
-    if (line.hasQuality())
-        for (std::size_t i : src) w.push_back(line.quality[i]);
+    p.resize(kept);
+    src.resize(kept);
+    w.resize(line.hasQuality() ? kept : 0);
+    for (std::size_t i = 0; i < w.size(); ++i) w[i] = line.quality[src[i]];
+    // Squared segment lengths |p[i+1] - p[i]|^2, shared by the median spacing, the spike test
+    // and the run split (each computed them itself before).
+    std::vector<double>& seg2 = ws.seg2;
+    auto segments = [&]() {
+        seg2.resize(p.size() > 0 ? p.size() - 1 : 0);
+        for (std::size_t i = 0; i < seg2.size(); ++i) seg2[i] = (p[i + 1] - p[i]).squaredNorm();
+    };
+    segments();
 
     double spacing = 0.0;
     if (p.size() >= 2) {
@@ -142,7 +154,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         constexpr std::size_t kMedianSamples = 512;
         const std::size_t segs = p.size() - 1, stride = (segs + kMedianSamples - 1) / kMedianSamples;
         ws.spacing.clear();
-        for (std::size_t i = 0; i < segs; i += stride) ws.spacing.push_back((p[i + 1] - p[i]).squaredNorm());
+        for (std::size_t i = 0; i < segs; i += stride) ws.spacing.push_back(seg2[i]);
         auto mid = ws.spacing.begin() + std::ptrdiff_t(ws.spacing.size() / 2);
         std::nth_element(ws.spacing.begin(), mid, ws.spacing.end());
         spacing = std::sqrt(*mid);
@@ -165,14 +177,17 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         ws.drop.assign(p.size(), 0);
         bool any = false;
         for (std::size_t i = 1; i + 1 < p.size(); ++i) {
-            const double dp = (p[i] - p[i - 1]).squaredNorm(), dn = (p[i] - p[i + 1]).squaredNorm();
+            const double dp = seg2[i - 1], dn = seg2[i];  // the same values: (-d)^2 = d^2
             if (dp > spike2 && dn > spike2 && (p[i + 1] - p[i - 1]).squaredNorm() < 0.25 * std::min(dp, dn)) {
                 ws.drop[i] = 1;
                 any = true;
             }
         }
-        if (any) keepOnly(ws.drop, RemovalReason::Spike);
-        splitRuns(p, gap, ws.runs);
+        if (any) {
+            keepOnly(ws.drop, RemovalReason::Spike);
+            segments();
+        }
+        splitRuns(seg2, p.size(), gap, ws.runs);
         ws.drop.assign(p.size(), 0);
         any = false;
         for (const auto& [b, e] : ws.runs)
@@ -180,11 +195,16 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
                 for (std::size_t i = b; i < e; ++i) ws.drop[i] = 1;
                 any = true;
             }
-        if (any) keepOnly(ws.drop, RemovalReason::Isolated);
+        if (any) {
+            keepOnly(ws.drop, RemovalReason::Isolated);
+            segments();
+            splitRuns(seg2, p.size(), gap, ws.runs);
+        }  // else the runs just found are those of p
         std::sort(res.removed.begin(), res.removed.end(),
                   [](const RemovedPoint& a, const RemovedPoint& b) { return a.index < b.index; });
+    } else {
+        splitRuns(seg2, p.size(), gap, ws.runs);
     }
-    splitRuns(p, gap, ws.runs);
     const std::vector<Run>& runs = ws.runs;
 
     if (params.weights.enabled) computeWeights(line, p, src, runs, params.weights, prev, next, w, ws.weights);
