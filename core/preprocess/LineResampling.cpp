@@ -395,10 +395,8 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     std::size_t wi = 0;
     for (std::size_t k = 0; k < count; ++k) {
         const double uk = f.tgt[k];
-        // Advances by about one input point per sample: two steps without a branch (a step
-        // past the first u[wi] > uk does nothing), then the rare rest.
-        wi += std::size_t(f.u[wi] <= uk);
-        wi += std::size_t(f.u[wi] <= uk);
+        // A branch per step, not a branch-free step: that would chain each sample's start to
+        // the previous sample's loads and compares (measured slower, as in the neighbour walk).
         while (f.u[wi] <= uk) ++wi;
         f.jk[k] = wi;
     }
