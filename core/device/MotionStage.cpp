@@ -2,6 +2,7 @@
 
 #include "core/device/StageError.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -102,6 +103,53 @@ void MotionStage::moveAbsolute(const std::vector<AxisTarget>& targets, const Mov
 
 void MotionStage::moveRelative(const std::vector<AxisTarget>& deltas, const MoveParams& params) {
     executeMoves(plan(deltas, params, true));
+}
+
+void MotionStage::jogVelocity(const std::string& axis, double signedVelocity) {
+    const std::size_t i = axisIndex(axis);
+    const StageAxisConfig& a = m_axes[i];
+    if (!std::isfinite(signedVelocity) || signedVelocity == 0.0)
+        throw InvalidArgument("motion stage: axis " + a.name + ": jog velocity must be a finite non-zero number, got " +
+                              fmt(signedVelocity));
+    const double speed = std::fabs(signedVelocity);
+    if (speed > a.maxSpeed)
+        throw SoftLimitError(a.name, "axis " + a.name + ": jog speed " + fmt(speed) + " " + unit(a) + "/s exceeds maxSpeed " +
+                                         fmt(a.maxSpeed));
+    if (!jogCapability().velocityMode) {
+        // Fallback: a move to the soft limit in the direction of travel (stopJog stops it).
+        const double limit = signedVelocity > 0.0 ? a.softMax : a.softMin;
+        if (a.wrap || !std::isfinite(limit))
+            throw InvalidArgument("motion stage: axis " + a.name + " has no finite soft limit towards " +
+                                  (signedVelocity > 0.0 ? "+" : "-") +
+                                  "; without a velocity mode (profile jog block) a jog moves to the soft limit");
+        MoveParams p;
+        p.speed = speed;
+        moveAbsolute({{a.name, limit}}, p);
+        return;
+    }
+    // 32-bit drive registers: infinite limits (and wrapping axes) become the register range.
+    auto limitSteps = [&](double units, bool upper) -> std::int64_t {
+        constexpr double kMax = 2147483647.0, kMin = -2147483648.0;
+        if (a.wrap || !std::isfinite(units)) return std::int64_t(upper ? kMax : kMin);
+        return std::int64_t(std::llround(std::clamp(units * a.stepsPerUnit, kMin, kMax)));
+    };
+    AxisJogCommand c;
+    c.axis = i;
+    c.velocityStepsPerS = signedVelocity * a.stepsPerUnit;
+    c.accelStepsPerS2 = a.defaultAccel * a.stepsPerUnit;
+    c.decelStepsPerS2 = c.accelStepsPerS2;
+    c.limitMinSteps = limitSteps(a.softMin, false);
+    c.limitMaxSteps = limitSteps(a.softMax, true);
+    executeJog(c);
+}
+
+void MotionStage::stopJog(const std::string& axis) {
+    (void)axisIndex(axis);  // refuses unknown names
+    stop();
+}
+
+void MotionStage::executeJog(const AxisJogCommand& jog) {
+    throw DeviceError("motion stage: axis " + m_axes.at(jog.axis).name + ": this stage has no velocity jog");
 }
 
 }  // namespace qs

@@ -56,6 +56,28 @@ struct AxisMoveCommand {
     RotaryDirection direction = RotaryDirection::Shortest;
 };
 
+/// How MotionStage::jogVelocity moves an axis on a given stage (capability flag).
+struct JogCapability {
+    /// true: the drive's velocity mode: it ramps to the jog speed, stops decelerating at the soft
+    /// limit, on stopJog() or when the caller stops keeping the jog alive. false: the fallback, a
+    /// move to the soft limit at the jog speed (stopJog() is then a stop() of all axes).
+    bool velocityMode = false;
+    /// Velocity mode: the drive stops a jog that was not re-sent (jogVelocity again) within this
+    /// time, s; callers re-send at a fraction of it. A frozen caller thus never leaves an axis
+    /// running. 0 for the fallback.
+    double keepAliveTimeoutS = 0.0;
+};
+
+/// A checked velocity jog for one axis, as handed to the driver.
+struct AxisJogCommand {
+    std::size_t axis = 0;               ///< index into axes()
+    double velocityStepsPerS = 0.0;     ///< signed: the direction of travel
+    double accelStepsPerS2 = 0.0;       ///< ramp up (axis defaultAccel)
+    double decelStepsPerS2 = 0.0;       ///< ramp down at a stop, a soft limit or a keep-alive timeout
+    std::int64_t limitMinSteps = 0;     ///< soft limits in steps; infinite limits (and wrapping
+    std::int64_t limitMaxSteps = 0;     ///< axes) give the 32-bit range
+};
+
 class MotionStage {
 public:
     using PositionCallback = std::function<void(const StagePositionSample&)>;
@@ -73,6 +95,21 @@ public:
     void moveAbsolute(const std::vector<AxisTarget>& targets, const MoveParams& params = {});
     /// Relative move by the given displacements (see the file comment for the reference).
     void moveRelative(const std::vector<AxisTarget>& deltas, const MoveParams& params = {});
+
+    /// Continuous jog of `axis` at `signedVelocity` (axis units / s, the sign gives the direction)
+    /// until stopJog() / stop(), the soft limit (a decelerating stop that ends on it) or, in
+    /// velocity mode, a keep-alive timeout: call it again with the same velocity at least every
+    /// jogCapability().keepAliveTimeoutS / 3 while the jog should go on (a changed velocity ramps
+    /// to the new one). Without velocity mode it is a move to the soft limit in that direction at
+    /// |signedVelocity|. Throws SoftLimitError when |signedVelocity| exceeds maxSpeed,
+    /// InvalidArgument when it is 0 or not finite, or (fallback only) when the axis has no finite
+    /// soft limit in that direction.
+    void jogVelocity(const std::string& axis, double signedVelocity);
+    /// Decelerating stop of a jog of `axis` (default: stop() of all axes; drivers may stop only
+    /// that axis).
+    virtual void stopJog(const std::string& axis);
+    /// Whether jogVelocity is a real velocity mode on this stage, and its keep-alive timeout.
+    virtual JogCapability jogCapability() const { return {}; }
 
     /// Starts homing of the named axes (all when empty). Returns when the drives accepted it.
     virtual void home(const std::vector<std::string>& axes = {}) = 0;
@@ -110,6 +147,9 @@ protected:
     explicit MotionStage(std::vector<StageAxisConfig> axes);
     /// Sends checked moves. Called from the caller's thread after all checks passed.
     virtual void executeMoves(const std::vector<AxisMoveCommand>& moves) = 0;
+    /// Sends a checked velocity jog (only called when jogCapability().velocityMode). The default
+    /// throws qs::DeviceError: drivers with a velocity mode override it.
+    virtual void executeJog(const AxisJogCommand& jog);
     /// Resolves names (empty = all) to indices, refusing unknown names.
     std::vector<std::size_t> resolveAxes(const std::vector<std::string>& names) const;
 

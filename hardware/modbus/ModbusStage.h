@@ -15,6 +15,12 @@
 /// the device is never sent again: the stage reconnects, re-reads the state and either
 /// recognises the move as executed (profiles with lastMoveId) or throws MoveOutcomeUnknownError.
 /// Modbus exception answers are not retried (the device refused the request).
+///
+/// Jog: with a profile jog block, jogVelocity writes the block (velocity, ramps, soft limits in
+/// steps, a fresh jogId) in one request, each call again: the re-sent block is the keep-alive the
+/// drive needs within JogBlock::keepAliveTimeoutS. The driver never re-sends on its own, so a
+/// caller that stops calling (a frozen GUI) lets the drive stop the axis. stopJog pulses the
+/// stop bit of that axis only (with or without a jog block).
 
 #include "core/device/MotionStage.h"
 #include "hardware/modbus/ModbusLink.h"
@@ -74,6 +80,8 @@ public:
     void setPositionCallback(PositionCallback callback) override;
     std::vector<std::string> outputNames() const override;
     void setOutput(const std::string& name, bool on) override;
+    void stopJog(const std::string& axis) override;
+    JogCapability jogCapability() const override;
 
     /// Waits for the first successful poll; false when the deadline passes first.
     bool waitConnected(std::chrono::steady_clock::time_point deadline) const;
@@ -82,6 +90,7 @@ public:
 
 protected:
     void executeMoves(const std::vector<AxisMoveCommand>& moves) override;
+    void executeJog(const AxisJogCommand& jog) override;
 
 private:
     struct Impl;

@@ -2,7 +2,8 @@
 /// \file ModbusStageImpl.h
 /// Private to hardware/modbus: the state of a ModbusStage and its device-thread machinery, shared
 /// by ModbusStage.cpp (public calls, commands), ModbusStageThread.cpp (command queue, retries,
-/// reconnects), ModbusStagePoll.cpp (polling, status, position stream) and ModbusStageJog.cpp.
+/// reconnects), ModbusStagePoll.cpp (polling, status, position stream) and ModbusStageJog.cpp
+/// (velocity jog).
 
 #include "core/common/Error.h"
 #include "core/device/StageError.h"
@@ -78,6 +79,7 @@ struct ModbusStage::Impl {
     bool needResync = true;
     bool everConnected = false;
     std::uint16_t nextMoveId = 1;
+    std::uint16_t nextJogId = 1;
 
     StagePositionQueue stream;
     std::mutex cbMutex;

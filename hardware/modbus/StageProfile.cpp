@@ -99,6 +99,43 @@ private:
     std::string m_source;
 };
 
+JogBlock parseJogBlock(const Reader& rd, const Json& jb) {
+    const std::string path = "jogBlock";
+    rd.onlyKeys(jb, path, {"address", "axisStride", "length", "keepAliveTimeoutMs", "fields"});
+    JogBlock b;
+    b.address = int(rd.integer(rd.need(jb, path, "address"), path + ".address", 0, 65535));
+    if (const Json* s = rd.opt(jb, "axisStride")) b.axisStride = int(rd.integer(*s, path + ".axisStride", 0, 4096));
+    b.length = int(rd.integer(rd.need(jb, path, "length"), path + ".length", 1, 123));
+    const std::int64_t ms = rd.integer(rd.need(jb, path, "keepAliveTimeoutMs"), path + ".keepAliveTimeoutMs", 20, 10000);
+    b.keepAliveTimeoutS = double(ms) / 1000.0;
+    const Json& fields = rd.need(jb, path, "fields");
+    if (!fields.isObject()) rd.fail(path + ".fields", "expected an object");
+    static const std::vector<std::string> required{"velocity", "accel", "decel", "limitMin", "limitMax", "jogId"};
+    std::vector<std::pair<std::string, MoveBlockField>> ordered;
+    for (const auto& kv : fields.asObject()) {
+        const std::string fp = path + ".fields." + kv.first;
+        if (std::find(required.begin(), required.end(), kv.first) == required.end()) rd.fail(fp, "unknown jog block field");
+        rd.onlyKeys(kv.second, fp, {"offset", "words", "scale"});
+        MoveBlockField f;
+        f.offset = int(rd.integer(rd.need(kv.second, fp, "offset"), fp + ".offset", 0, 122));
+        if (const Json* w = rd.opt(kv.second, "words")) f.words = int(rd.integer(*w, fp + ".words", 1, 2));
+        if (const Json* sc = rd.opt(kv.second, "scale")) {
+            f.scale = rd.number(*sc, fp + ".scale");
+            if (!(f.scale > 0.0)) rd.fail(fp + ".scale", "must be > 0");
+        }
+        if (f.offset + f.words > b.length)
+            rd.fail(fp + ".offset", "field lies outside the block of length " + std::to_string(b.length));
+        for (const auto& other : ordered)
+            if (f.offset < other.second.offset + other.second.words && other.second.offset < f.offset + f.words)
+                rd.fail(fp + ".offset", "field overlaps \"" + other.first + "\"");
+        ordered.emplace_back(kv.first, f);
+        b.fields[kv.first] = f;
+    }
+    for (const auto& name : required)
+        if (!b.fields.count(name)) rd.fail(path + ".fields." + name, "missing required field");
+    return b;
+}
+
 std::string hex4(int v) {
     char buf[16];
     std::snprintf(buf, sizeof buf, "0x%04X", unsigned(v));
@@ -124,6 +161,7 @@ int StageProfile::registerSpan(int channels) const {
     upd(flags);
     upd(alarmCode);
     if (lastMoveId) upd(*lastMoveId);
+    if (jog) hi = std::max(hi, jog->addressFor(c) + jog->length);
     return hi;
 }
 
@@ -132,7 +170,7 @@ StageProfile parseStageProfile(const Json& j, const std::string& source) {
     StageProfile p;
     p.source = source;
     rd.onlyKeys(j, "", {"name", "description", "verification", "wordOrder", "moveBlock", "moveTypes", "command",
-                        "status", "poll", "outputs", "alarms", "simulator"});
+                        "status", "poll", "outputs", "alarms", "simulator", "jogBlock"});
     p.name = rd.string(rd.need(j, "", "name"), "name");
     if (const Json* d = rd.opt(j, "description")) p.description = rd.string(*d, "description");
 
@@ -249,6 +287,10 @@ StageProfile parseStageProfile(const Json& j, const std::string& source) {
                                 {"status.flags", p.flags.address, p.flags.address + p.flags.words},
                                 {"status.alarmCode", p.alarmCode.address, p.alarmCode.address + p.alarmCode.words}};
         if (p.lastMoveId) spans.push_back({"status.lastMoveId", p.lastMoveId->address, p.lastMoveId->address + p.lastMoveId->words});
+        if (const Json* jb = rd.opt(j, "jogBlock")) {
+            p.jog = parseJogBlock(rd, *jb);
+            spans.push_back({"jogBlock", p.jog->address, p.jog->address + p.jog->length});
+        }
         for (std::size_t a = 0; a < spans.size(); ++a)
             for (std::size_t b = 0; b < a; ++b)
                 if (spans[a].lo < spans[b].hi && spans[b].lo < spans[a].hi)

@@ -53,6 +53,22 @@ struct ProfileOutput {
     int axis = 0;      ///< index of the configured axis whose slave (and channel) carries it
 };
 
+/// Optional velocity (jog) mode of a drive: one block per axis, written in one request. A write
+/// that covers `jogId` with a non-zero value starts a jog or, re-sent, keeps it alive (a changed
+/// velocity ramps to the new one); the drive stops the jog decelerating when no such write came
+/// for keepAliveTimeoutS, at the limits (limitMin / limitMax, steps) and on the stop bit of the
+/// command register. Fields: velocity (signed steps/s * scale), accel, decel (steps/s^2 * scale),
+/// limitMin, limitMax (signed steps), jogId.
+struct JogBlock {
+    int address = 0;         ///< of channel 0
+    int axisStride = 0;
+    int length = 0;
+    double keepAliveTimeoutS = 0.3;
+    std::map<std::string, MoveBlockField> fields;
+    int addressFor(int channel) const { return address + axisStride * channel; }
+    const MoveBlockField& field(const std::string& name) const { return fields.at(name); }
+};
+
 struct StageProfile {
     std::string name;
     std::string description;
@@ -76,6 +92,10 @@ struct StageProfile {
     ProfileBitRegister flags;           ///< moving, inPosition, homed, ready, alarm, limitPlus, limitMinus
     ProfileRegister alarmCode;
     std::optional<ProfileRegister> lastMoveId;   ///< id of the last started move (optional)
+
+    /// Velocity jog block ("jogBlock"); without it MotionStage::jogVelocity falls back to a move
+    /// to the soft limit (JogCapability::velocityMode false).
+    std::optional<JogBlock> jog;
 
     int pollMergeGap = 8;   ///< registers of one slave closer than this are read in one request
 

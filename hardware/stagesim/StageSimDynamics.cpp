@@ -9,6 +9,7 @@ using Clock = StageSimulator::Clock;
 using namespace simdetail;
 
 void StageSimulator::Impl::update(AxisState& a, Clock::time_point now) {
+    if (a.jogging) jogWatchdog(a, now);
     if (!a.move || a.stalled) return;
     const double t = secondsSince(a.t0, now);
     const double tEvent = std::min({a.tStall, a.tAlarm, a.tLimit});
@@ -27,11 +28,13 @@ void StageSimulator::Impl::update(AxisState& a, Clock::time_point now) {
         }
         a.move.reset();
         a.homing = false;
+        a.jogging = false;
         return;
     }
     if (t >= a.move->duration()) {
         a.pos = a.move->target;
         a.move.reset();
+        a.jogging = false;  // a jog ends here at its limit
         if (a.homing) {
             a.homed = true;
             a.homing = false;
@@ -48,21 +51,10 @@ void StageSimulator::Impl::startMove(AxisState& a, double target, double v, doub
     a.move = TrapezoidMove::plan(a.pos, target, v, acc, dec);
     a.t0 = now;
     a.homing = homing;
+    a.jogging = false;
     a.tStall = a.tAlarm = a.tLimit = kInf;
     const double dur = a.move->duration();
-    if (a.cfg.wrapSteps <= 0) {
-        const double lim = target > a.pos ? a.cfg.maxSteps : a.cfg.minSteps;
-        if ((target > a.pos && target > lim) || (target < a.pos && target < lim)) {
-            double lo = 0.0, hi = dur;
-            for (int k = 0; k < 80; ++k) {
-                const double mid = 0.5 * (lo + hi);
-                const double p = a.move->positionAt(mid);
-                ((target > a.pos) ? (p >= lim) : (p <= lim)) ? hi = mid : lo = mid;
-            }
-            a.tLimit = hi;
-            a.limitPos = lim;
-        }
-    }
+    planLimitSwitch(a, target);
     if (!homing) {
         if (a.stallFault) {
             a.tStall = a.stallFault->atFraction * dur;
@@ -78,8 +70,24 @@ void StageSimulator::Impl::startMove(AxisState& a, double target, double v, doub
     }
 }
 
+void StageSimulator::Impl::planLimitSwitch(AxisState& a, double target) {
+    if (a.cfg.wrapSteps > 0) return;
+    const double lim = target > a.pos ? a.cfg.maxSteps : a.cfg.minSteps;
+    if ((target > a.pos && target > lim) || (target < a.pos && target < lim)) {
+        double lo = 0.0, hi = a.move->duration();
+        for (int k = 0; k < 80; ++k) {
+            const double mid = 0.5 * (lo + hi);
+            const double p = a.move->positionAt(mid);
+            ((target > a.pos) ? (p >= lim) : (p <= lim)) ? hi = mid : lo = mid;
+        }
+        a.tLimit = hi;
+        a.limitPos = lim;
+    }
+}
+
 void StageSimulator::Impl::halt(AxisState& a, bool immediate, Clock::time_point now, std::uint64_t req) {
     update(a, now);
+    a.jogging = false;
     if (!a.move) return;
     const double p = current(a, now);
     if (immediate || a.stalled) {

@@ -54,6 +54,15 @@ void StageSimulator::Impl::react(int slave, int addr, int count, Clock::time_poi
                 startFromBlock(a, m, block, now, req);
             }
         }
+        // Jog block: a write covering jogId with a non-zero value starts or keeps alive a jog.
+        if (profile.jog) {
+            const JogBlock& jb = *profile.jog;
+            const int jBlock = jb.addressFor(ch);
+            const int idAddr = jBlock + jb.field("jogId").offset;
+            if (addr <= idAddr && idAddr < end && jBlock + jb.length <= m->nb_registers &&
+                fieldValue(m, jBlock, jb.field("jogId"), false) != 0)
+                jogFromBlock(a, m, jBlock, now);
+        }
         // Command register: act on rising edges.
         const int cAddr = profile.command.addressFor(ch);
         if (cAddr < end && addr < cAddr + profile.command.words) {

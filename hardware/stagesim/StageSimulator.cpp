@@ -194,6 +194,33 @@ std::optional<std::uint64_t> StageSimulator::lastHaltRequest(const std::string& 
     std::lock_guard<std::mutex> lock(m_impl->mutex);
     return m_impl->axis(axis).haltRequest;
 }
+double StageSimulator::velocityStepsPerS(const std::string& axis) const {
+    std::lock_guard<std::mutex> lock(m_impl->mutex);
+    AxisState& a = m_impl->axis(axis);
+    const auto now = Clock::now();
+    m_impl->update(a, now);
+    if (!a.move || a.stalled) return 0.0;
+    return a.move->velocityAt(simdetail::secondsSince(a.t0, now));
+}
+bool StageSimulator::jogging(const std::string& axis) const {
+    std::lock_guard<std::mutex> lock(m_impl->mutex);
+    AxisState& a = m_impl->axis(axis);
+    m_impl->update(a, Clock::now());
+    return a.jogging;
+}
+StageSimulator::JogCounters StageSimulator::jogCounters(const std::string& axis) const {
+    std::lock_guard<std::mutex> lock(m_impl->mutex);
+    AxisState& a = m_impl->axis(axis);
+    m_impl->update(a, Clock::now());
+    return {a.jogs, a.jogKeepAlives, a.jogTimeouts};
+}
+std::optional<StageSimulator::MoveRecord> StageSimulator::currentMotion(const std::string& axis) const {
+    std::lock_guard<std::mutex> lock(m_impl->mutex);
+    AxisState& a = m_impl->axis(axis);
+    m_impl->update(a, Clock::now());
+    if (!a.move) return std::nullopt;
+    return MoveRecord{a.t0, *a.move, 0};
+}
 bool StageSimulator::output(const std::string& name) const {
     const Impl& m = *m_impl;
     auto it = m.profile.outputs.find(name);

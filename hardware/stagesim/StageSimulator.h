@@ -5,7 +5,9 @@
 /// answering every slave id of its axes as a multi-drop line would). It implements a device
 /// profile (StageProfile): move blocks start trapezoidal moves in real time (steady clock),
 /// command bits stop, halt, home and reset alarms, limit switches end a move with the profile's
-/// overtravel alarm, and faults (SimFault) can be injected per run or at any time.
+/// overtravel alarm, and faults (SimFault) can be injected per run or at any time. Profiles with
+/// a jog block get a velocity mode: ramps, a decelerating stop at the commanded limits or on the
+/// stop bit, and a keep-alive watchdog that stops a jog the master did not re-send in time.
 ///
 /// Observation functions are for tests and are thread safe. Simulation is lazy: the state of an
 /// axis is evaluated analytically whenever a request or an observer looks at it.
@@ -79,6 +81,19 @@ public:
     std::optional<MoveRecord> lastMove(const std::string& axis) const;
     /// Request index of the last immediate halt (emergency stop) of the axis.
     std::optional<std::uint64_t> lastHaltRequest(const std::string& axis) const;
+    /// Signed velocity of the axis now, steps/s (0 at rest).
+    double velocityStepsPerS(const std::string& axis) const;
+    /// Whether the axis runs a velocity jog (false once it stops, times out or reaches a limit).
+    bool jogging(const std::string& axis) const;
+    struct JogCounters {
+        std::uint64_t jogs = 0;        ///< jogs started (and re-started after a reversal or a timeout)
+        std::uint64_t keepAlives = 0;  ///< re-sends of the running jog
+        std::uint64_t timeouts = 0;    ///< jogs the keep-alive watchdog stopped
+    };
+    JogCounters jogCounters(const std::string& axis) const;
+    /// The motion the axis follows now (a move, a jog or a stop ramp) and when it began; nullopt
+    /// at rest.
+    std::optional<MoveRecord> currentMotion(const std::string& axis) const;
     /// State of a profile output (coil or command bit).
     bool output(const std::string& name) const;
     const StageProfile& profile() const;

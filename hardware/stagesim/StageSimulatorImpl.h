@@ -56,6 +56,12 @@ struct AxisState {
     std::uint32_t prevCommand = 0;
     std::int64_t lastMoveId = 0;
     std::optional<SimFault> stallFault, alarmFault;
+    // Velocity jog (profile jog block): the current move is a jog towards jogTarget while jogging.
+    bool jogging = false;
+    double jogVelocity = 0.0;                       ///< signed steps/s as commanded
+    std::int64_t jogLimitMin = 0, jogLimitMax = 0;  ///< steps
+    std::chrono::steady_clock::time_point jogDeadline{};  ///< keep-alive runs out here
+    std::uint64_t jogs = 0, jogKeepAlives = 0, jogTimeouts = 0;
 };
 
 struct ArmedFault {
@@ -119,6 +125,13 @@ struct StageSimulator::Impl {
                    std::uint64_t req, bool homing);
 
     void halt(AxisState& a, bool immediate, Clock::time_point now, std::uint64_t req);
+    /// Starts a velocity jog towards the limit in the direction of `v` (signed steps/s), or keeps
+    /// the running one alive (same velocity and limits). A reversal first stops decelerating.
+    void startJog(AxisState& a, double v, double acc, double dec, std::int64_t lo, std::int64_t hi, Clock::time_point now);
+    /// Keep-alive watchdog: a jog not re-sent before its deadline stops decelerating from there.
+    void jogWatchdog(AxisState& a, Clock::time_point now);
+    /// Limit switch crossing of the current move (startMove and startJog).
+    void planLimitSwitch(AxisState& a, double target);
 
     // ------------------------------------------------------------ registers (mutex held)
     void put(modbus_mapping_t* m, const ProfileRegister& r, int channel, std::int64_t v) {
@@ -135,6 +148,8 @@ struct StageSimulator::Impl {
 
     void react(int slave, int addr, int count, Clock::time_point now, std::uint64_t req);
 
+    /// A jog block write with a non-zero jogId (StageSimJog.cpp).
+    void jogFromBlock(AxisState& a, modbus_mapping_t* m, int block, Clock::time_point now);
     void startFromBlock(AxisState& a, modbus_mapping_t* m, int block, Clock::time_point now, std::uint64_t req);
 
     // ------------------------------------------------------------ requests

@@ -5,4 +5,5 @@ qs_add_test(test_stage
     ModbusStageTest.cpp
     StageFaultTest.cpp
     StageRtuTest.cpp
+    StageJogTest.cpp
   LIBS qs_hardware qs_core util)

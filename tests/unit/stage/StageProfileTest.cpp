@@ -77,7 +77,34 @@ TEST(StageProfile, GenericProfileUsesChannelsAndMoveIds) {
     EXPECT_EQ(p.moveBlockAddress + p.moveBlockStride * 1, 0x0110);
     EXPECT_TRUE(p.commandSelfClearing);
     EXPECT_EQ(defaultBinding(p, 2), (std::pair<int, int>{1, 2}));
-    EXPECT_EQ(p.registerSpan(3), 0x0203);
+    // The jog block of channel 2 (0x0320, 11 registers) is the highest register block.
+    EXPECT_EQ(p.registerSpan(3), 0x0320 + 11);
+    ASSERT_TRUE(p.jog);
+    EXPECT_EQ(p.jog->addressFor(1), 0x0310);
+    EXPECT_DOUBLE_EQ(p.jog->keepAliveTimeoutS, 0.3);
+    EXPECT_EQ(p.jog->field("velocity").words, 2);
+    EXPECT_EQ(p.jog->field("jogId").offset, 10);
+    EXPECT_FALSE(loadStageProfile(test::profilePath("az")).jog);  // the AZ map: fallback jog
+}
+
+TEST(StageProfile, InconsistentJogBlocksAreRefusedWithReason) {
+    auto jog = [](Json& j) -> Json& { return member(j, "jogBlock"); };
+    auto fields = [&](Json& j) -> Json& { return member(jog(j), "fields"); };
+    std::string e = errorAfterEdit("jog_noid", [&](Json& j) {
+        Json f = Json::object();
+        for (auto& kv : fields(j).asObject())
+            if (kv.first != "jogId") f.set(kv.first, kv.second);
+        jog(j).set("fields", f);
+    });
+    EXPECT_NE(e.find("jogBlock.fields.jogId"), std::string::npos) << e;
+    EXPECT_NE(e.find("missing required field"), std::string::npos) << e;
+    e = errorAfterEdit("jog_overlap", [&](Json& j) { member(member(fields(j), "limitMax"), "offset") = Json(7.0); });
+    EXPECT_NE(e.find("jogBlock.fields.limitMax.offset"), std::string::npos) << e;
+    EXPECT_NE(e.find("overlaps"), std::string::npos) << e;
+    e = errorAfterEdit("jog_keepalive", [&](Json& j) { member(jog(j), "keepAliveTimeoutMs") = Json(5.0); });
+    EXPECT_NE(e.find("jogBlock.keepAliveTimeoutMs"), std::string::npos) << e;
+    e = errorAfterEdit("jog_clash", [&](Json& j) { member(jog(j), "address") = Json(std::string("0x0200")); });
+    EXPECT_NE(e.find("overlap"), std::string::npos) << e;
 }
 
 TEST(StageProfile, WordOrderRoundTrips) {
