@@ -4,6 +4,7 @@
 //                          steps: 0 weights, 1 outliers, 2 smoothing, 3 resampling, 4 all
 //   BM_Chain2048_FreeFunction  the same through preprocessScanline (allocating per call)
 //   BM_Pass2M              a 1024-line x 2048-point pass through preprocessPass (all steps)
+//   BM_PassAB/<v>          the same A/B for the 2 M-point pass
 //   BM_ChainAB/<steps>/<v> same-process A/B: v = 0 the reference code before round 3
 //                          (tests/unit/preprocess/ReferencePreprocess.cpp), v = 1 the current
 //                          code; run with --benchmark_enable_random_interleaving=true
@@ -12,6 +13,9 @@
 #include "tests/unit/preprocess/ReferencePreprocess.h"
 
 #include <benchmark/benchmark.h>
+
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -101,6 +105,36 @@ void BM_Pass2M(benchmark::State& state) {
     state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(src.pointCount()));
 }
 BENCHMARK(BM_Pass2M)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// Same-process A/B of the 2 M-point pass: v = 0 the reference code line by line (neighbours and
+/// the copy of every result line as in preprocessPass), v = 1 preprocessPass.
+void BM_PassAB(benchmark::State& state) {
+    const qs::ScanPass src = makePass(1024);
+    const qs::PreprocessParams p = params(4);
+    const bool current = state.range(0) != 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        qs::ScanPass pass = src;
+        state.ResumeTiming();
+        if (current) {
+            const qs::PassPreprocessResult r = qs::preprocessPass(pass, p);
+            benchmark::DoNotOptimize(r.outputPoints);
+        } else {
+            qs::ref::ReferencePreprocessor pre(p);
+            std::vector<qs::Scanline> out;
+            out.reserve(pass.lines.size());
+            const std::size_t n = pass.lines.size();
+            for (std::size_t i = 0; i < n; ++i)
+                out.push_back(pre.process(pass.lines[i], i > 0 ? &pass.lines[i - 1] : nullptr,
+                                          i + 1 < n ? &pass.lines[i + 1] : nullptr, false)
+                                  .line);
+            pass.lines = std::move(out);
+            benchmark::DoNotOptimize(pass.lines.data());
+        }
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(src.pointCount()));
+}
+BENCHMARK(BM_PassAB)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 
