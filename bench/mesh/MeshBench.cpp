@@ -10,7 +10,9 @@
 //   BM_StreamingPush2048    one 2048-point scanline push incl. the gap update and report, over a
 //                           2400-line stream with gaps; p50/p99/p99.9 wall and thread CPU, in us,
 //                           and what the pushes do (page faults, allocations, gap completions)
-//   BM_StreamingPush2048NoPretouch  the same with rows reserved but not pre-touched (session)
+//   BM_StreamingPush2048NoPretouch  the same with rows reserved but not pre-touched, fresh pages
+//                           for each stream (what core/session does): first-touch faults
+//   BM_StreamingPush2048ReusedGrid  reserved, not pre-touched, into the previous stream's grid
 //   BM_GridMemory           grid bytes per knot
 //   BM_OrganizedMeshPass    organized 2000 x 1000 cloud mapped directly + quad faces
 //   BM_PclOrganizedFastMesh pcl::OrganizedFastMesh QUAD_MESH on the same cloud (if PCL found)
@@ -24,7 +26,11 @@
 #include <benchmark/benchmark.h>
 
 #include <malloc.h>
+#include <linux/perf_event.h>
+#include <sys/ioctl.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 #include <time.h>
 
 #include <algorithm>
@@ -156,6 +162,7 @@ struct PushSample {
     double wallUs, cpuUs;
     long faults;           ///< minor + major page faults during the push (getrusage)
     std::uint64_t allocs;  ///< operator new calls during the push
+    double instructions;   ///< user-space instructions of the push (-1: no perf events)
     int row, gapsCompleted;
 };
 
@@ -170,6 +177,34 @@ long pageFaults() {
     getrusage(RUSAGE_SELF, &ru);
     return ru.ru_minflt + ru.ru_majflt;
 }
+
+/// User-space instructions retired by this thread (perf_event_open; load-independent, unlike
+/// time). Unavailable (read() = -1) when perf events are not permitted.
+class InstructionCounter {
+public:
+    InstructionCounter() {
+        perf_event_attr attr{};
+        attr.type = PERF_TYPE_HARDWARE;
+        attr.size = sizeof(attr);
+        attr.config = PERF_COUNT_HW_INSTRUCTIONS;
+        attr.exclude_kernel = 1;
+        attr.exclude_hv = 1;
+        m_fd = int(syscall(SYS_perf_event_open, &attr, 0, -1, -1, 0));
+    }
+    ~InstructionCounter() {
+        if (m_fd >= 0) close(m_fd);
+    }
+    InstructionCounter(const InstructionCounter&) = delete;
+    InstructionCounter& operator=(const InstructionCounter&) = delete;
+    long long read() const {
+        long long v = -1;
+        if (m_fd < 0 || ::read(m_fd, &v, sizeof(v)) != ssize_t(sizeof(v))) return -1;
+        return v;
+    }
+
+private:
+    int m_fd = -1;
+};
 
 /// A long stream (2400 lines of 2048 points, 240 mm of the free-form part) with planted holes
 /// and random dropouts, so that gaps complete all along the stream.
@@ -199,35 +234,52 @@ const qs::ScanPass& freeform2048Long() {
     return pass;
 }
 
+/// How the streaming benchmark prepares the mesher of each stream (each pass of a session).
+enum class Storage {
+    Pretouched,  ///< MesherParams::reserveRows: reserved and pre-touched before the stream
+    Untouched,   ///< reserve(rows, false), fresh memory (what core/session does today)
+    Reused,      ///< reserve(rows, false) into the previous stream's grid (QuadGrid&& overload)
+};
+
 /// One push as a session does it: push, then the changed region and the gap report are read.
-/// pretouch = false reserves the rows without touching them (what core/session does today), so
-/// that the pushes pay the first-touch page faults of their rows.
-void streamingPush(benchmark::State& state, bool pretouch) {
+/// Storage::Untouched reserves the rows without touching them and returns the previous stream's
+/// pages to the OS, so that the pushes pay the first-touch page faults of their rows.
+void streamingPush(benchmark::State& state, Storage storage) {
     const qs::ScanPass& pass = freeform2048Long();
     qs::MesherParams params;
     params.cols = 2048;
-    params.reserveRows = pretouch ? int(pass.lines.size()) : 0;
+    params.reserveRows = storage == Storage::Pretouched ? int(pass.lines.size()) : 0;
     std::vector<PushSample> samples;
     samples.reserve(1 << 20);
+    std::unique_ptr<qs::QuadMesher> mesher;
     auto makeMesher = [&] {
-        auto m = std::make_unique<qs::QuadMesher>(params, pass.sensor);
-        if (!pretouch) m->reserve(int(pass.lines.size()), false);
+        std::unique_ptr<qs::QuadMesher> m;
+        if (storage == Storage::Reused && mesher) {
+            m = std::make_unique<qs::QuadMesher>(params, pass.sensor, mesher->takeGrid());
+        } else {
+            mesher.reset();
+            // A session's next pass gets fresh memory from the OS, not the previous pass's
+            // pages: return them, so that untouched pushes pay their first-touch faults.
+            malloc_trim(0);
+            m = std::make_unique<qs::QuadMesher>(params, pass.sensor);
+        }
+        // The first Reused stream stands for the session's previous pass: its pages are touched.
+        const bool touch = storage == Storage::Reused && !mesher;
+        if (storage != Storage::Pretouched) m->reserve(int(pass.lines.size()), touch);
         return m;
     };
-    auto mesher = makeMesher();
+    mesher = makeMesher();
+    const InstructionCounter instr;
     std::size_t next = 0, gapsSeen = 0;
     for (auto _ : state) {
         if (next == pass.lines.size()) {
             state.PauseTiming();
-            mesher.reset();
-            // A session's next pass gets fresh memory from the OS, not the previous pass's
-            // pages: return them, so that no-pretouch pushes pay their first-touch faults.
-            malloc_trim(0);
             mesher = makeMesher();
             next = 0;
             state.ResumeTiming();
         }
         const long f0 = pageFaults();
+        const long long i0 = instr.read();
         const std::uint64_t a0 = g_allocs.load(std::memory_order_relaxed);
         const auto t0 = Clock::now();
         const double c0 = threadCpuS();
@@ -237,19 +289,29 @@ void streamingPush(benchmark::State& state, bool pretouch) {
         const double c1 = threadCpuS();
         const auto t1 = Clock::now();
         const std::uint64_t a1 = g_allocs.load(std::memory_order_relaxed);
+        const long long i1 = instr.read();
         const long f1 = pageFaults();
         benchmark::DoNotOptimize(ch);
         samples.push_back(PushSample{std::chrono::duration<double, std::micro>(t1 - t0).count(), 1e6 * (c1 - c0),
-                                     f1 - f0, a1 - a0, int(next), ch.gapsCompleted});
+                                     f1 - f0, a1 - a0, i0 >= 0 && i1 >= 0 ? double(i1 - i0) : -1.0, int(next),
+                                     ch.gapsCompleted});
         ++next;
     }
     benchmark::DoNotOptimize(gapsSeen);
-    std::vector<double> wall, cpu;
+    std::vector<double> wall, cpu, ins;
     wall.reserve(samples.size());
     cpu.reserve(samples.size());
     for (const auto& s : samples) {
         wall.push_back(s.wallUs);
         cpu.push_back(s.cpuUs);
+        if (s.instructions >= 0.0) ins.push_back(s.instructions);
+    }
+    // Instructions per push (load-independent): a flat distribution means the slow pushes do
+    // no more work than the others (the tail is the machine), a long one means they do.
+    if (!ins.empty()) {
+        state.counters["kinstr_p50"] = pct(ins, 0.50) * 1e-3;
+        state.counters["kinstr_p99"] = pct(ins, 0.99) * 1e-3;
+        state.counters["kinstr_p999"] = pct(ins, 0.999) * 1e-3;
     }
     const double p50 = pct(wall, 0.50), cpuP50 = pct(cpu, 0.50), cpuP99 = pct(cpu, 0.99);
     state.counters["p50_us"] = p50;
@@ -285,20 +347,23 @@ void streamingPush(benchmark::State& state, bool pretouch) {
     state.counters["slow_pct_gap"] = 100.0 * double(slowGaps) / nSlow;
     if (const char* dump = std::getenv("QS_BENCH_PUSH_DUMP")) {
         if (std::FILE* f = std::fopen(dump, "w")) {
-            std::fprintf(f, "row wall_us cpu_us faults allocs gaps\n");
+            std::fprintf(f, "row wall_us cpu_us faults allocs gaps instructions\n");
             for (const auto& s : samples)
-                std::fprintf(f, "%d %.3f %.3f %ld %llu %d\n", s.row, s.wallUs, s.cpuUs, s.faults,
-                             static_cast<unsigned long long>(s.allocs), s.gapsCompleted);
+                std::fprintf(f, "%d %.3f %.3f %ld %llu %d %.0f\n", s.row, s.wallUs, s.cpuUs, s.faults,
+                             static_cast<unsigned long long>(s.allocs), s.gapsCompleted, s.instructions);
             std::fclose(f);
         }
     }
 }
 
-void BM_StreamingPush2048(benchmark::State& state) { streamingPush(state, true); }
+void BM_StreamingPush2048(benchmark::State& state) { streamingPush(state, Storage::Pretouched); }
 BENCHMARK(BM_StreamingPush2048)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 
-void BM_StreamingPush2048NoPretouch(benchmark::State& state) { streamingPush(state, false); }
+void BM_StreamingPush2048NoPretouch(benchmark::State& state) { streamingPush(state, Storage::Untouched); }
 BENCHMARK(BM_StreamingPush2048NoPretouch)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
+
+void BM_StreamingPush2048ReusedGrid(benchmark::State& state) { streamingPush(state, Storage::Reused); }
+BENCHMARK(BM_StreamingPush2048ReusedGrid)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 
 void BM_GridMemory(benchmark::State& state) {
     const qs::ScanPass& pass = freeform2000x1000();

@@ -12,6 +12,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace qs {
 namespace {
@@ -40,6 +41,9 @@ void checkParams(const MesherParams& p) {
 
 QuadMesher::QuadMesher(const MesherParams& params, const SensorModel& sensor)
     : QuadMesher(params, ColumnLayout::fromSensor(sensor, params)) {}
+
+QuadMesher::QuadMesher(const MesherParams& params, const SensorModel& sensor, QuadGrid&& storage)
+    : QuadMesher(params, ColumnLayout::fromSensor(sensor, params), std::move(storage)) {}
 
 QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout)
     : QuadMesher(params, layout, QuadGrid()) {}
@@ -82,8 +86,10 @@ void QuadMesher::reserve(int rows, bool pretouch) {
     m_grid.reserveRows(rows, pretouch);
     // Gap tracker tables for 8 runs of invalid knots per row (a scan has a few: the borders,
     // holes, occlusions), 480 bytes per row against the row's 21 bytes per knot, and a gap
-    // report of 2 gaps per row.
-    m_gaps.reserve(std::size_t(rows) * 8, m_layout.cols, pretouch);
+    // report of 2 gaps per row. These tables are always pre-touched: they are about 1 % of the
+    // grid (a few ms for a 2000-row pass), and on this kind of VM every first-touch page fault
+    // costs about 15 us inside the push that takes it.
+    m_gaps.reserve(std::size_t(rows) * 8, m_layout.cols, true);
 }
 
 QuadGrid QuadMesher::takeGrid() {

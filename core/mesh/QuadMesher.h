@@ -54,6 +54,10 @@ public:
     /// Streaming mesher for a sensor: angular columns over the sensor's fan range.
     /// Throws InvalidArgument for unusable parameters (see ColumnLayout::fromSensor).
     QuadMesher(const MesherParams& params, const SensorModel& sensor);
+    /// Same, building into the storage of `storage` (see the layout overload below): a session
+    /// that hands the previous pass's grid back gets a new pass whose pushes neither allocate nor
+    /// take first-touch page faults up to the old grid's size, without pre-touching.
+    QuadMesher(const MesherParams& params, const SensorModel& sensor, QuadGrid&& storage);
     /// Mesher with an explicit column layout (meshPass uses ColumnLayout::fromPass).
     QuadMesher(const MesherParams& params, const ColumnLayout& layout);
     /// Same, building into the storage of `storage` (its contents are discarded, its capacity
@@ -68,9 +72,13 @@ public:
     ChangedRegion push(const Scanline& line);
     /// Reserves storage for `rows` rows: the grid (see QuadGrid::reserveRows) and the gap
     /// tracker's tables for 8 runs of invalid knots per row (GapTracker::reserve), so that push()
-    /// neither reallocates nor copies a table before that many rows; pretouch = true also touches
-    /// the memory once, so that push() takes no first-touch page faults (the constructor already
-    /// does this for MesherParams::reserveRows). Throws InvalidArgument for rows < 0.
+    /// neither reallocates nor copies a table before that many rows. The gap tables (480 bytes
+    /// per row) are always touched once; pretouch = true also touches the grid (21 bytes per
+    /// knot), so that push() takes no first-touch page faults at all (the constructor does this
+    /// for MesherParams::reserveRows). Without it each push faults in its row's pages (about 11
+    /// faults for 2048 columns, measured 150-170 us per push on this VM: bench_mesh
+    /// BM_StreamingPush2048NoPretouch); a reused grid (QuadGrid&& constructors) avoids both.
+    /// Throws InvalidArgument for rows < 0.
     void reserve(int rows, bool pretouch = true);
     /// End of the scan: open gap components touching the last row become outside. Idempotent.
     void finish();

@@ -150,6 +150,28 @@ TEST(StreamingAllocation, ReservedStreamEqualsGrowOnDemand) {
     EXPECT_EQ(grown.gapTracker().outsideKnots(), reserved.gapTracker().outsideKnots());
 }
 
+TEST(StreamingAllocation, ReusedStorageNeverAllocatesAndEqualsFresh) {
+    // A session handing the previous pass's grid to the next pass's mesher: no reservation, no
+    // pre-touch, yet no push allocates (the old grid's capacity is kept), and the result is the
+    // fresh mesher's bit for bit.
+    const ScanPass& pass = streamWithGaps();
+    MesherParams params;
+    params.cols = 1024;
+    QuadMesher first(params, pass.sensor);
+    first.reserve(int(pass.lines.size()), false);
+    pushAll(first, pass);
+    QuadMesher second(params, pass.sensor, first.takeGrid());
+    second.reserve(int(pass.lines.size()), false);  // the gap tables (the grid has the capacity)
+    const PushCounts c = pushAll(second, pass);
+    EXPECT_EQ(0u, c.allocs) << c.allocatingPushes << " of " << pass.lines.size() << " pushes allocated";
+    QuadMesher fresh(params, pass.sensor);
+    pushAll(fresh, pass);
+    second.finish();
+    fresh.finish();
+    expectSameGrids(fresh.grid(), second.grid());
+    expectSameGaps(fresh.gaps(), second.gaps());
+}
+
 TEST(StreamingAllocation, GrowOnDemandAllocatesOnlyToGrow) {
     // Without a reservation the grid grows geometrically: allocating pushes are O(log rows),
     // never a steady per-push allocation.
