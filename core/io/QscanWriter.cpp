@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <utility>
 
@@ -165,7 +166,7 @@ void QscanWriter::declarePass(const ScanPass& pass) {
     m_passes.push_back({pass.passId, pass.sensorId, pass.gridCols, pass.sensor});
 }
 
-void QscanWriter::append(int passId, const Scanline& l) {
+void QscanWriter::checkLine(int passId, const Scanline& l) const {
     if (!isOpen()) throw InvalidArgument("QscanWriter::append: " + m_path + " is closed");
     const DeclaredPass* d = nullptr;
     for (const auto& p : m_passes)
@@ -186,42 +187,83 @@ void QscanWriter::append(int passId, const Scanline& l) {
         for (std::size_t k = 0; k < n; ++k)
             if (!l.points[k].allFinite())
                 throw InvalidArgument(what + ": point " + std::to_string(k) + " is not finite");
+}
+
+std::uint32_t QscanWriter::encodeLineHeader(int passId, const Scanline& l, char* out) {
+    const std::size_t n = l.points.size();
     const bool quality = l.hasQuality();
-    // Prefix + fixed fields in m_record; the point and quality arrays go to the kernel straight
-    // from the scanline (one writev() = one system call, no copy of the 24 KB of a 2048-point line).
-    m_record.assign(kRecordPrefixBytes, '\0');
-    put(m_record, std::int32_t(passId));
-    put(m_record, quality ? kFlagQuality : 0u);
-    put(m_record, std::int64_t(l.id));
-    put(m_record, l.timestampS);
-    put(m_record, l.sensorId);
-    put(m_record, std::uint32_t(n));
-    put(m_record, l.stagePose.xMm);
-    put(m_record, l.stagePose.yMm);
-    put(m_record, l.stagePose.aDeg);
-    put3(m_record, l.laserOrigin);
-    put3(m_record, l.fanDirection);
-    put3(m_record, l.planeNormal);
+    std::string& b = m_record;  // scratch
+    b.assign(kRecordPrefixBytes, '\0');
+    put(b, std::int32_t(passId));
+    put(b, quality ? kFlagQuality : 0u);
+    put(b, std::int64_t(l.id));
+    put(b, l.timestampS);
+    put(b, l.sensorId);
+    put(b, std::uint32_t(n));
+    put(b, l.stagePose.xMm);
+    put(b, l.stagePose.yMm);
+    put(b, l.stagePose.aDeg);
+    put3(b, l.laserOrigin);
+    put3(b, l.fanDirection);
+    put3(b, l.planeNormal);
     static_assert(sizeof(Eigen::Vector3f) == 12, "points are stored as packed float triples");
-    const char* pts = reinterpret_cast<const char*>(l.points.data());
-    const char* qual = reinterpret_cast<const char*>(l.quality.data());
     const std::size_t ptsBytes = n * 12;
     const std::size_t qualBytes = quality ? n * 4 : 0;
     const std::uint32_t len = std::uint32_t(kLineFixedBytes + ptsBytes + qualBytes);
-    char* b = m_record.data();
-    std::memcpy(b, &kTagLine, 4);
-    std::memcpy(b + 4, &len, 4);
-    const std::uint32_t pcrc = crc32(b, 8);
-    std::memcpy(b + 8, &pcrc, 4);
-    std::uint32_t crc = crc32(b + kRecordPrefixBytes, kLineFixedBytes);
-    crc = crc32(pts, ptsBytes, crc);
-    crc = crc32(qual, qualBytes, crc);
-    iovec iov[4] = {{m_record.data(), m_record.size()}, {const_cast<char*>(pts), ptsBytes},
-                    {const_cast<char*>(qual), qualBytes}, {&crc, 4}};
-    writeAllV(iov, 4);
-    m_fileBytes += kRecordPrefixBytes + len + kRecordSuffixBytes;
-    ++m_records;
-    if (m_options.fsyncEveryRecords > 0 && ++m_sinceSync >= std::uint64_t(m_options.fsyncEveryRecords)) sync();
+    std::memcpy(b.data(), &kTagLine, 4);
+    std::memcpy(b.data() + 4, &len, 4);
+    const std::uint32_t pcrc = crc32(b.data(), 8);
+    std::memcpy(b.data() + 8, &pcrc, 4);
+    std::uint32_t crc = crc32(b.data() + kRecordPrefixBytes, kLineFixedBytes);
+    crc = crc32(reinterpret_cast<const char*>(l.points.data()), ptsBytes, crc);
+    crc = crc32(reinterpret_cast<const char*>(l.quality.data()), qualBytes, crc);
+    std::memcpy(out, b.data(), kRecordPrefixBytes + kLineFixedBytes);
+    return crc;
+}
+
+void QscanWriter::append(int passId, const Scanline& l) {
+    const QscanLineRef one{passId, &l};
+    appendBatch(&one, 1);
+}
+
+void QscanWriter::appendBatch(const QscanLineRef* lines, std::size_t count) {
+    if (count == 0) return;
+    if (!lines) throw InvalidArgument("QscanWriter::appendBatch: null lines for a batch of " + std::to_string(count));
+    for (std::size_t k = 0; k < count; ++k) {
+        if (!lines[k].line) throw InvalidArgument("QscanWriter::appendBatch: line " + std::to_string(k) + " of the batch is null");
+        checkLine(lines[k].passId, *lines[k].line);
+    }
+    // Prefix + fixed fields + CRC per record in one buffer (stable while the iovecs point into
+    // it); the point and quality arrays go to the kernel straight from the scanlines.
+    constexpr std::size_t kHead = kRecordPrefixBytes + kLineFixedBytes;
+    constexpr std::size_t kSlot = kHead + kRecordSuffixBytes;
+    m_batchHeaders.resize(count * kSlot);
+    m_batchIov.resize(count * 4);
+    std::uint64_t bytes = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        const Scanline& l = *lines[k].line;
+        char* slot = m_batchHeaders.data() + k * kSlot;
+        const std::uint32_t crc = encodeLineHeader(lines[k].passId, l, slot);
+        std::memcpy(slot + kHead, &crc, 4);
+        const std::size_t ptsBytes = l.points.size() * 12;
+        const std::size_t qualBytes = l.hasQuality() ? l.quality.size() * 4 : 0;
+        iovec* v = &m_batchIov[k * 4];
+        v[0] = {slot, kHead};
+        v[1] = {const_cast<Eigen::Vector3f*>(l.points.data()), ptsBytes};
+        v[2] = {const_cast<float*>(l.quality.data()), qualBytes};
+        v[3] = {slot + kHead, kRecordSuffixBytes};
+        bytes += kSlot + ptsBytes + qualBytes;
+    }
+    // Well below IOV_MAX (1024) per call.
+    constexpr std::size_t kRecordsPerWrite = 256;
+    for (std::size_t k = 0; k < count; k += kRecordsPerWrite)
+        writeAllV(&m_batchIov[k * 4], int(4 * std::min(kRecordsPerWrite, count - k)));
+    m_fileBytes += bytes;
+    m_records += count;
+    if (m_options.fsyncEveryRecords > 0) {
+        m_sinceSync += count;
+        if (m_sinceSync >= std::uint64_t(m_options.fsyncEveryRecords)) sync();
+    }
 }
 
 void QscanWriter::writeAllV(iovec* iov, int count) {

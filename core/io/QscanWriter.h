@@ -2,9 +2,10 @@
 /// \file QscanWriter.h
 /// Append-only writer of the .qscan journal (layout: QscanFormat.h, docs/formats.md): a versioned
 /// header, then one length-prefixed, CRC32-checked record per pass declaration and per scanline.
-/// Each record goes to the kernel with a single write()/writev() as soon as it is appended, so after a crash
-/// the file holds every record appended before it, possibly followed by one cut-off record that
-/// readQscan drops and reports. Not thread safe: one writer per file, used from one thread.
+/// Each record goes to the kernel (write()/writev(), not fsync) before append() returns, and a batch
+/// of lines (appendBatch) before it returns, so after a crash the file holds every record appended
+/// before it, possibly followed by one cut-off record that readQscan drops and reports. Not thread
+/// safe: one writer per file, used from one thread.
 
 #include "core/scan/ScanPass.h"
 
@@ -25,6 +26,13 @@ struct QscanWriteOptions {
     /// Append mode: cut a torn tail (a record cut off by a crash) before appending. When false,
     /// opening a file with a torn tail throws FormatError.
     bool truncateTornTail = true;
+};
+
+/// One LINE record of a batch: the pass it belongs to and the line (not copied; it must stay
+/// alive and unchanged until appendBatch returns).
+struct QscanLineRef {
+    int passId = 0;
+    const Scanline* line = nullptr;
 };
 
 class QscanWriter {
@@ -53,6 +61,14 @@ public:
     /// point count != gridCols in an organized one, a quality array of the wrong size or
     /// non-finite geometry; FormatError if the write fails.
     void append(int passId, const Scanline& line);
+    /// append() of `count` lines in order, handed to the kernel with one writev() per up to 256
+    /// records (the point arrays are not copied) instead of one per record: the file is
+    /// byte-identical to appending them one by one. Every line is checked first; on an invalid
+    /// one nothing of the batch is written (InvalidArgument as for append). A crash during the
+    /// call leaves a prefix of the batch's records, the last possibly cut off (dropped by
+    /// readQscan). With fsyncEveryRecords = N > 0 the file is synced at the end of the batch once
+    /// N or more records are unsynced.
+    void appendBatch(const QscanLineRef* lines, std::size_t count);
     /// declarePass(pass) then append() of every line.
     void writePass(const ScanPass& pass);
     /// fsync() now.
@@ -75,6 +91,11 @@ private:
         SensorModel sensor;
     };
     void writeRecord(std::uint32_t tag);
+    /// Checks a line for append(); throws InvalidArgument naming pass, scanline and problem.
+    void checkLine(int passId, const Scanline& line) const;
+    /// Writes prefix + fixed fields (kRecordPrefixBytes + kLineFixedBytes) to `out`; returns the
+    /// CRC of the payload (fixed fields, points, quality).
+    std::uint32_t encodeLineHeader(int passId, const Scanline& line, char* out);
     void writeAll(const char* data, std::size_t n);
     void writeAllV(iovec* iov, int count);
     [[noreturn]] void failIo(const std::string& what) const;
@@ -87,6 +108,8 @@ private:
     std::uint64_t m_sinceSync = 0;
     std::vector<DeclaredPass> m_passes;
     std::string m_record;  ///< reused record buffer: prefix + payload + CRC
+    std::string m_batchHeaders;   ///< appendBatch: per record prefix + fixed fields + CRC
+    std::vector<iovec> m_batchIov;  ///< appendBatch: 4 per record (scratch, not moved)
 };
 
 }  // namespace qs

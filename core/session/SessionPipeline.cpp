@@ -54,19 +54,47 @@ void ScanSession::Impl::declareMesh(int meshId, int sensor) {
 }
 
 void ScanSession::Impl::runJournal() {
+    // Each wake-up takes everything queued (up to kMaxBatch items), journals its lines with one
+    // writev() per batch (not one per line), and only then passes the items on: write-ahead, a
+    // line is handed to the OS before the mesher sees it. Declarations are written in order
+    // between the batches of lines.
+    constexpr std::size_t kMaxBatch = 256;
     bool failed = false;
-    while (auto item = journalQueue.pop()) {
+    std::vector<PipelineItem> batch;
+    std::vector<QscanLineRef> refs;
+    batch.reserve(kMaxBatch);
+    refs.reserve(kMaxBatch);
+    auto writeLines = [&] {
+        if (refs.empty()) return;
+        journal->appendBatch(refs.data(), refs.size());
+        std::size_t points = 0;
+        for (const QscanLineRef& r : refs) points += r.line->points.size();
+        linesJournaled.fetch_add(refs.size());
+        pointsJournaled.fetch_add(points);
+        refs.clear();
+    };
+    while (auto first = journalQueue.pop()) {
+        batch.clear();
+        batch.push_back(std::move(*first));
+        while (batch.size() < kMaxBatch) {
+            auto more = journalQueue.tryPop();
+            if (!more) break;
+            batch.push_back(std::move(*more));
+        }
         if (failed) continue;  // write-ahead: nothing reaches the mesher that is not journaled
         try {
-            if (item->kind == PipelineItem::Kind::Declare) {
-                journal->declarePass(passMetadata(item->meshId, item->sensor, models[std::size_t(item->sensor)]));
-            } else if (item->kind == PipelineItem::Kind::Line) {
-                journal->append(item->meshId, *item->line);
-                linesJournaled.fetch_add(1);
-                pointsJournaled.fetch_add(item->line->points.size());
+            for (const PipelineItem& item : batch) {
+                if (item.kind == PipelineItem::Kind::Line) {
+                    refs.push_back({item.meshId, item.line.get()});
+                } else if (item.kind == PipelineItem::Kind::Declare) {
+                    writeLines();
+                    journal->declarePass(passMetadata(item.meshId, item.sensor, models[std::size_t(item.sensor)]));
+                }
             }
+            writeLines();
         } catch (const std::exception& e) {
             failed = true;
+            refs.clear();
             journalError = e.what();
             {
                 std::lock_guard<std::mutex> lock(stateMutex);
@@ -76,7 +104,7 @@ void ScanSession::Impl::runJournal() {
             stateCv.notify_all();
             continue;
         }
-        mesherQueue.push(std::move(*item));
+        for (PipelineItem& item : batch) mesherQueue.push(std::move(item));
     }
     mesherQueue.close();
 }
@@ -206,13 +234,17 @@ void ScanSession::Impl::runMesher() {
     for (;;) {
         auto item = mesherQueue.popFor(std::max(Clock::duration::zero(), nextPublish - Clock::now()));
         if (item) {
+            // Everything queued now is meshed under one lock (one wake-up per batch of lines),
+            // up to the next snapshot time.
             std::lock_guard<std::mutex> lock(meshMutex);
-            LiveMesh& m = ensureMesh(item->meshId, item->sensor);
-            if (item->kind == PipelineItem::Kind::Line && m.mesher) {
-                meshLine(m, std::move(item->line));  // the last reference: the buffers go back to the pool
-            } else if (item->kind == PipelineItem::Kind::EndOfPass) {
-                finishMesh(m);
-            }
+            do {
+                LiveMesh& m = ensureMesh(item->meshId, item->sensor);
+                if (item->kind == PipelineItem::Kind::Line && m.mesher) {
+                    meshLine(m, std::move(item->line));  // the last reference: the buffers go back to the pool
+                } else if (item->kind == PipelineItem::Kind::EndOfPass) {
+                    finishMesh(m);
+                }
+            } while (Clock::now() < nextPublish && (item = mesherQueue.tryPop()));
         } else if (mesherQueue.closed() && mesherQueue.size() == 0) {
             break;
         }
