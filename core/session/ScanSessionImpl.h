@@ -79,11 +79,18 @@ class SnapshotPool {
 public:
     static SessionSnapshotPtr make(const std::shared_ptr<SnapshotPool>& pool, std::unique_ptr<SessionSnapshot> s);
     std::unique_ptr<SessionSnapshot> take();
+    /// Mesh updates a snapshot did not need this time keep their buffers here (a snapshot with
+    /// fewer changed meshes than the last one would otherwise free megabytes that the next one
+    /// allocates, and page-faults in, again).
+    void stashUpdates(std::vector<MeshRowsUpdate>& updates, std::size_t keep);
+    /// Appends one update to `updates`, recycled when one is stashed.
+    MeshRowsUpdate& addUpdate(std::vector<MeshRowsUpdate>& updates);
 
 private:
     void giveBack(SessionSnapshot* s);
     std::mutex m_mutex;
     std::vector<std::unique_ptr<SessionSnapshot>> m_free;
+    std::vector<MeshRowsUpdate> m_spareUpdates;
 };
 
 struct ScanSession::Impl {

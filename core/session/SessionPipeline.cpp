@@ -36,6 +36,22 @@ void SnapshotPool::giveBack(SessionSnapshot* s) {
     if (m_free.size() < 8) m_free.push_back(std::move(owned));  // a few in flight at most
 }
 
+void SnapshotPool::stashUpdates(std::vector<MeshRowsUpdate>& updates, std::size_t keep) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    while (updates.size() > keep) {
+        if (m_spareUpdates.size() < 16) m_spareUpdates.push_back(std::move(updates.back()));
+        updates.pop_back();
+    }
+}
+
+MeshRowsUpdate& SnapshotPool::addUpdate(std::vector<MeshRowsUpdate>& updates) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_spareUpdates.empty()) return updates.emplace_back();
+    updates.push_back(std::move(m_spareUpdates.back()));
+    m_spareUpdates.pop_back();
+    return updates.back();
+}
+
 SessionSnapshotPtr SnapshotPool::make(const std::shared_ptr<SnapshotPool>& pool, std::unique_ptr<SessionSnapshot> s) {
     std::weak_ptr<SnapshotPool> weak = pool;
     return SessionSnapshotPtr(s.release(), [weak](const SessionSnapshot* p) {
@@ -263,8 +279,8 @@ void ScanSession::Impl::publishSnapshot(bool force) {
         for (auto& [id, m] : meshes) {
             if (m.dirtyRowMin > m.dirtyRowMax && !m.dirtyFinished) continue;
             const QuadGrid& g = m.currentGrid();
-            if (snap->meshes.size() <= used) snap->meshes.emplace_back();
-            MeshRowsUpdate& u = snap->meshes[used++];
+            MeshRowsUpdate& u = snap->meshes.size() > used ? snap->meshes[used] : snapshotPool->addUpdate(snap->meshes);
+            ++used;
             u.meshId = id;
             u.pass = passOfMesh(id);
             u.sensor = m.sensor;
@@ -283,7 +299,7 @@ void ScanSession::Impl::publishSnapshot(bool force) {
             m.dirtyRowMax = -1;
             m.dirtyFinished = false;
         }
-        snap->meshes.resize(used, MeshRowsUpdate{});
+        snapshotPool->stashUpdates(snap->meshes, used);
         if (used == 0 && !force) {
             SnapshotPool::make(snapshotPool, std::move(snap));  // straight back to the pool
             return;
