@@ -49,12 +49,28 @@ void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCou
         // Branches, not selects: the walk usually moves by one point, which the predictor
         // follows; a branch-free step puts the distance computations on the critical path from
         // one point's answer to the next point's start (tried: 3x slower).
+        // After a step the point just left is the new neighbour on that side: its distance is
+        // the old dc (the same float), so only the other side is computed again.
+        float dl = 0.0f, dr = 0.0f;
+        bool haveL = false, haveR = false;
         for (int step = 0; step < window; ++step) {
-            const float dl = c > 0 ? dist(c - 1) : 3e38f;
-            const float dr = c + 1 < m ? dist(c + 1) : 3e38f;
-            if (dl < dc && dl <= dr) { --c; dc = dl; }
-            else if (dr < dc) { ++c; dc = dr; }
-            else break;
+            if (!haveL) dl = c > 0 ? dist(c - 1) : 3e38f;
+            if (!haveR) dr = c + 1 < m ? dist(c + 1) : 3e38f;
+            if (dl < dc && dl <= dr) {
+                --c;
+                dr = dc;
+                dc = dl;
+                haveR = true;
+                haveL = false;
+            } else if (dr < dc) {
+                ++c;
+                dl = dc;
+                dc = dr;
+                haveL = true;
+                haveR = false;
+            } else {
+                break;
+            }
         }
         if (X[c] == kFarMm) continue;  // only empty cells within reach
         sx[i] += sign * (X[c] - px);
