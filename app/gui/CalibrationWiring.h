@@ -9,6 +9,18 @@
 ///     the simulator the axis direction within 0.5 deg of the simulator's truth;
 ///   stage linear axes (target at 5 X and 5 Y positions, -20..20 mm): line rms < 0.1 mm,
 ///     scale 1 +- 0.002, x-y angle 90 +- 0.5 deg.
+/// Capture (the pages' "Capture from the ... camera" button, and Run with no images): on the
+/// simulated devices the camera and laser steps render their views with the simulated
+/// sensor's TRUE camera (hw::CalibrationTargetRenderer: 15 chessboard poses; 4 laser on/off
+/// pairs with the board centre on the true laser plane) into PNG files of a temporary folder,
+/// and then also judge the result against the simulator's truth:
+///   camera: fx, fy within 0.1 %, cx, cy within 1 px, projection (distortion + principal
+///     point) within 0.5 px over the central 80 % of the image;
+///   laser plane: normal within 0.1 deg, offset within 0.1 mm.
+/// On real devices the camera step captures the sensor's latest live frame (one pose per
+/// click, LineSensor::cameraImage(); the sensor must be streaming: Devices > Connect), and
+/// fails naming the camera and its state when there is none; the laser step needs laser-off
+/// frames, which the real camera sensor does not keep, so it asks for image files.
 /// The stage steps move the stage of the device set. The target is measured by the simulator
 /// (its true stage kinematics, 0.01 mm noise); real devices have no target tracker in this
 /// build, so there the stage steps fail with that reason.
@@ -27,6 +39,12 @@ struct CalibrationThresholds {
     double stageRmsMm = 0.1;
     double axisAngleDeg = 0.5;
     double scaleTolerance = 0.002;
+    // Simulated views only: the calibration against the simulator's truth.
+    double focalPercent = 0.1;
+    double principalPointPx = 1.0;
+    double projectionPx = 0.5;
+    double planeNormalDeg = 0.1;
+    double planeOffsetMm = 0.1;
 };
 
 /// `devices` may be null (the stage steps then fail with a reason).

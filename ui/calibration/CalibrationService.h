@@ -53,6 +53,19 @@ struct CalibrationInputs {
     bool stripePerRow = false;
 };
 
+/// Images captured from the devices' camera for a step, written to files the step reads.
+struct CalibrationCaptureOutcome {
+    bool ok = false;
+    /// What was captured, or why not (no camera, not streaming...).
+    std::string message;
+    /// The captured files (camera step: boardImages; laser step: laserOn/OffImages, ROI and
+    /// stripe direction for them).
+    CalibrationInputs inputs;
+    /// true: the capture is a complete set that replaces the page's lists (the simulator
+    /// renders all views at once); false: add to them (a live camera gives one pose per click).
+    bool replace = false;
+};
+
 struct CalibrationService {
     /// Runs a step (worker thread). Throws nothing for bad input: failures are outcomes.
     std::function<CalibrationStepOutcome(CalibrationStepKind, const CalibrationInputs&, ProgressSink*)> run;
@@ -61,6 +74,12 @@ struct CalibrationService {
     std::function<std::string(CalibrationStepKind)> instructions;
     /// Writes the calibration file (JSON). Throws qs::Error naming the file on failure.
     std::function<void(const std::string& path)> save;
+    /// Captures images for a step from the connected camera (worker thread; failures are
+    /// outcomes). Unset: the pages show no capture button.
+    std::function<CalibrationCaptureOutcome(CalibrationStepKind, ProgressSink*)> capture;
+    /// Capture button text of a step ("Capture from the simulated camera"); "" = no button for
+    /// that step. Unset: no buttons.
+    std::function<std::string(CalibrationStepKind)> captureLabel;
     /// Inputs to start with (e.g. the sample calibration images); may be empty.
     CalibrationInputs defaults;
 };

@@ -114,6 +114,14 @@ CalibrationStepPage::CalibrationStepPage(CalibrationStepKind kind, std::shared_p
         form->addRow(QString(), m_perRow);
         layout->addLayout(form);
     }
+    const std::string captureText = m_service->capture && m_service->captureLabel ? m_service->captureLabel(kind) : std::string();
+    if (!captureText.empty() && m_images) {
+        m_capture = new QPushButton(QString::fromStdString(captureText), this);
+        m_capture->setObjectName(QStringLiteral("captureImages"));
+        m_capture->setToolTip(tr("Take this step's images from the connected camera; they are added to the lists above"));
+        layout->addWidget(m_capture, 0, Qt::AlignLeft);
+        connect(m_capture, &QPushButton::clicked, this, &CalibrationStepPage::captureImages);
+    }
     auto* runRow = new QHBoxLayout();
     m_run = new QPushButton(tr("Run step"), this);
     m_run->setObjectName(QStringLiteral("runStep"));
@@ -143,6 +151,63 @@ CalibrationStepPage::CalibrationStepPage(CalibrationStepKind kind, std::shared_p
 CalibrationStepPage::~CalibrationStepPage() {
     m_progressSink->cancel();
     m_future.waitForFinished();
+    m_captureFuture.waitForFinished();
+}
+
+int CalibrationStepPage::imageCount() const { return m_images ? m_images->count() : 0; }
+
+void CalibrationStepPage::captureImages() {
+    if (m_running || m_capturing || !m_service->capture) return;
+    m_capturing = true;
+    m_run->setEnabled(false);
+    if (m_capture) m_capture->setEnabled(false);
+    m_bar->setValue(0);
+    m_message->setText(tr("capturing..."));
+    m_message->setStyleSheet(QString());
+    emit completeChanged();
+    auto service = m_service;
+    auto sink = m_progressSink;
+    const CalibrationStepKind kind = m_kind;
+    m_captureFuture = QtConcurrent::run([this, service, sink, kind] {
+        auto out = std::make_shared<CalibrationCaptureOutcome>();
+        try {
+            *out = service->capture(kind, sink.get());
+        } catch (const std::exception& e) {
+            out->ok = false;
+            out->message = e.what();
+        }
+        QMetaObject::invokeMethod(
+            this, [this, out] {
+                m_captureOutcome = *out;
+                m_capturing = false;
+                m_run->setEnabled(true);
+                if (m_capture) m_capture->setEnabled(true);
+                if (out->ok) {
+                    CalibrationInputs in = inputs();
+                    auto merge = [&](std::vector<std::string>& into, const std::vector<std::string>& add) {
+                        if (out->replace) into.clear();
+                        into.insert(into.end(), add.begin(), add.end());
+                    };
+                    merge(in.boardImages, out->inputs.boardImages);
+                    merge(in.laserOnImages, out->inputs.laserOnImages);
+                    merge(in.laserOffImages, out->inputs.laserOffImages);
+                    if (out->replace && m_kind == CalibrationStepKind::LaserPlane) {
+                        in.roiX = out->inputs.roiX;
+                        in.roiY = out->inputs.roiY;
+                        in.roiWidth = out->inputs.roiWidth;
+                        in.roiHeight = out->inputs.roiHeight;
+                        in.stripePerRow = out->inputs.stripePerRow;
+                    }
+                    setInputs(in);
+                    m_bar->setValue(1000);
+                }
+                m_message->setText(QString::fromStdString(out->message));
+                m_message->setStyleSheet(out->ok ? QString() : QStringLiteral("color: #c00000;"));
+                emit completeChanged();
+                emit captureFinished(out->ok);
+            },
+            Qt::QueuedConnection);
+    });
 }
 
 CalibrationInputs CalibrationStepPage::inputs() const {
@@ -177,12 +242,13 @@ void CalibrationStepPage::setInputs(const CalibrationInputs& in) {
     }
 }
 
-bool CalibrationStepPage::isComplete() const { return !m_running && m_outcome.passed(); }
+bool CalibrationStepPage::isComplete() const { return !m_running && !m_capturing && m_outcome.passed(); }
 
 void CalibrationStepPage::runStep() {
-    if (m_running || !m_service->run) return;
+    if (m_running || m_capturing || !m_service->run) return;
     m_running = true;
     m_run->setEnabled(false);
+    if (m_capture) m_capture->setEnabled(false);
     m_bar->setValue(0);
     m_message->setText(tr("running..."));
     emit completeChanged();
@@ -203,6 +269,7 @@ void CalibrationStepPage::runStep() {
                 m_outcome = *out;
                 m_running = false;
                 m_run->setEnabled(true);
+                if (m_capture) m_capture->setEnabled(true);
                 showOutcome();
                 emit completeChanged();
                 emit stepFinished(m_outcome.passed());

@@ -2,16 +2,21 @@
 // real Ciclop images in tests/data (the simulated camera renders no chessboards), the stage
 // steps on the simulated stage (the wizard's service moves it; the simulator measures the
 // target). Every step is run by pressing its Run button and must pass its thresholds; the
-// calibration file is saved and read back.
+// calibration file is saved and read back. With no files, the camera and laser steps capture
+// their images from the simulated camera (rendered chessboards, hw::CalibrationTargetRenderer)
+// and are judged against the simulator's truth too.
 #include "UiTestSupport.h"
 
 #include "app/gui/CalibrationWiring.h"
 #include "app/wiring/DeviceSet.h"
 #include "hardware/laser/SensorCalibration.h"
+#include "hardware/sensorsim/SimSensorConfig.h"
 #include "ui/calibration/CalibrationStepPage.h"
 #include "ui/calibration/CalibrationWizard.h"
 
 #include <QAbstractButton>
+#include <QFile>
+#include <QListWidget>
 #include <QPushButton>
 #include <QTableWidget>
 #include <QTemporaryDir>
@@ -119,6 +124,109 @@ TEST(CalibrationWizard, AllStepsPassOnTheSimulatorAndTheFileIsSaved) {
     const hw::SensorCalibration c = hw::SensorCalibration::load(path.toStdString());
     EXPECT_EQ(c.intrinsics.widthPx, 960);
     EXPECT_EQ(c.quality.size(), 4u + 4u + 2u + 5u);
+}
+
+// The figure table row of a figure: its verdict column.
+QString verdict(ui::CalibrationStepPage* page, const std::string& name) {
+    QTableWidget* t = page->figureTable();
+    for (int r = 0; r < t->rowCount(); ++r)
+        if (t->item(r, 0)->text().toStdString() == name) return t->item(r, 3)->text();
+    ADD_FAILURE() << "no row " << name;
+    return {};
+}
+
+TEST(CalibrationWizard, CameraAndLaserStepsRunOnTheSimulatedCameraWithNoFiles) {
+    app::SimulatedBackendParams p;
+    p.sensors = 1;
+    p.noiseMm = 0.0;
+    auto devices = app::DeviceSet::simulated(p);
+    ui::CalibrationWizard wizard(app::calibrationService(devices));
+    wizard.show();
+
+    // Camera step: the capture button renders the views into the list, Run calibrates.
+    ui::CalibrationStepPage* camPage = wizard.stepPage(ui::CalibrationStepKind::CameraIntrinsics);
+    ASSERT_NE(camPage->captureButton(), nullptr);
+    EXPECT_EQ(camPage->captureButton()->text(), "Capture from the simulated camera");
+    EXPECT_EQ(camPage->imageCount(), 0);
+    QTest::mouseClick(camPage->captureButton(), Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return !camPage->capturing(); }, kStepDeadlineMs));
+    ASSERT_TRUE(camPage->captureOutcome().ok) << camPage->captureOutcome().message;
+    ASSERT_EQ(camPage->imageCount(), 15);
+    const std::string firstImage = camPage->inputs().boardImages.front();
+    EXPECT_TRUE(std::filesystem::exists(firstImage)) << firstImage;
+    const auto& cam = runPage(wizard, ui::CalibrationStepKind::CameraIntrinsics);
+    ASSERT_TRUE(cam.passed()) << cam.message;
+    EXPECT_LT(figure(cam, "reprojection rms"), 0.5);
+    EXPECT_EQ(figure(cam, "views used"), 15.0);
+    EXPECT_LT(std::fabs(figure(cam, "fx vs simulator truth")), 0.1);
+    EXPECT_LT(std::fabs(figure(cam, "fy vs simulator truth")), 0.1);
+    EXPECT_LT(std::fabs(figure(cam, "cx vs simulator truth")), 1.0);
+    EXPECT_LT(std::fabs(figure(cam, "cy vs simulator truth")), 1.0);
+    EXPECT_LT(figure(cam, "distortion: projection vs truth (max)"), 0.5);
+    for (const char* row : {"reprojection rms", "fx vs simulator truth", "fy vs simulator truth", "cx vs simulator truth",
+                            "cy vs simulator truth", "distortion: projection vs truth (max)"})
+        EXPECT_EQ(verdict(camPage, row), "PASS") << row;
+    EXPECT_TRUE(camPage->isComplete());
+    wizard.next();
+
+    // Laser step: Run with empty lists captures from the simulated camera by itself.
+    ui::CalibrationStepPage* laserPage = wizard.stepPage(ui::CalibrationStepKind::LaserPlane);
+    ASSERT_NE(laserPage->captureButton(), nullptr);
+    EXPECT_EQ(laserPage->imageCount(), 0);
+    const auto& laser = runPage(wizard, ui::CalibrationStepKind::LaserPlane);
+    ASSERT_TRUE(laser.passed()) << laser.message;
+    EXPECT_LT(figure(laser, "plane rms"), 0.25);
+    EXPECT_GT(figure(laser, "inliers"), 1000.0);
+    EXPECT_LT(figure(laser, "plane normal vs simulator truth"), 0.1);
+    EXPECT_LT(figure(laser, "plane offset vs simulator truth"), 0.1);
+    EXPECT_EQ(verdict(laserPage, "plane normal vs simulator truth"), "PASS");
+    EXPECT_EQ(verdict(laserPage, "plane offset vs simulator truth"), "PASS");
+    EXPECT_TRUE(laserPage->isComplete());
+    EXPECT_TRUE(wizard.grab().toImage().save(test::artefactDir() + "/calibration_wizard_sim_laser.png"));
+    std::printf("[ info ] simulated camera: rms %.4f px, fx %+.4f %%, fy %+.4f %%, cx %+.3f px, cy %+.3f px, projection %.4f px; "
+                "laser plane: rms %.4f mm, normal %.4f deg, offset %.4f mm, at the working point %.4f mm, %g inliers\n",
+                figure(cam, "reprojection rms"), figure(cam, "fx vs simulator truth"), figure(cam, "fy vs simulator truth"),
+                figure(cam, "cx vs simulator truth"), figure(cam, "cy vs simulator truth"),
+                figure(cam, "distortion: projection vs truth (max)"), figure(laser, "plane rms"),
+                figure(laser, "plane normal vs simulator truth"), figure(laser, "plane offset vs simulator truth"),
+                figure(laser, "plane error at the working point"), figure(laser, "inliers"));
+    // The file-based path on the same set is not judged against the simulator's truth.
+    ui::CalibrationService files = app::calibrationService(devices);
+    const auto fromFiles = files.run(ui::CalibrationStepKind::CameraIntrinsics, ciclopInputs(), nullptr);
+    ASSERT_TRUE(fromFiles.ok) << fromFiles.message;
+    for (const auto& f : fromFiles.figures) EXPECT_EQ(f.name.find("simulator truth"), std::string::npos) << f.name;
+}
+
+// A real camera that is not there: the capture fails naming the camera and why.
+TEST(CalibrationWizard, CaptureFromAMissingRealCameraSaysWhy) {
+    QTemporaryDir dir;
+    hw::SimSensorConfig::standard(0).nominal().save(dir.filePath("sensor0.json").toStdString());
+    auto write = [&](const char* name, const char* text) {
+        QFile f(dir.filePath(name));
+        ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+        f.write(text);
+    };
+    write("stage.json", R"({"transport": {"kind": "tcp", "host": "127.0.0.1", "port": 1}, "profile": "generic.json",
+                            "axes": [{"name": "X", "softMin": -100, "softMax": 100, "slave": 1}]})");
+    write("DEVICES.json", R"({"format": "quadscan devices", "version": 1, "stage": {"config": "stage.json"},
+                              "sensors": [{"kind": "uvc", "vendor_id": 1133, "product_id": 2085, "calibration": "sensor0.json"}]})");
+    auto devices = app::DeviceSet::fromConfig(dir.filePath("DEVICES.json").toStdString());
+    ui::CalibrationService service = app::calibrationService(devices);
+    EXPECT_EQ(service.captureLabel(ui::CalibrationStepKind::CameraIntrinsics), "Capture from the camera");
+    // No USB bus here: the capture opens the stopped camera, which fails, and says so.
+    const auto cam = service.capture(ui::CalibrationStepKind::CameraIntrinsics, nullptr);
+    EXPECT_FALSE(cam.ok);
+    EXPECT_NE(cam.message.find("uvc:046d:0825"), std::string::npos) << cam.message;
+    EXPECT_NE(cam.message.find("no camera found"), std::string::npos) << cam.message;
+    EXPECT_FALSE(devices->devices().sensors.front()->isRunning());
+    const auto laser = service.capture(ui::CalibrationStepKind::LaserPlane, nullptr);
+    EXPECT_FALSE(laser.ok);
+    EXPECT_NE(laser.message.find("laser-off"), std::string::npos) << laser.message;
+    std::printf("[ info ] capture: %s\n", cam.message.c_str());
+    // Without devices: no capture button, a reason from the service.
+    ui::CalibrationService none = app::calibrationService(nullptr);
+    EXPECT_EQ(none.captureLabel(ui::CalibrationStepKind::CameraIntrinsics), "");
+    EXPECT_NE(none.capture(ui::CalibrationStepKind::CameraIntrinsics, nullptr).message.find("connect"), std::string::npos);
 }
 
 TEST(CalibrationWizard, AFailingStepSaysWhyAndKeepsNextDisabled) {
