@@ -188,7 +188,13 @@ void GapTracker::reserve(std::size_t runs, int cols, bool pretouch) {
         m_nodes.reserve(runs);
         m_comps.reserve(runs);
     }
-    m_gaps.reserve(runs / 4);
+    if (pretouch && runs / 4 > m_gaps.size()) {
+        const std::size_t keep = m_gaps.size();
+        m_gaps.resize(runs / 4);
+        m_gaps.resize(keep);
+    } else {
+        m_gaps.reserve(runs / 4);
+    }
     // At most one run per two columns (runs are separated by valid knots).
     const std::size_t perRow = std::size_t(std::max(cols, 0)) / 2 + 1;
     m_prevRuns.reserve(perRow);

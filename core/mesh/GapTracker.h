@@ -37,7 +37,7 @@ public:
     /// all rows), the gap report for runs / 4 gaps and the per-row lists for `cols` columns, so
     /// that addRow() neither allocates nor copies a table before that many runs or gaps
     /// (streaming: no copy of the whole table in the middle of a push). pretouch = true also
-    /// touches the run and component tables once (no first-touch page faults in addRow()).
+    /// touches the run and component tables and the gap report once (no first-touch page faults in addRow()).
     void reserve(std::size_t runs, int cols, bool pretouch = false);
 
     /// Final gaps, in id order.
