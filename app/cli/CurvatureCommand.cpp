@@ -138,12 +138,12 @@ int run(const std::vector<std::string>& args) {
     extra.push_back(scalar("H", [&](std::size_t i) { return field.mean[i]; }));
     extra.push_back(scalar("k1", [&](std::size_t i) { return field.k1[i]; }));
     extra.push_back(scalar("k2", [&](std::size_t i) { return field.k2[i]; }));
-    extra.push_back(scalar("shape_index", [&](std::size_t i) { return field.shapeIndex[i]; }));
-    extra.push_back(scalar("curvedness", [&](std::size_t i) { return field.curvedness[i]; }));
+    extra.push_back(scalar("shape_index", [&](std::size_t i) { return field.shapeIndexAt(i); }));
+    extra.push_back(scalar("curvedness", [&](std::size_t i) { return field.curvednessAt(i); }));
     const char* axes[3] = {"x", "y", "z"};
     for (int d = 0; d < 3; ++d) {
         extra.push_back(scalar((std::string("dir1_") + axes[d]).c_str(), [&](std::size_t i) { return field.dir1[i][d]; }));
-        extra.push_back(scalar((std::string("dir2_") + axes[d]).c_str(), [&](std::size_t i) { return field.dir2[i][d]; }));
+        extra.push_back(scalar((std::string("dir2_") + axes[d]).c_str(), [&](std::size_t i) { return field.dir2At(i)[d]; }));
     }
     for (int d = 0; d < 3; ++d)
         extra.push_back(scalar((std::string("normal_") + axes[d]).c_str(), [&](std::size_t i) { return field.normal[i][d]; }));

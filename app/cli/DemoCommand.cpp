@@ -111,7 +111,7 @@ int run(const std::vector<std::string>& args) {
     const CurvatureField curv = surfaceCurvatureAtKnots(fit);
     const CurvatureField meshCurv = meshCurvature(m.grid);
     std::vector<MeshScalar> scalars = {{"K", curv.gaussian}, {"H", curv.mean}, {"k1", curv.k1}, {"k2", curv.k2},
-                                       {"shape_index", curv.shapeIndex}, {"curvedness", curv.curvedness}};
+                                       {"shape_index", curv.shapeIndexValues()}, {"curvedness", curv.curvednessValues()}};
     std::vector<float> validF(curv.valid.begin(), curv.valid.end());
     scalars.push_back({"curvature_valid", validF});
     writeMeshPly(m.grid, (out / "mesh.ply").string(), scalars);

@@ -3,6 +3,7 @@
 #include "core/nurbs/GridEvaluator.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <thread>
 
@@ -15,10 +16,11 @@ namespace qs {
 namespace {
 
 /// Asks the kernel to back [data, data + bytes) with transparent huge pages (2 MB) when it is
-/// touched first. A fresh 1 M-sample field is 73 MB: with 4 KB pages that is 18 700 page faults,
-/// which cost 230-260 ms CPU in this VM, more than the curvature itself; with huge pages the same
-/// first touch took 10-65 ms (docs/benchmarks.md). Only advice: without THP (or off Linux) nothing
-/// changes. Call it before the first write.
+/// touched first. In 4 KB pages the 73 MB of a 1 M-sample field (as it was, with stored dir2, shape
+/// index and curvedness; 53 MB now) were 18 700 page faults costing 230-260 ms CPU in this VM,
+/// more than the curvature itself; in huge pages the same first touch took 10-65 ms
+/// (docs/benchmarks.md). Only advice: without THP (or off Linux) nothing changes. Call it before
+/// the first write.
 void adviseHugePages(void* data, std::size_t bytes) noexcept {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     constexpr std::uintptr_t kPage = 4096;
@@ -53,8 +55,8 @@ void CurvatureField::resize(int rowCount, int colCount) {
     reshape(rowCount, colCount);
     std::fill(valid.begin(), valid.end(), std::uint8_t(0));
     const Eigen::Vector3f zero = Eigen::Vector3f::Zero();
-    for (auto* v : {&point, &normal, &dir1, &dir2}) std::fill(v->begin(), v->end(), zero);
-    for (auto* v : {&gaussian, &mean, &k1, &k2, &shapeIndex, &curvedness}) std::fill(v->begin(), v->end(), 0.0f);
+    for (auto* v : {&point, &normal, &dir1}) std::fill(v->begin(), v->end(), zero);
+    for (auto* v : {&gaussian, &mean, &k1, &k2}) std::fill(v->begin(), v->end(), 0.0f);
 }
 
 void CurvatureField::set(std::size_t i, const CurvatureSample& s) {
@@ -66,9 +68,27 @@ void CurvatureField::set(std::size_t i, const CurvatureSample& s) {
     k1[i] = float(s.k1);
     k2[i] = float(s.k2);
     dir1[i] = s.dir1.cast<float>();
-    dir2[i] = s.dir2.cast<float>();
-    shapeIndex[i] = float(s.shapeIndex);
-    curvedness[i] = float(s.curvedness);
+}
+
+float CurvatureField::shapeIndexAt(std::size_t i) const noexcept {
+    return valid[i] ? float(qs::shapeIndex(double(k1[i]), double(k2[i]))) : 0.0f;
+}
+
+float CurvatureField::curvednessAt(std::size_t i) const noexcept {
+    const double a = k1[i], b = k2[i];
+    return valid[i] ? float(std::sqrt(0.5 * (a * a + b * b))) : 0.0f;
+}
+
+std::vector<float> CurvatureField::shapeIndexValues() const {
+    std::vector<float> v(size());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = shapeIndexAt(i);
+    return v;
+}
+
+std::vector<float> CurvatureField::curvednessValues() const {
+    std::vector<float> v(size());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = curvednessAt(i);
+    return v;
 }
 
 std::size_t CurvatureField::validCount() const noexcept {
@@ -88,9 +108,6 @@ void CurvatureField::reshape(int rowCount, int colCount) {
     sizeArray(k1, n);
     sizeArray(k2, n);
     sizeArray(dir1, n);
-    sizeArray(dir2, n);
-    sizeArray(shapeIndex, n);
-    sizeArray(curvedness, n);
 }
 
 void surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<double>& us, const std::vector<double>& vs,

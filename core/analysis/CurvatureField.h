@@ -1,7 +1,10 @@
 #pragma once
 /// \file CurvatureField.h
 /// Curvature sampled on a grid of rows x cols (the knots of a QuadGrid, or any us x vs parameter
-/// grid), structure of arrays, row-major (index r * cols + c). Floats: 73 bytes per sample.
+/// grid), structure of arrays, row-major (index r * cols + c). Floats: 53 bytes per sample; the
+/// second principal direction, shape index and curvedness follow from the stored values and are
+/// computed on demand (dir2At, shapeIndexAt, curvednessAt), which keeps a fresh 1 M-sample field
+/// 20 MB smaller (its first touch costs CPU time in page faults and zeroing).
 /// Sign conventions as in Curvature.h (n = Su x Sv / |Su x Sv|, L = Suu.n, ...).
 
 #include "core/analysis/Curvature.h"
@@ -9,6 +12,7 @@
 #include "core/nurbs/SurfaceFit.h"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <cstdint>
 #include <vector>
@@ -23,9 +27,17 @@ struct CurvatureField {
     std::vector<float> gaussian;         ///< K (1/mm^2)
     std::vector<float> mean;             ///< H (1/mm)
     std::vector<float> k1, k2;           ///< principal curvatures, k1 >= k2 (1/mm)
-    std::vector<Eigen::Vector3f> dir1, dir2;  ///< unit principal directions
-    std::vector<float> shapeIndex;       ///< Koenderink shape index in [-1, 1]
-    std::vector<float> curvedness;       ///< 1/mm
+    std::vector<Eigen::Vector3f> dir1;   ///< unit principal direction of k1
+
+    /// Unit principal direction of k2 at sample i: normal x dir1 (zero for an invalid sample).
+    Eigen::Vector3f dir2At(std::size_t i) const noexcept { return normal[i].cross(dir1[i]); }
+    /// Koenderink shape index in [-1, 1] at sample i, from k1 and k2 (Curvature.h; 0 when invalid).
+    float shapeIndexAt(std::size_t i) const noexcept;
+    /// Curvedness sqrt((k1^2 + k2^2) / 2) in 1/mm at sample i (0 when invalid).
+    float curvednessAt(std::size_t i) const noexcept;
+    /// The whole arrays (size(), 0 at invalid samples), e.g. for a PLY scalar field.
+    std::vector<float> shapeIndexValues() const;
+    std::vector<float> curvednessValues() const;
 
     std::size_t size() const noexcept { return std::size_t(rows) * std::size_t(cols); }
     std::size_t index(int r, int c) const noexcept { return std::size_t(r) * std::size_t(cols) + std::size_t(c); }
@@ -35,7 +47,8 @@ struct CurvatureField {
     /// are unspecified. For producers that write every sample. Arrays of 2 MB or more that need new
     /// storage are advised for transparent huge pages before they are first touched (Linux
     /// madvise(MADV_HUGEPAGE); no effect where THP is off): the first touch of a fresh 1 M-sample
-    /// field then costs about 10-65 ms instead of 230-260 ms CPU in 18 700 4-KB page faults.
+    /// field then cost 10-65 ms instead of 230-260 ms CPU in 18 700 4-KB page faults (measured
+    /// for the former 73-byte samples).
     void reshape(int rowCount, int colCount);
     void set(std::size_t i, const CurvatureSample& s);
     std::size_t validCount() const noexcept;
@@ -55,7 +68,7 @@ CurvatureField surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::ve
 
 /// The same into `out`, whose storage is reused when it already holds us.size() x vs.size()
 /// samples (repeated evaluation, e.g. after each refit, skips the allocation and first touch of
-/// 73 MB per 1 M samples). Every sample of `out` is overwritten.
+/// 53 MB per 1 M samples). Every sample of `out` is overwritten.
 void surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<double>& us, const std::vector<double>& vs,
                             const SurfaceCurvatureParams& params, CurvatureField& out, ProgressSink* progress = nullptr);
 

@@ -32,7 +32,7 @@ CurvatureField meshCurvature(const QuadGrid& grid, const MeshCurvatureParams& pa
                              ProgressSink* progress = nullptr);
 
 /// The same into `out`, whose storage is reused when it already has the grid's size (repeated
-/// evaluation skips the allocation and first touch of 73 bytes per knot). Every sample is overwritten.
+/// evaluation skips the allocation and first touch of 53 bytes per knot). Every sample is overwritten.
 void meshCurvature(const QuadGrid& grid, const MeshCurvatureParams& params, CurvatureField& out,
                    ProgressSink* progress = nullptr);
 

@@ -83,13 +83,14 @@ const CurvatureField& CurvatureModel::field(CurvatureSource source) const noexce
 std::vector<float> CurvatureModel::values(CurvatureQuantity q, CurvatureSource source) const {
     const CurvatureField& f = field(source);
     const std::vector<float>* src = nullptr;
+    std::vector<float> derived;  // shape index and curvedness are not stored in the field
     switch (q) {
         case CurvatureQuantity::Gaussian: src = &f.gaussian; break;
         case CurvatureQuantity::Mean: src = &f.mean; break;
         case CurvatureQuantity::K1: src = &f.k1; break;
         case CurvatureQuantity::K2: src = &f.k2; break;
-        case CurvatureQuantity::ShapeIndex: src = &f.shapeIndex; break;
-        case CurvatureQuantity::Curvedness: src = &f.curvedness; break;
+        case CurvatureQuantity::ShapeIndex: src = &(derived = f.shapeIndexValues()); break;
+        case CurvatureQuantity::Curvedness: src = &(derived = f.curvednessValues()); break;
     }
     std::vector<float> out(f.size(), std::numeric_limits<float>::quiet_NaN());
     for (std::size_t i = 0; i < f.size() && src && i < src->size(); ++i)
@@ -126,17 +127,18 @@ std::vector<int> CurvatureModel::histogram(CurvatureQuantity q, CurvatureSource 
 DirectionGlyphs CurvatureModel::directionGlyphs(CurvatureSource source, int stride, int maxPerSide) const {
     const CurvatureField& f = field(source);
     DirectionGlyphs g;
-    if (f.rows <= 0 || f.cols <= 0 || f.dir1.size() != f.size() || f.dir2.size() != f.size()) return g;
+    if (f.rows <= 0 || f.cols <= 0 || f.dir1.size() != f.size() || f.normal.size() != f.size()) return g;
     if (stride <= 0) stride = std::max(1, (std::max(f.rows, f.cols) + std::max(maxPerSide, 1) - 1) / std::max(maxPerSide, 1));
     double spacingSum = 0.0;
     std::size_t spacingCount = 0;
     for (int r = 0; r < f.rows; r += stride) {
         for (int c = 0; c < f.cols; c += stride) {
             const std::size_t i = f.index(r, c);
-            if (!f.valid[i] || !f.dir1[i].allFinite() || !f.dir2[i].allFinite() || f.dir1[i].squaredNorm() < 0.25f) continue;
+            const Eigen::Vector3f dir2 = f.dir2At(i);
+            if (!f.valid[i] || !f.dir1[i].allFinite() || !dir2.allFinite() || f.dir1[i].squaredNorm() < 0.25f) continue;
             g.points.push_back(f.point[i].cast<double>());
             g.dir1.push_back(f.dir1[i].cast<double>().normalized());
-            g.dir2.push_back(f.dir2[i].cast<double>().normalized());
+            g.dir2.push_back(dir2.cast<double>().normalized());
             g.normals.push_back(f.normal[i].cast<double>());
             g.k1.push_back(f.k1[i]);
             g.k2.push_back(f.k2[i]);

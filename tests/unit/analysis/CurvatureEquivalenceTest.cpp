@@ -285,9 +285,8 @@ TEST(CurvatureEquivalence, LargeFieldsAreTheSameFreshGrownAndShrunk) {
         EXPECT_EQ(f->k1, fresh.k1);
         EXPECT_EQ(f->k2, fresh.k2);
         EXPECT_EQ(f->dir1, fresh.dir1);
-        EXPECT_EQ(f->dir2, fresh.dir2);
-        EXPECT_EQ(f->shapeIndex, fresh.shapeIndex);
-        EXPECT_EQ(f->curvedness, fresh.curvedness);
+        EXPECT_EQ(f->shapeIndexValues(), fresh.shapeIndexValues());
+        EXPECT_EQ(f->curvednessValues(), fresh.curvednessValues());
     }
     // The values themselves: the quadric's H at an interior knot against the analytic mean curvature.
     const std::size_t i = fresh.index(200, 400);
@@ -304,7 +303,41 @@ TEST(CurvatureEquivalence, LargeFieldsAreTheSameFreshGrownAndShrunk) {
     EXPECT_EQ(cleared.validCount(), 0u);
     EXPECT_TRUE(std::all_of(cleared.mean.begin(), cleared.mean.end(), [](float v) { return v == 0.0f; }));
     EXPECT_TRUE(std::all_of(cleared.dir1.begin(), cleared.dir1.end(), [](const Eigen::Vector3f& v) { return v.isZero(0.0f); }));
-    EXPECT_TRUE(std::all_of(cleared.curvedness.begin(), cleared.curvedness.end(), [](float v) { return v == 0.0f; }));
+    const std::vector<float> cv = cleared.curvednessValues();
+    EXPECT_TRUE(std::all_of(cv.begin(), cv.end(), [](float v) { return v == 0.0f; }));
+    EXPECT_TRUE(cleared.dir2At(7).isZero(0.0f));
+}
+
+// dir2, shape index and curvedness are no longer stored but derived from normal, dir1, k1 and k2:
+// equal to the double-precision sample's values within float rounding.
+TEST(CurvatureEquivalence, DerivedFieldValuesMatchTheSamples) {
+    const QuadGrid g = noisyWithHoles(
+        test::heightField(50, 70, 0.3, [](double x, double y) { return 3.0 * std::sin(x / 4.0) * std::cos(y / 3.0); }), 0.002,
+        0.1, 5);
+    const MeshCurvatureParams prm{2, 8, {}, 1};
+    const CurvatureField f = meshCurvature(g, prm);
+    const std::vector<float> si = f.shapeIndexValues(), cu = f.curvednessValues();
+    std::size_t valid = 0;
+    for (int r = 0; r < g.rows(); ++r)
+        for (int c = 0; c < g.cols(); ++c) {
+            const std::size_t i = f.index(r, c);
+            const CurvatureSample s = meshCurvatureAt(g, r, c, prm);
+            SCOPED_TRACE(testing::Message() << "knot " << r << ", " << c);
+            ASSERT_EQ(f.valid[i] != 0, s.valid);
+            if (!s.valid) {
+                EXPECT_EQ(si[i], 0.0f);
+                EXPECT_EQ(cu[i], 0.0f);
+                continue;
+            }
+            const double kScale = std::max(std::abs(s.k1), std::abs(s.k2));
+            EXPECT_NEAR(si[i], s.shapeIndex, 1e-5);
+            EXPECT_EQ(si[i], f.shapeIndexAt(i));
+            EXPECT_NEAR(cu[i], s.curvedness, 1e-6 * kScale);
+            EXPECT_EQ(cu[i], f.curvednessAt(i));
+            EXPECT_LE((f.dir2At(i).cast<double>() - s.dir2).norm(), 1e-5);
+            ++valid;
+        }
+    EXPECT_GT(valid, std::size_t(50 * 70 * 3 / 4));
 }
 
 TEST(CurvatureEquivalence, MeshCurvatureAtRejectsKnotsOutsideTheGrid) {
