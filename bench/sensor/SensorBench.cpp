@@ -2,6 +2,7 @@
 // mesh, triangulation.
 #include "core/scene/MeshShape.h"
 #include "core/scene/PlaneShape.h"
+#include "core/scene/ProfileRayCaster.h"
 #include "hardware/laser/LineExtractor.h"
 #include "hardware/laser/Triangulator.h"
 #include "hardware/sensorsim/LaserFanCaster.h"
@@ -125,6 +126,60 @@ void BM_FanCast2048Rays1MTriangles(benchmark::State& state) {
     state.counters["visible"] = double(hits.size());
 }
 BENCHMARK(BM_FanCast2048Rays1MTriangles)->Arg(0)->Arg(1)->ArgName("batched")->Unit(benchmark::kMicrosecond);
+
+// The two stages of the batched cast alone, on the standard rig's fan at the same poses:
+// stage 0 = qs::castFan (2048 fan rays), stage 1 = qs::occludedTowards (one visibility ray from
+// each hit towards the camera centre, prepared outside the timed loop).
+void BM_ProfileStage1MTriangles(benchmark::State& state) {
+    Scene scene;
+    scene.add("part", millionTriangles());
+    const SimSensorConfig cfg = SimSensorConfig::standard(0);
+    const SensorGeometry geom = cfg.truth.geometry();
+    struct Pose {
+        Eigen::Vector3d origin, cam;
+        std::vector<Eigen::Vector3d> dirs;
+        std::vector<Ray> vis;
+        std::vector<double> visMin, visMax;
+    };
+    std::vector<Pose> poses;
+    ProfileRayCasterWorkspace ws;
+    std::vector<RayHit> hits;
+    for (double x = -50; x <= 50; x += 0.2) {
+        Pose p;
+        const Eigen::Isometry3d m2s = cfg.truth.stage.machineToStage({x, 0, 0});
+        p.origin = m2s * geom.laserOrigin;
+        p.cam = m2s * cfg.truth.cameraToMachine.translation();
+        const Eigen::Vector3d d = m2s.linear() * geom.fanDirection, l = m2s.linear() * geom.lateral();
+        for (int i = 0; i < 2048; ++i) {
+            const double a = (geom.fanMinDeg + (geom.fanMaxDeg - geom.fanMinDeg) * i / 2047.0) * M_PI / 180.0;
+            p.dirs.push_back(std::cos(a) * d + std::sin(a) * l);
+        }
+        castFan(scene, p.origin, p.dirs, 1e-6, 1e7, hits, ws);
+        for (const RayHit& h : hits) {
+            if (!h.hit()) continue;
+            const Eigen::Vector3d toCam = p.cam - h.point;
+            const double dist = toCam.norm();
+            p.vis.push_back(Ray{h.point + 1e-4 * toCam / dist, toCam / dist});
+            p.visMin.push_back(0.0);
+            p.visMax.push_back(dist - 2e-4);
+        }
+        poses.push_back(std::move(p));
+    }
+    std::vector<char> occ;
+    std::size_t k = 0, blocked = 0;
+    for (auto _ : state) {
+        const Pose& p = poses[k++ % poses.size()];
+        if (state.range(0) == 0) {
+            castFan(scene, p.origin, p.dirs, 1e-6, 1e7, hits, ws);
+            benchmark::DoNotOptimize(hits.data());
+        } else {
+            occludedTowards(scene, p.cam, p.vis, p.visMin, p.visMax, occ, ws);
+            for (const char o : occ) blocked += std::size_t(o);
+        }
+    }
+    benchmark::DoNotOptimize(blocked);
+}
+BENCHMARK(BM_ProfileStage1MTriangles)->Arg(0)->Arg(1)->ArgName("stage")->Unit(benchmark::kMicrosecond);
 
 void BM_Bvh2048Rays1MTriangles(benchmark::State& state) {
     const auto& mesh = millionTriangles();

@@ -115,13 +115,19 @@ public:
     /// Depth of the deepest leaf (root = 0).
     int depth() const noexcept { return m_depth; }
 
-private:
+    /// A node (32 bytes): padded box, and for a leaf (count > 0) its stored triangles
+    /// [leftOrFirst, leftOrFirst + count), for an interior node its children leftOrFirst and
+    /// leftOrFirst + 1. Node 0 is the root.
     struct Node {
         float bmin[3];
         std::uint32_t leftOrFirst;  // interior: left child index (right = left + 1); leaf: first triangle
         float bmax[3];
         std::uint32_t count;  // 0 for interior nodes
     };
+    /// The nodes (nodeCount() of them), for custom traversals (packets, frusta).
+    const Node* nodes() const noexcept { return m_nodes.data(); }
+
+private:
     using Tri = StoredTriangle;
     using RayF = FloatRay;
     template <bool AnyHit>

@@ -11,13 +11,22 @@ namespace qs {
 
 namespace {
 
-constexpr std::size_t kPacket = 16;
+constexpr std::size_t kPacket = 8;
 
 /// Visibility rays of one packet, structure of arrays (float, as Bvh::occluded() converts them).
 struct Packet {
     alignas(32) float ox[kPacket], oy[kPacket], oz[kPacket], dx[kPacket], dy[kPacket], dz[kPacket];
     alignas(32) float tMin[kPacket], tMax[kPacket];
     alignas(32) int hit[kPacket];
+    std::size_t count = 0;  // rays in use
+};
+
+constexpr std::size_t kGroup = 32;  // packets per shared traversal (bits of a 64-bit mask)
+
+/// Half-spaces n.p - off + delta >= 0 (four planes through the target) and depth <= zFar.
+struct Frustum {
+    double n[4][3], a[4][3], off[4], l1[4];
+    double delta = 0.0, zFar = 0.0, width = 0.0;
 };
 
 /// Bvh::testTriangle() for every ray of the packet against one stored triangle, with the same
@@ -164,7 +173,8 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         }
         const float tMinF = static_cast<float>(tMin);
         const Bvh::StoredTriangle* st = bvh.storedTriangles();
-        for (const std::uint32_t t : ws.tris) {
+        for (std::size_t c = 0; c < ws.tris.size(); ++c) {
+            const std::uint32_t t = ws.tris[c];
             const Bvh::StoredTriangle& tr = st[t];
             const Eigen::Vector3d a(tr.v0[0], tr.v0[1], tr.v0[2]);
             const Eigen::Vector3d ea(tr.e1[0], tr.e1[1], tr.e1[2]), eb(tr.e2[0], tr.e2[1], tr.e2[2]);
@@ -269,82 +279,133 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         const double mz0 = 1e-5 * ((rootBox.centre() - cl).norm() + rootBox.extent().norm() + cl.norm() + 1.0);
         const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, keep
         const Bvh::StoredTriangle* st = bvh.storedTriangles();
-        Packet pk;
-        for (std::size_t p0 = 0; p0 < nLive; p0 += kPacket) {
-            const std::size_t cnt = std::min(kPacket, nLive - p0);
-            double xLo = 1e300, xHi = -1e300, yLo = 1e300, yHi = -1e300, zFar = -1e300, big = 0.0;
-            for (std::size_t k = p0; k < p0 + cnt; ++k) {
-                xLo = std::min(xLo, proj[k].x());
-                xHi = std::max(xHi, proj[k].x());
-                yLo = std::min(yLo, proj[k].y());
-                yHi = std::max(yHi, proj[k].y());
-                zFar = std::max(zFar, farZ[k]);
-                big = std::max(big, proj[k].cwiseAbs().maxCoeff());
-            }
-            // Frustum with its apex at C: a point p of ray k's segment (depth z = (p - C).az >= 0)
-            // has |(p - C).ax - proj_k.x z| <= 2 dev sqrt(1 + proj_k.x^2) (the functional vanishes
-            // on the line through C and the ray's origin), so x >= xLo z - delta, x <= xHi z + delta.
-            const double delta = 4.0 * dev * (1.0 + big) + 1e-9;
-            const Eigen::Vector3d planes[4] = {ax - xLo * az, xHi * az - ax, ay - yLo * az, yHi * az - ay};
-            double pn[4][3], pa[4][3], pOff[4], pL1[4];
-            for (int f = 0; f < 4; ++f) {
-                pOff[f] = planes[f].dot(cl);
-                pL1[f] = 0.0;
-                for (int k = 0; k < 3; ++k) {
-                    pn[f][k] = planes[f][k];
-                    pa[f][k] = std::fabs(planes[f][k]);
-                    pL1[f] += pa[f][k];
+        const Bvh::Node* nodes = bvh.nodes();
+        Packet packs[kGroup];
+        Frustum frusta[kGroup + 1];
+        const double azA[3] = {std::fabs(az.x()), std::fabs(az.y()), std::fabs(az.z())};
+        const double azL1 = azA[0] + azA[1] + azA[2], azOff = az.dot(cl);
+        // Groups of kGroup packets share one traversal: big nodes are tested against the group's
+        // frustum only (while every packet is still active), small ones against each packet's.
+        for (std::size_t g0 = 0; g0 < nLive; g0 += kPacket * kGroup) {
+            const std::size_t groupEnd = std::min(nLive, g0 + kPacket * kGroup);
+            const std::size_t packets = (groupEnd - g0 + kPacket - 1) / kPacket;
+            for (std::size_t pi = 0; pi <= packets; ++pi) {
+                // Frustum pi < packets: one packet; pi == packets: the whole group.
+                const std::size_t p0 = pi < packets ? g0 + pi * kPacket : g0;
+                const std::size_t p1 = pi < packets ? std::min(groupEnd, p0 + kPacket) : groupEnd;
+                double xLo = 1e300, xHi = -1e300, yLo = 1e300, yHi = -1e300, zFar = -1e300, big = 0.0;
+                for (std::size_t k = p0; k < p1; ++k) {
+                    xLo = std::min(xLo, proj[k].x());
+                    xHi = std::max(xHi, proj[k].x());
+                    yLo = std::min(yLo, proj[k].y());
+                    yHi = std::max(yHi, proj[k].y());
+                    zFar = std::max(zFar, farZ[k]);
+                    big = std::max(big, proj[k].cwiseAbs().maxCoeff());
                 }
-            }
-            const double azA[3] = {std::fabs(az.x()), std::fabs(az.y()), std::fabs(az.z())};
-            const double azL1 = azA[0] + azA[1] + azA[2], azOff = az.dot(cl);
-            ws.tris.clear();
-            bvh.collectLeafTriangles(
-                [&](const float* bmin, const float* bmax) {
-                    double c[3], h[3];
+                // Frustum with its apex at C: a point p of ray k's segment (depth z = (p - C).az >= 0)
+                // has |(p - C).ax - proj_k.x z| <= 2 dev sqrt(1 + proj_k.x^2) (the functional vanishes
+                // on the line through C and the ray's origin), so x >= xLo z - delta, x <= xHi z + delta.
+                Frustum& fr = frusta[pi];
+                fr.delta = 4.0 * dev * (1.0 + big) + 1e-9;
+                fr.zFar = zFar + mz0;
+                fr.width = std::max(xHi - xLo, yHi - yLo) * std::max(zFar, 0.0);
+                const Eigen::Vector3d planes[4] = {ax - xLo * az, xHi * az - ax, ay - yLo * az, yHi * az - ay};
+                for (int f = 0; f < 4; ++f) {
+                    fr.off[f] = planes[f].dot(cl);
+                    fr.l1[f] = 0.0;
                     for (int k = 0; k < 3; ++k) {
-                        c[k] = 0.5 * (double(bmin[k]) + double(bmax[k]));
-                        h[k] = 0.5 * (double(bmax[k]) - double(bmin[k]));
+                        fr.n[f][k] = planes[f][k];
+                        fr.a[f][k] = std::fabs(planes[f][k]);
+                        fr.l1[f] += fr.a[f][k];
                     }
-                    const double zc = c[0] * az.x() + c[1] * az.y() + c[2] * az.z() - azOff;
-                    const double zr = h[0] * azA[0] + h[1] * azA[1] + h[2] * azA[2];
-                    if (zc - zr <= zNear) return true;  // near / behind the target: keep
-                    // Widen the box by more than the triangle test's tolerance and round-off.
-                    const double m = 1e-3 * (h[0] + h[1] + h[2]) + mz0;
-                    if (zc - zr - m * azL1 > zFar + mz0) return false;
-                    for (int f = 0; f < 4; ++f) {
-                        const double s = c[0] * pn[f][0] + c[1] * pn[f][1] + c[2] * pn[f][2] - pOff[f];
-                        const double r = h[0] * pa[f][0] + h[1] * pa[f][1] + h[2] * pa[f][2] + m * pL1[f];
-                        if (s + r < -delta) return false;
-                    }
-                    return true;
-                },
-                ws.tris);
-            for (std::size_t k = 0; k < kPacket; ++k) {
-                const bool on = k < cnt;
-                const Bvh::FloatRay& r = ws.floatRays[on ? p0 + k : p0];
-                pk.ox[k] = r.o[0];
-                pk.oy[k] = r.o[1];
-                pk.oz[k] = r.o[2];
-                pk.dx[k] = r.d[0];
-                pk.dy[k] = r.d[1];
-                pk.dz[k] = r.d[2];
-                const std::size_t i = ws.live[on ? p0 + k : p0];
-                // Unused lanes get an empty range: t > +inf never holds.
-                pk.tMin[k] = on ? static_cast<float>(tMin[i]) : std::numeric_limits<float>::infinity();
-                pk.tMax[k] = static_cast<float>(std::min(tMax[i], double(std::numeric_limits<float>::max())));
-                pk.hit[k] = 0;
-            }
-            for (std::size_t c = 0; c < ws.tris.size(); ++c) {
-                testPacket(pk, st[ws.tris[c]]);
-                if ((c & 7) == 7) {
-                    int all = 1;
-                    for (std::size_t k = 0; k < cnt; ++k) all &= pk.hit[k];
-                    if (all) break;
+                }
+                if (pi == packets) break;
+                Packet& pk = packs[pi];
+                const std::size_t cnt = p1 - p0;
+                pk.count = cnt;
+                for (std::size_t k = 0; k < kPacket; ++k) {
+                    const bool on = k < cnt;
+                    const Bvh::FloatRay& r = ws.floatRays[on ? p0 + k : p0];
+                    pk.ox[k] = r.o[0];
+                    pk.oy[k] = r.o[1];
+                    pk.oz[k] = r.o[2];
+                    pk.dx[k] = r.d[0];
+                    pk.dy[k] = r.d[1];
+                    pk.dz[k] = r.d[2];
+                    const std::size_t i = ws.live[on ? p0 + k : p0];
+                    // Unused lanes get an empty range: t <= +inf always holds.
+                    pk.tMin[k] = on ? static_cast<float>(tMin[i]) : std::numeric_limits<float>::infinity();
+                    pk.tMax[k] = static_cast<float>(std::min(tMax[i], double(std::numeric_limits<float>::max())));
+                    pk.hit[k] = 0;
                 }
             }
-            for (std::size_t k = 0; k < cnt; ++k)
-                if (pk.hit[k]) occluded[ws.live[p0 + k]] = 1;
+            const std::uint64_t full = packets >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << packets) - 1;
+            std::uint64_t done = 0;
+            // Does the box (padded by more than the triangle test's tolerance) meet frustum f?
+            auto meets = [&](const Frustum& fr, const double* c, const double* h, double zMin, double m) {
+                if (zMin - m * azL1 > fr.zFar) return false;
+                for (int f = 0; f < 4; ++f) {
+                    const double s = c[0] * fr.n[f][0] + c[1] * fr.n[f][1] + c[2] * fr.n[f][2] - fr.off[f];
+                    const double r = h[0] * fr.a[f][0] + h[1] * fr.a[f][1] + h[2] * fr.a[f][2] + m * fr.l1[f];
+                    if (s + r < -fr.delta) return false;
+                }
+                return true;
+            };
+            const Frustum& groupFr = frusta[packets];
+            std::uint32_t stack[128];
+            std::uint64_t stackMask[128];
+            int sp = 0;
+            stack[sp] = 0;
+            stackMask[sp++] = full;
+            while (sp > 0) {
+                --sp;
+                const Bvh::Node& node = nodes[stack[sp]];
+                std::uint64_t mask = stackMask[sp] & ~done;
+                if (!mask) continue;
+                double c[3], h[3];
+                for (int k = 0; k < 3; ++k) {
+                    c[k] = 0.5 * (double(node.bmin[k]) + double(node.bmax[k]));
+                    h[k] = 0.5 * (double(node.bmax[k]) - double(node.bmin[k]));
+                }
+                const double zc = c[0] * az.x() + c[1] * az.y() + c[2] * az.z() - azOff;
+                const double zMin = zc - (h[0] * azA[0] + h[1] * azA[1] + h[2] * azA[2]);
+                if (zMin > zNear) {  // nearer to the target: no cheap bound, keep
+                    const double hSum = h[0] + h[1] + h[2];
+                    const double m = 1e-3 * hSum + mz0;
+                    if (mask == full && hSum > groupFr.width) {
+                        if (!meets(groupFr, c, h, zMin, m)) continue;
+                    } else {
+                        std::uint64_t keep = 0;
+                        for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
+                            const int p = __builtin_ctzll(bits);
+                            if (meets(frusta[p], c, h, zMin, m)) keep |= std::uint64_t(1) << p;
+                        }
+                        mask = keep;
+                        if (!mask) continue;
+                    }
+                }
+                if (node.count == 0) {
+                    if (sp + 2 > 128) continue;  // cannot happen: the build caps the depth at 100
+                    stack[sp] = node.leftOrFirst + 1;
+                    stackMask[sp++] = mask;
+                    stack[sp] = node.leftOrFirst;
+                    stackMask[sp++] = mask;
+                    continue;
+                }
+                for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
+                    const int p = __builtin_ctzll(bits);
+                    Packet& pk = packs[std::size_t(p)];
+                    for (std::uint32_t t = node.leftOrFirst; t < node.leftOrFirst + node.count; ++t) testPacket(pk, st[t]);
+                    int all = 1;
+                    for (std::size_t k = 0; k < pk.count; ++k) all &= pk.hit[k];
+                    if (all) done |= std::uint64_t(1) << p;
+                }
+            }
+            for (std::size_t pi = 0; pi < packets; ++pi) {
+                const Packet& pk = packs[pi];
+                for (std::size_t k = 0; k < pk.count; ++k)
+                    if (pk.hit[k]) occluded[ws.live[g0 + pi * kPacket + k]] = 1;
+            }
         }
     }
 }

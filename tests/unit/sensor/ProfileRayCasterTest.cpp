@@ -4,6 +4,7 @@
 #include "core/scene/PlaneShape.h"
 #include "core/scene/ProfileRayCaster.h"
 #include "core/scene/SphereShape.h"
+#include "core/scene/TriangleMeshIo.h"
 #include "hardware/sensorsim/LaserFanCaster.h"
 #include "hardware/sensorsim/SimSensorConfig.h"
 
@@ -17,10 +18,10 @@ using namespace qs::hw;
 
 namespace {
 
-/// A wavy height field over 200 x 200 mm (2 n^2 triangles) with random vertex jitter.
-TriangleMesh wavyField(int n, std::uint64_t seed) {
+/// A wavy height field over 200 x 200 mm (2 n^2 triangles) with random vertex jitter in z.
+TriangleMesh wavyField(int n, std::uint64_t seed, double jitterMm = 0.3) {
     std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> jit(-0.3, 0.3);
+    std::uniform_real_distribution<double> jit(-jitterMm, jitterMm);
     TriangleMesh m;
     for (int j = 0; j <= n; ++j)
         for (int i = 0; i <= n; ++i) {
@@ -173,4 +174,103 @@ TEST(ProfileRayCaster, NonCoplanarFanFallsBackToPerRay) {
         EXPECT_EQ(hits[i].primitiveIndex, ref.primitiveIndex);
         EXPECT_EQ(hits[i].point, ref.point);
     }
+}
+
+namespace {
+
+/// LaserFanCaster::cast() against castPerRay() at `poses`: same rays hit, same visible points,
+/// pixels and brightness (which carries the normal). Returns the number of visible points.
+std::size_t expectCasterPathsEqual(const std::shared_ptr<const Scene>& scene, const std::vector<StagePose>& poses) {
+    const SimSensorConfig cfg = SimSensorConfig::standard(0);
+    LaserFanCaster caster(scene, cfg.truth);
+    std::vector<FanHit> fast, ref;
+    std::size_t total = 0;
+    for (const StagePose& pose : poses) {
+        const int nFast = caster.cast(pose, 2048, fast);
+        const int nRef = caster.castPerRay(pose, 2048, ref);
+        EXPECT_EQ(nFast, nRef) << "pose " << pose.xMm << " " << pose.yMm << " " << pose.aDeg;
+        EXPECT_EQ(fast.size(), ref.size()) << "pose " << pose.xMm << " " << pose.yMm << " " << pose.aDeg;
+        if (fast.size() != ref.size()) continue;
+        for (std::size_t k = 0; k < ref.size(); ++k) {
+            EXPECT_EQ(fast[k].fanAngleDeg, ref[k].fanAngleDeg);
+            EXPECT_EQ(fast[k].objectIndex, ref[k].objectIndex);
+            EXPECT_EQ(fast[k].pointMachine, ref[k].pointMachine) << "pose x " << pose.xMm << " k " << k;
+            EXPECT_EQ(fast[k].pixel, ref[k].pixel);
+            EXPECT_EQ(fast[k].brightness, ref[k].brightness) << "pose x " << pose.xMm << " k " << k;
+        }
+        total += ref.size();
+    }
+    return total;
+}
+
+std::vector<StagePose> randomPoses(int count, double xRange, double yRange, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1), a(0, 360);
+    std::vector<StagePose> poses;
+    for (int k = 0; k < count; ++k) poses.push_back({xRange * u(rng), yRange * u(rng), a(rng)});
+    return poses;
+}
+
+}  // namespace
+
+// The benchmark's case: a 1 M-triangle mesh (a jittered 707 x 707 height field), random stage
+// poses including rotations: the batched fan + visibility casts give bit-identical points.
+TEST(ProfileRayCaster, MillionTriangleMeshBatchedEqualsPerRayAtRandomPoses) {
+    auto scene = std::make_shared<Scene>();
+    scene->add("part", std::make_shared<MeshShape>(wavyField(707, 21)));
+    ASSERT_GE(scene->object(0).shape->bounds().extent().x(), 199.0);
+    EXPECT_GT(expectCasterPathsEqual(scene, randomPoses(12, 60, 40, 4)), 12u * 1500u);
+}
+
+// The shipped sample objects (resources/objects) on a table, random poses.
+TEST(ProfileRayCaster, SampleObjectsBatchedEqualsPerRayAtRandomPoses) {
+    const std::string dir = std::string(QS_RESOURCES_DIR) + "/objects/";
+    std::size_t total = 0;
+    for (const char* name : {"calibration_sphere.stl", "rivet_plate.stl", "casting.stl"}) {
+        auto scene = std::make_shared<Scene>();
+        scene->add("table", std::make_shared<PlaneShape>(300.0, 300.0));
+        scene->add(name, std::make_shared<MeshShape>(loadMeshStl(dir + name)));
+        SCOPED_TRACE(name);
+        total += expectCasterPathsEqual(scene, randomPoses(15, 30, 20, 9));
+    }
+    EXPECT_GT(total, 3u * 15u * 1000u);
+}
+
+// A laser plane exactly on a grid line of the mesh: every fan ray meets the mesh on a shared
+// edge, where both neighbouring triangles pass the float test. Both paths must pick the same
+// triangle (minimum float t, then lower stored index), so primitive and normal agree exactly,
+// for planes in mesh-frame position (the plane x = const, directions with dx == 0) and for
+// stage poses exactly on the grid lines (the plane moved through the stage transform).
+TEST(ProfileRayCaster, SharedEdgeHitsPickTheSameTriangleBothWays) {
+    const int n = 120;  // grid step 200 / 120 = 5/3 mm
+    auto scene = std::make_shared<Scene>();
+    scene->add("field", std::make_shared<MeshShape>(wavyField(n, 3, 0.0)));
+    ProfileRayCasterWorkspace ws;
+    int onEdge = 0;
+    for (int line = 10; line <= 110; line += 7) {
+        const double x = double(float(-100 + 200.0 * line / n));  // the vertices' float x
+        const Eigen::Vector3d origin(x, 0.0, 250.0);
+        std::vector<Eigen::Vector3d> dirs;
+        for (int i = 0; i < 2048; ++i) {
+            const double a = (-25 + 50.0 * i / 2047) * M_PI / 180;
+            dirs.emplace_back(0.0, std::sin(a), -std::cos(a));
+        }
+        std::vector<RayHit> hits;
+        castFan(*scene, origin, dirs, 1e-6, 1e7, hits, ws);
+        for (std::size_t i = 0; i < dirs.size(); ++i) {
+            RayHit ref;
+            const bool h = scene->intersect(Ray{origin, dirs[i]}, 1e-6, 1e7, ref);
+            ASSERT_EQ(hits[i].hit(), h) << "line " << line << " ray " << i;
+            if (!h) continue;  // the outer rays pass beside the 200 mm field
+            EXPECT_EQ(hits[i].primitiveIndex, ref.primitiveIndex) << "line " << line << " ray " << i;
+            EXPECT_EQ(hits[i].normal, ref.normal) << "line " << line << " ray " << i;
+            EXPECT_EQ(hits[i].point, ref.point) << "line " << line << " ray " << i;
+            // The hit lies on the grid line (a shared edge between two triangles).
+            onEdge += std::fabs(ref.point.x() - x) < 1e-9;
+        }
+    }
+    EXPECT_GT(onEdge, 15 * 1500);
+    std::vector<StagePose> poses;
+    for (int line = 15; line <= 105; line += 9) poses.push_back({-100 + 200.0 * line / n, 0, 0});
+    EXPECT_GT(expectCasterPathsEqual(scene, poses), 10000u);
 }
