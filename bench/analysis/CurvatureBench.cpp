@@ -1,7 +1,8 @@
 // Curvature over a whole 1000 x 1000 mesh: from the lsq surface (batch at the knots) and from the
 // mesh quadric fit; target < 0.3 s each (docs/benchmarks.md). One thread and two. The *Reused
-// variants write into a field kept across iterations; the others allocate a fresh 73 MB field per
-// call, whose first touch (page faults) costs about as much as the computation on this VM.
+// variants write into a field kept across iterations; the others allocate a fresh 53 MB field per
+// call (what a user computing curvature once on a new mesh gets): its first touch costs page faults
+// and zeroing, in 2 MB transparent huge pages where the kernel grants them (CurvatureField::reshape).
 
 #include "core/analysis/CurvatureField.h"
 #include "core/analysis/MeshCurvature.h"
@@ -43,7 +44,7 @@ void BM_SurfaceCurvatureAtKnots1000x1000(benchmark::State& state) {
 BENCHMARK(BM_SurfaceCurvatureAtKnots1000x1000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same into one CurvatureField kept across calls (a GUI recomputing after each refit): no
-// allocation and no first touch of the 73 MB of fresh pages, which cost 6 us each in this VM.
+// allocation and no first touch of the 53 MB of fresh pages.
 void BM_SurfaceCurvatureAtKnotsReused1000x1000(benchmark::State& state) {
     LsqFitParams p;
     p.ctrlU = p.ctrlV = 100;
