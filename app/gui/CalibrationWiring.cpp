@@ -254,6 +254,7 @@ bool autoCapture(State& s, ui::CalibrationStepKind kind, ui::CalibrationInputs& 
         why = c.message;
         return false;
     }
+    why = "no images given: " + c.message;
     if (kind == ui::CalibrationStepKind::CameraIntrinsics) in.boardImages = c.inputs.boardImages;
     else {
         in.laserOnImages = c.inputs.laserOnImages;
@@ -267,9 +268,11 @@ bool autoCapture(State& s, ui::CalibrationStepKind kind, ui::CalibrationInputs& 
 ui::CalibrationStepOutcome runCamera(State& s, const ui::CalibrationInputs& given, ProgressSink* progress) {
     ui::CalibrationInputs in = given;
     std::string why = "add the chessboard images first";
-    if (in.boardImages.empty() && !autoCapture(s, ui::CalibrationStepKind::CameraIntrinsics, in, progress, why)) return {false, why, {}};
+    const bool captured = in.boardImages.empty();
+    if (captured && !autoCapture(s, ui::CalibrationStepKind::CameraIntrinsics, in, progress, why)) return {false, why, {}};
     const auto report = s.procedure.runCameraIntrinsics(hw::loadChessboardViews(in.boardImages), hw::CameraCalibrationParams{}, progress);
     ui::CalibrationStepOutcome o = fromReport(report);
+    if (captured) o.message = why + "; " + o.message;
     for (const auto& f : report.figures) {
         if (f.name == "reprojection rms") o.figures.push_back(check(f, below(s.limits.reprojectionRmsPx, "px"), f.value < s.limits.reprojectionRmsPx));
         else if (f.name == "worst view rms") o.figures.push_back(check(f, below(s.limits.worstViewRmsPx, "px"), f.value < s.limits.worstViewRmsPx));
@@ -302,9 +305,9 @@ cv::Mat readColour(const std::string& path) {
 ui::CalibrationStepOutcome runLaser(State& s, const ui::CalibrationInputs& given, ProgressSink* progress) {
     ui::CalibrationInputs in = given;
     std::string why;
-    if (in.laserOnImages.empty() && in.laserOffImages.empty() && !autoCapture(s, ui::CalibrationStepKind::LaserPlane, in, progress, why) &&
-        !why.empty())
-        return {false, why, {}};
+    const bool captured = in.laserOnImages.empty() && in.laserOffImages.empty() &&
+                          autoCapture(s, ui::CalibrationStepKind::LaserPlane, in, progress, why);
+    if (!captured && !why.empty()) return {false, why, {}};
     if (in.laserOnImages.empty() || in.laserOnImages.size() != in.laserOffImages.size())
         return {false,
                 "need one laser-off image per laser-on image (got " + std::to_string(in.laserOnImages.size()) + " on, " +
@@ -325,6 +328,7 @@ ui::CalibrationStepOutcome runLaser(State& s, const ui::CalibrationInputs& given
     ep.minPeak = 30;
     const auto report = s.procedure.runLaserPlane(views, hw::ChessboardParams{}, ep, hw::PlaneFitParams{}, progress);
     ui::CalibrationStepOutcome o = fromReport(report);
+    if (captured) o.message = why + "; " + o.message;
     for (const auto& f : report.figures) {
         if (f.name == "plane rms") o.figures.push_back(check(f, below(s.limits.planeRmsMm, "mm"), f.value < s.limits.planeRmsMm));
         else o.figures.push_back(info(f));

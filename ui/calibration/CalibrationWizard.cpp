@@ -63,7 +63,7 @@ CalibrationWizard::CalibrationWizard(CalibrationService service, QWidget* parent
                                 .arg(QString::fromStdString(f.unit), QString::fromStdString(f.rule));
         m_summary->setText(text);
     });
-    resize(760, 640);
+    resize(780, 760);  // the figure table shows the truth comparison rows too; fits 1280 x 1024
 }
 
 CalibrationStepPage* CalibrationWizard::stepPage(CalibrationStepKind kind) const { return m_steps[std::size_t(int(kind))]; }

@@ -182,6 +182,7 @@ TEST(CalibrationWizard, CameraAndLaserStepsRunOnTheSimulatedCameraWithNoFiles) {
     EXPECT_EQ(verdict(laserPage, "plane normal vs simulator truth"), "PASS");
     EXPECT_EQ(verdict(laserPage, "plane offset vs simulator truth"), "PASS");
     EXPECT_TRUE(laserPage->isComplete());
+    EXPECT_NE(laser.message.find("rendered 4 laser-on / laser-off pairs"), std::string::npos) << laser.message;
     EXPECT_TRUE(wizard.grab().toImage().save(test::artefactDir() + "/calibration_wizard_sim_laser.png"));
     std::printf("[ info ] simulated camera: rms %.4f px, fx %+.4f %%, fy %+.4f %%, cx %+.3f px, cy %+.3f px, projection %.4f px; "
                 "laser plane: rms %.4f mm, normal %.4f deg, offset %.4f mm, at the working point %.4f mm, %g inliers\n",
