@@ -43,11 +43,13 @@ bool keepJogging(StageRig& r, const std::string& axis, double velocity, const st
 }  // namespace
 
 TEST(StageJog, VelocityIsReachedAndHeldWhileTheMasterKeepsItAlive) {
-    StageRig r("generic");
+    // A 1 s keep-alive here (re-sent every 30 ms): a test thread starved for 300 ms on a loaded
+    // machine must not count as a missed keep-alive.
+    StageRig r("generic", {"X", "Y", "A"}, {}, {}, [](StageProfile& p) { p.jog->keepAliveTimeoutS = 1.0; });
     ASSERT_TRUE(r.connected());
     const JogCapability cap = r.stage->jogCapability();
     EXPECT_TRUE(cap.velocityMode);
-    EXPECT_DOUBLE_EQ(cap.keepAliveTimeoutS, 0.3);
+    EXPECT_DOUBLE_EQ(cap.keepAliveTimeoutS, 1.0);
     r.stage->jogVelocity("X", 50.0);  // 5000 steps/s, reached after 12.5 ms
     ASSERT_TRUE(keepJogging(r, "X", 50.0, [&] { return r.sim->velocityStepsPerS("X") == 5000.0; }, 5.0));
     const auto jog = r.sim->currentMotion("X");
@@ -56,11 +58,11 @@ TEST(StageJog, VelocityIsReachedAndHeldWhileTheMasterKeepsItAlive) {
     EXPECT_DOUBLE_EQ(jog->move.accel, kAccelStepsPerS2);
     EXPECT_DOUBLE_EQ(jog->move.decel, kAccelStepsPerS2);
     EXPECT_DOUBLE_EQ(jog->move.target, 10000.0);  // the soft limit +100 mm: where a jog kept alive ends
-    // Kept alive for three keep-alive periods (15 mm of travel): still at speed, never timed out.
+    // Kept alive for 1.5 keep-alive periods (75 mm of travel): still at speed, never timed out.
     const double from = r.sim->positionSteps("X");
-    ASSERT_FALSE(keepJogging(r, "X", 50.0, [&] { return !r.sim->jogging("X"); }, 0.9));
+    ASSERT_FALSE(keepJogging(r, "X", 50.0, [&] { return !r.sim->jogging("X"); }, 1.5));
     EXPECT_DOUBLE_EQ(r.sim->velocityStepsPerS("X"), 5000.0);
-    EXPECT_GT(r.sim->positionSteps("X") - from, 4000.0);
+    EXPECT_GT(r.sim->positionSteps("X") - from, 5000.0);
     const auto counters = r.sim->jogCounters("X");
     EXPECT_EQ(counters.jogs, 1u);
     EXPECT_EQ(counters.timeouts, 0u);

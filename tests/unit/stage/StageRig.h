@@ -68,8 +68,10 @@ struct StageRig {
 
     explicit StageRig(const std::string& profileName, const std::vector<std::string>& names = {"X", "Y", "A"},
                       const std::function<void(std::vector<hw::SimAxisConfig>&)>& tweakSim = {},
-                      const std::function<void(hw::ModbusStageConfig&)>& tweakStage = {}) {
+                      const std::function<void(hw::ModbusStageConfig&)>& tweakStage = {},
+                      const std::function<void(hw::StageProfile&)>& tweakProfile = {}) {
         profile = hw::loadStageProfile(profilePath(profileName));
+        if (tweakProfile) tweakProfile(profile);
         auto simAxes = hw::makeSimAxes(profile, names);
         if (tweakSim) tweakSim(simAxes);
         sim = std::make_unique<hw::StageSimulator>(profile, simAxes);
