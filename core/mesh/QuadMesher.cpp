@@ -75,10 +75,14 @@ QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout, Q
     }
     m_samples.reserve(kSpacingSamples);
     // Scratch for lines of up to `cols` points (the default column count is the sensor's points
-    // per line): the first push does not allocate either. Longer lines grow it once.
-    m_a.reserve(std::size_t(m_layout.cols));
-    m_b.reserve(std::size_t(m_layout.cols));
-    m_seg.reserve(std::size_t(m_layout.cols));
+    // per line), touched once (grow, then shrink): the first push neither allocates nor faults.
+    // Longer lines grow it once.
+    m_a.resize(std::size_t(m_layout.cols));
+    m_b.resize(std::size_t(m_layout.cols));
+    m_seg.resize(std::size_t(m_layout.cols));
+    m_a.clear();
+    m_b.clear();
+    m_seg.clear();
 }
 
 void QuadMesher::reserve(int rows, bool pretouch) {
