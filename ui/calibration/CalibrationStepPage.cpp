@@ -138,6 +138,7 @@ CalibrationStepPage::CalibrationStepPage(CalibrationStepKind kind, std::shared_p
     m_table->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
     m_table->verticalHeader()->hide();
     m_table->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    m_table->setMinimumHeight(200);  // room for the figures vs simulator truth (up to 10 rows)
     layout->addWidget(m_table, 1);
     m_message = new QLabel(this);
     m_message->setObjectName(QStringLiteral("stepMessage"));
