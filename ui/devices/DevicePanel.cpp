@@ -114,15 +114,10 @@ DevicePanel::DevicePanel(SessionController* session, QWidget* parent)
         stageCommand([name, delta](MotionStage& s) { s.moveRelative({{name, delta}}); },
                      tr("jog %1 by %2").arg(QString::fromStdString(name)).arg(delta));
     });
-    connect(m_stage, &StageControlsWidget::holdJogStarted, this, [this](int axis, int direction) {
-        if (!m_handles.stage) return;
-        const StageAxisConfig a = m_handles.stage->axes()[std::size_t(axis)];
-        const double target = direction > 0 ? a.softMax : a.softMin;
-        stageCommand([name = a.name, target](MotionStage& s) { s.moveAbsolute({{name, target}}); },
-                     tr("jog %1 towards %2").arg(QString::fromStdString(a.name)).arg(target));
-    });
-    connect(m_stage, &StageControlsWidget::holdJogEnded, this,
-            [this](int) { stageCommand([](MotionStage& s) { s.stop(); }, tr("stop")); });
+    m_jogTimer = new QTimer(this);
+    connect(m_jogTimer, &QTimer::timeout, this, &DevicePanel::keepJogAlive);
+    connect(m_stage, &StageControlsWidget::holdJogStarted, this, &DevicePanel::startHoldJog);
+    connect(m_stage, &StageControlsWidget::holdJogEnded, this, [this](int) { endHoldJog(); });
     connect(m_stage, &StageControlsWidget::homeRequested, this,
             [this] { stageCommand([](MotionStage& s) { s.home(); }, tr("home")); });
     connect(m_stage, &StageControlsWidget::stopRequested, this,
@@ -229,11 +224,14 @@ void DevicePanel::setDevices(DeviceHandles handles) {
 }
 
 void DevicePanel::replaceDevices(DeviceHandles handles) {
+    endHoldJog();
     DeviceHandles old = std::move(m_handles);
     m_handles = std::move(handles);
     ++m_generation;
     m_stagePollBusy = false;
+    m_jogResendBusy = false;
     m_stageStatus = StageStatus();
+    m_jogCapability = m_handles.stage ? m_handles.stage->jogCapability() : JogCapability();
     rebuild();
     emit devicesChanged();
     // The old set (and its threads) goes away on a worker, after the device lanes finished the
@@ -307,6 +305,7 @@ void DevicePanel::setSessionOwnsDevices(bool owned) {
 }
 
 void DevicePanel::acquireForSession(std::function<void(const QString&)> granted) {
+    endHoldJog();  // posted before the barrier: the jog is stopped before the scan gets the stage
     m_sessionOwns = true;
     ++m_handoverTicket;
     m_pendingGrant = std::move(granted);
@@ -446,6 +445,55 @@ void DevicePanel::stageCommand(std::function<void(MotionStage&)> command, const 
             deliver(generation, [this, msg] { showError(msg); });
         }
     });
+}
+
+void DevicePanel::startHoldJog(int axis, int direction) {
+    if (!m_handles.stage || m_sessionOwns) return;
+    endHoldJog();
+    const StageAxisConfig& a = m_handles.stage->axes()[std::size_t(axis)];
+    m_jogAxis = axis;
+    m_jogVelocity = direction > 0 ? a.defaultSpeed : -a.defaultSpeed;
+    const double v = m_jogVelocity;
+    stageCommand([name = a.name, v](MotionStage& s) { s.jogVelocity(name, v); },
+                 tr("jog %1 at %2/s").arg(QString::fromStdString(a.name)).arg(v));
+    if (m_jogCapability.velocityMode) {
+        m_jogTimer->setInterval(std::max(20, int(m_jogCapability.keepAliveTimeoutS * 1000.0 / 3.0)));
+        m_jogTimer->start();
+    }
+}
+
+void DevicePanel::keepJogAlive() {
+    if (m_jogAxis < 0 || !m_handles.stage || m_sessionOwns || m_jogResendBusy) return;
+    m_jogResendBusy = true;
+    std::shared_ptr<MotionStage> stage = m_handles.stage;
+    const std::string name = stage->axes()[std::size_t(m_jogAxis)].name;
+    const double v = m_jogVelocity;
+    const std::uint64_t generation = m_generation;
+    m_stageLane->post([this, stage, name, v, generation] {
+        QString error;
+        try {
+            stage->jogVelocity(name, v);
+        } catch (const std::exception& e) {
+            error = tr("Stage: jog %1 failed: %2").arg(QString::fromStdString(name), QString::fromStdString(e.what()));
+        }
+        deliver(generation, [this, error] {
+            m_jogResendBusy = false;
+            if (error.isEmpty()) return;
+            m_jogTimer->stop();  // the drive stops the axis without the keep-alive
+            m_jogAxis = -1;
+            showError(error);
+        });
+    });
+}
+
+void DevicePanel::endHoldJog() {
+    m_jogTimer->stop();
+    if (m_jogAxis < 0) return;
+    const int axis = m_jogAxis;
+    m_jogAxis = -1;
+    if (!m_handles.stage || axis >= int(m_handles.stage->axes().size())) return;
+    const std::string name = m_handles.stage->axes()[std::size_t(axis)].name;
+    stageCommand([name](MotionStage& s) { s.stopJog(name); }, tr("stop jog %1").arg(QString::fromStdString(name)));
 }
 
 void DevicePanel::showEvent(QShowEvent* event) {

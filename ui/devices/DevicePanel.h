@@ -10,6 +10,12 @@
 /// and the result comes back as a queued call. Status is polled while the panel is visible at
 /// a bounded rate (default 10 Hz, at most one poll in flight per device; camera images 5 Hz).
 ///
+/// Hold-to-jog: pressing << / >> starts MotionStage::jogVelocity at the axis' defaultSpeed;
+/// with a velocity mode (JogCapability) the panel re-sends it every keepAliveTimeoutS / 3 from
+/// a GUI-thread timer while the button is held, so a frozen GUI stops keeping the jog alive and
+/// the drive stops the axis; release sends stopJog. Without a velocity mode the jog is a move to
+/// the soft limit and release stops it.
+///
 /// Ownership: outside a scan the panel uses the devices ("idle-connected": sensors streaming
 /// after Connect, the panel takes their profiles). The panel implements the session's
 /// DeviceHandover: when a scan asks for the devices the panel at once stops using them (no jog,
@@ -129,6 +135,11 @@ private:
     /// Barrier jobs on every device lane (sensors stopped), then grants the pending acquire.
     void handOver();
     void grant(std::uint64_t ticket, const QString& refusal);
+    void startHoldJog(int axis, int direction);
+    /// Timer: re-sends the running jog (at most one re-send in flight).
+    void keepJogAlive();
+    /// Stops the timer and, if a jog runs, sends stopJog for it (also while a session takes over).
+    void endHoldJog();
     void startSensors();
     void stopSensors();
     void poll();
@@ -152,6 +163,11 @@ private:
     std::uint64_t m_handoverTicket = 0;
     bool m_stagePollBusy = false;
     StageStatus m_stageStatus;
+    JogCapability m_jogCapability;
+    QTimer* m_jogTimer = nullptr;
+    int m_jogAxis = -1;          ///< axis of the held jog, -1 when none
+    double m_jogVelocity = 0.0;  ///< axis units / s, signed
+    bool m_jogResendBusy = false;
 
     std::unique_ptr<DeviceLane> m_openLane;
     std::unique_ptr<DeviceLane> m_stageLane;

@@ -1,9 +1,10 @@
 #pragma once
 /// \file StageControlsWidget.h
 /// Status and manual control of a motion stage: per axis the feedback position, homed, moving
-/// and fault; step jog buttons (- / +) with a step size, hold-to-jog buttons (<< / >>: a move
-/// towards the soft limit while pressed, a decelerating stop on release; only on axes with
-/// finite soft limits, as MotionStage has no velocity mode), Home, Stop and the laser output.
+/// and fault; step jog buttons (- / +) with a step size, hold-to-jog buttons (<< / >>: a jog
+/// while pressed, a decelerating stop on release; DevicePanel uses MotionStage::jogVelocity and
+/// keeps it alive; only on axes with finite soft limits, which bound every jog), Home, Stop and
+/// the laser output.
 /// It only emits requests; DevicePanel sends them to the stage's worker.
 
 #include "core/device/StageAxis.h"

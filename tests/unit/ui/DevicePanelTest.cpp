@@ -17,6 +17,7 @@
 
 #include <QFile>
 #include <QDockWidget>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QPushButton>
 #include <QSettings>
@@ -27,6 +28,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <thread>
 
 namespace qs {
 namespace {
@@ -130,6 +132,63 @@ TEST_F(DevicePanelTest, HoldToJogMovesWhilePressedAndStopsOnRelease) {
     const std::uint64_t generation = panel->stageStatus().generation;
     ASSERT_TRUE(test::waitUntil([&] { return panel->stageStatus().generation > generation + 2; }, kDeadlineMs));
     EXPECT_DOUBLE_EQ(panel->stageStatus().axes[1].position, stopped);
+    EXPECT_TRUE(panel->lastError().isEmpty()) << panel->lastError().toStdString();
+}
+
+// The simulated stage (generic profile) has a velocity mode: holding >> jogs Y at its default
+// speed (200 mm/s) for longer than the 300 ms keep-alive would allow without re-sends (60 mm),
+// and releasing stops it decelerating (200^2 / (2 * 10000) = 2 mm) well before the limit.
+TEST_F(DevicePanelTest, HoldToJogIsAVelocityJogKeptAliveWhileHeld) {
+    connectAndWait();
+    const JogCapability cap = panel->devices().stage->jogCapability();
+    ASSERT_TRUE(cap.velocityMode);
+    EXPECT_DOUBLE_EQ(cap.keepAliveTimeoutS, 0.3);
+    auto* hold = stage().findChild<QPushButton*>("holdPlus_Y");
+    ASSERT_NE(hold, nullptr);
+    ASSERT_TRUE(test::waitUntil([&] { return hold->isEnabled(); }, kDeadlineMs));
+    QTest::mousePress(hold, Qt::LeftButton);
+    // Three keep-alive periods' travel while the button is held: the panel re-sends the jog.
+    ASSERT_TRUE(test::waitUntil([&] { return panel->stageStatus().axes[1].position > 180.0; }, kDeadlineMs))
+        << panel->stageStatus().axes[1].position;
+    EXPECT_TRUE(panel->stageStatus().axes[1].moving);
+    QTest::mouseRelease(hold, Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return !panel->stageStatus().axes[1].moving; }, kDeadlineMs));
+    const double stopped = panel->stageStatus().axes[1].position;
+    EXPECT_GT(stopped, 180.0);
+    EXPECT_LT(stopped, 400.0);
+    const std::uint64_t generation = panel->stageStatus().generation;
+    ASSERT_TRUE(test::waitUntil([&] { return panel->stageStatus().generation > generation + 2; }, kDeadlineMs));
+    EXPECT_DOUBLE_EQ(panel->stageStatus().axes[1].position, stopped);
+    EXPECT_EQ(panel->stageStatus().axes[1].alarmCode, 0u);
+    EXPECT_TRUE(panel->lastError().isEmpty()) << panel->lastError().toStdString();
+}
+
+// A GUI that freezes while a jog button is held sends no keep-alive: the drive stops the axis
+// by itself within the keep-alive time (v * 0.3 s = 60 mm of travel + 2 mm of ramp), never at
+// the soft limit. The "freeze" is this thread not processing events while it watches the stage.
+TEST_F(DevicePanelTest, AFrozenGuiDoesNotLeaveAJogRunning) {
+    connectAndWait();
+    auto* hold = stage().findChild<QPushButton*>("holdMinus_X");
+    ASSERT_NE(hold, nullptr);
+    ASSERT_TRUE(test::waitUntil([&] { return hold->isEnabled(); }, kDeadlineMs));
+    std::shared_ptr<MotionStage> s = panel->devices().stage;
+    QTest::mousePress(hold, Qt::LeftButton);
+    ASSERT_TRUE(test::waitUntil([&] { return s->status().axes[0].moving; }, kDeadlineMs));
+    const double atFreeze = s->status().axes[0].position;
+    // Frozen: no events, no timers. status() is the stage's own cached poll (no GUI involved).
+    QElapsedTimer frozen;
+    frozen.start();
+    while (s->status().axes[0].moving && frozen.elapsed() < kDeadlineMs) std::this_thread::yield();
+    ASSERT_FALSE(s->status().axes[0].moving) << "the jog went on without keep-alive";
+    const double stopped = s->status().axes[0].position;
+    std::printf("[ info ] frozen at %.3f mm, the drive stopped the jog at %.3f mm\n", atFreeze, stopped);
+    EXPECT_LT(stopped, atFreeze);
+    EXPECT_GT(stopped, atFreeze - 80.0);  // at most one keep-alive period of travel + ramp + poll lag
+    EXPECT_GT(stopped, -400.0);
+    EXPECT_EQ(s->status().axes[0].alarmCode, 0u);
+    QTest::mouseRelease(hold, Qt::LeftButton);  // thawed: the release stops nothing more
+    ASSERT_TRUE(test::waitUntil([&] { return panel->stageStatus().generation > 0 && !panel->stageStatus().axes[0].moving; },
+                                kDeadlineMs));
     EXPECT_TRUE(panel->lastError().isEmpty()) << panel->lastError().toStdString();
 }
 
