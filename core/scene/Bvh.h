@@ -60,6 +60,11 @@ public:
             const Node& node = m_nodes[stack[--sp]];
             if (!boxTest(node.bmin, node.bmax)) continue;
             if (node.count > 0) {
+#if defined(__GNUC__)
+                // The caller reads these triangles next; start the (likely) cache miss now.
+                __builtin_prefetch(&m_tris[node.leftOrFirst]);
+                __builtin_prefetch(reinterpret_cast<const char*>(&m_tris[node.leftOrFirst]) + 64);
+#endif
                 for (std::uint32_t i = node.leftOrFirst; i < node.leftOrFirst + node.count; ++i) out.push_back(i);
             } else if (sp + 2 <= 128) {
                 stack[sp++] = node.leftOrFirst + 1;
