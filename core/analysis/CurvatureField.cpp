@@ -1,5 +1,6 @@
 #include "core/analysis/CurvatureField.h"
 
+#include "core/common/MemoryAdvice.h"
 #include "core/nurbs/GridEvaluator.h"
 
 #include <algorithm>
@@ -7,31 +8,9 @@
 #include <cstdint>
 #include <thread>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 namespace qs {
 
 namespace {
-
-/// Asks the kernel to back [data, data + bytes) with transparent huge pages (2 MB) when it is
-/// touched first. In 4 KB pages the 73 MB of a 1 M-sample field (as it was, with stored dir2, shape
-/// index and curvedness; 53 MB now) were 18 700 page faults costing 230-260 ms CPU in this VM,
-/// more than the curvature itself; in huge pages the same first touch took 10-65 ms
-/// (docs/benchmarks.md). Only advice: without THP (or off Linux) nothing changes. Call it before
-/// the first write.
-void adviseHugePages(void* data, std::size_t bytes) noexcept {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr std::uintptr_t kPage = 4096;
-    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
-    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
-    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-    (void)data;
-    (void)bytes;
-#endif
-}
 
 /// Sizes v to n elements. Storage that already holds n elements is kept as it is; otherwise a
 /// large array is reserved first and advised for huge pages before resize() touches it.

@@ -1,6 +1,7 @@
 #include "core/nurbs/ControlNetApproximation.h"
 
 #include "core/common/Error.h"
+#include "core/common/MemoryAdvice.h"
 #include "core/nurbs/GridParameterisation.h"
 
 #include <algorithm>
@@ -8,32 +9,7 @@
 #include <cstdint>
 #include <string>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 namespace qs {
-
-namespace {
-
-/// Advises [data, data + bytes) for transparent huge pages before the first touch: 2 M poles and
-/// weights are 64 MB, whose 16 000 4-KB page faults were about a quarter of the approximation's
-/// CPU time in this VM. The same helper as in core/analysis/CurvatureField.cpp (it belongs in
-/// core/common, which this change does not own). No effect where THP is off or off Linux.
-void adviseHugePages(const void* data, std::size_t bytes) noexcept {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr std::uintptr_t kPage = 4096;
-    if (bytes < (std::size_t(2) << 20)) return;
-    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
-    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
-    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-    (void)data;
-    (void)bytes;
-#endif
-}
-
-}  // namespace
 
 SurfaceFit approximateControlNet(const QuadGrid& grid, const ControlNetParams& params, ProgressSink* progress) {
     if (params.degreeU < 1 || params.degreeV < 1 || params.degreeU > KnotVector::kMaxDegree ||

@@ -3,6 +3,7 @@
 #include "core/common/Format.h"
 
 #include "core/common/Error.h"
+#include "core/common/MemoryAdvice.h"
 
 #include "core/nurbs/NurbsMath.h"
 
@@ -66,6 +67,14 @@ NurbsSurface::NurbsSurface(KnotVector knotsU, KnotVector knotsV, std::vector<Eig
 
 void NurbsSurface::rebuild(std::vector<double> weights) {
     bool any = false;
+    if (m_pw.capacity() < m_poles.size()) {
+        // A 2000 x 1000 net is 64 MB of homogeneous poles: back it with huge pages before the
+        // loop below touches it (its 4 KB first-touch faults were most of the page-fault time of
+        // the control-net approximation; docs/benchmarks.md).
+        std::vector<Eigen::Vector4d>().swap(m_pw);
+        m_pw.reserve(m_poles.size());
+        adviseHugePages(m_pw.data(), m_poles.size() * sizeof(Eigen::Vector4d));
+    }
     m_pw.resize(m_poles.size());
     for (std::size_t k = 0; k < m_poles.size(); ++k) {
         const Eigen::Vector3d& p = m_poles[k];

@@ -3,7 +3,7 @@
 
 #include "core/common/Error.h"
 #include "core/mesh/GapClosing.h"
-#include "core/session/MemoryAdvice.h"
+#include "core/common/MemoryAdvice.h"
 #include "core/session/ScanSessionImpl.h"
 
 #include <algorithm>

@@ -1,6 +1,5 @@
 list(APPEND QS_CORE_SOURCES
   session/JournalProcessing.cpp
-  session/MemoryAdvice.cpp
   session/PositionInterpolation.cpp
   session/ScanPlan.cpp
   session/ScanlinePool.cpp

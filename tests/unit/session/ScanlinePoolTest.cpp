@@ -1,7 +1,7 @@
 // The session's pooled scanlines and memory advice: the conversion into a recycled scanline is
 // bit-identical to toScanline, and recycled scanlines come back clean with their capacity.
 
-#include "core/session/MemoryAdvice.h"
+#include "core/common/MemoryAdvice.h"
 #include "core/session/ScanlinePool.h"
 
 #include <gtest/gtest.h>

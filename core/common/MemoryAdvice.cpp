@@ -1,14 +1,16 @@
-#include "core/session/MemoryAdvice.h"
+#include "core/common/MemoryAdvice.h"
 
 #include <cstdint>
 
-// madvise() is POSIX/Linux, not expressible with the standard library.
+// madvise() is Linux/POSIX, not expressible with the standard library.
+#if defined(__linux__)
 #include <sys/mman.h>
+#endif
 
 namespace qs {
 
 bool adviseHugePages(const void* data, std::size_t bytes) noexcept {
-#ifdef MADV_HUGEPAGE
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
     constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
     const auto begin = reinterpret_cast<std::uintptr_t>(data);
     const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);

@@ -1,0 +1,19 @@
+#pragma once
+/// \file MemoryAdvice.h
+/// Hints to the kernel about large buffers that are written once, soon after allocation
+/// (the session's mesh grids, curvature fields, control nets).
+
+#include <cstddef>
+
+namespace qs {
+
+/// Asks the kernel to back the 2 MiB-aligned pages inside [data, data + bytes) with
+/// transparent huge pages (Linux madvise(MADV_HUGEPAGE); THP mode "madvise" or "always").
+/// Call it on reserved, not yet touched storage: a 2048-column grid takes about 43 KB (11 small
+/// pages) per row and a 1 M-sample curvature field 53 MB, and on this kind of virtual machine
+/// each first-touch page fault costs microseconds (the 4 KB faults of a fresh curvature field
+/// cost more than computing it; docs/benchmarks.md). Contents and semantics of the memory are
+/// unchanged; ranges smaller than 2 MiB, other systems and kernels without THP are left alone. Returns whether the advice was given.
+bool adviseHugePages(const void* data, std::size_t bytes) noexcept;
+
+}  // namespace qs
