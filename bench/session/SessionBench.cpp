@@ -221,7 +221,13 @@ public:
                 LineProfile p;
                 p.sequence = seq++;
                 p.sensorId = m_id;
-                p.timestampS = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+                // Stamped with the exposure time, as a hardware-timed camera stamps its frames
+                // (UVC/V4L2 buffer timestamps): a generator thread that the OS wakes late delivers
+                // its frames late, but they keep their exposure times, so they are placed at the
+                // stage position of their exposure. Stamping the wake-up time instead made every
+                // scheduling delay of this thread a missed capture, which measured the OS, not
+                // the pipeline.
+                p.timestampS = std::chrono::duration<double>(next.time_since_epoch()).count();
                 p.points = m_points;
                 countFrame();
                 publish(std::move(p));
