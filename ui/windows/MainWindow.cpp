@@ -99,6 +99,9 @@ MainWindow::MainWindow(SessionRequestFactory factory, const QString& devicesDesc
     connect(m_controller, &SessionController::sessionFinished, this, &MainWindow::onFinished);
     connect(m_controller, &SessionController::errorOccurred, this,
             [this](const QString& msg) { statusBar()->showMessage(msg, 15000); });
+    // Start pressed while Connect is still opening the devices: say that the scan waits.
+    connect(m_controller, &SessionController::devicesPending, this,
+            [this](const QString& msg) { statusBar()->showMessage(msg, 15000); });
     connect(m_gapList, &GapListWidget::gapActivated, this, [this](int meshId, int gapId) {
         showPreviewTab();
         m_preview->focusGap(meshId, gapId);
