@@ -3,12 +3,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
 namespace qs::pre {
 
 constexpr float kFarMm = 1e15f;
+
+#if defined(__GNUC__)
+#define QS_WALK_VECTOR 1
+/// 8 floats / 8 lane masks (GCC/Clang vector extension: AVX in the avx2 clone, two SSE halves otherwise).
+typedef float V8 __attribute__((vector_size(32)));
+typedef int I8 __attribute__((vector_size(32)));
+// Unaligned loads and stores by memcpy (as in LineSmoothing.cpp).
+#define QS_LOAD8(v, ptr) std::memcpy(&(v), (ptr), sizeof(V8))
+#define QS_STORE8(ptr, v) std::memcpy((ptr), &(v), sizeof(V8))
+#endif
 
 /// The neighbour line's points into nx/ny/nz (non-finite -> kFarMm).
 void loadNeighbour(const Scanline& l, WeightBuffers& b) {
@@ -30,8 +41,16 @@ void loadNeighbour(const Scanline& l, WeightBuffers& b) {
 /// point per step) and walks downhill in distance, bounded by `window` steps, to a local minimum.
 /// sign +1: s += q - p (next line), -1: s += p - q (previous line), so that with both lines
 /// s = q_next - q_prev, and with one the one-sided difference.
-void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCount, const std::size_t* src,
-                  int window, float sign, float* sx, float* sy, float* sz) {
+///
+/// Fast path, 8 points at a time: the lines run side by side at the same density, so the walk
+/// almost always moves by exactly one point (99.7 % on the bench line). For a block of 8 points
+/// starting at c, the distances to the neighbour points c+k-1, c+k, c+k+1, c+k+2 of point i+k are
+/// contiguous loads; where every lane passes the walk's own tests for "one step right, then stop"
+/// (the same comparisons on the same floats: (dx^2 + dy^2) + dz^2 per lane, no contraction) the
+/// block is taken at once, otherwise one point goes through the walk below and the block is
+/// retried. One predictable branch per 8 points instead of several per point.
+QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCount,
+                                 const std::size_t* src, int window, float sign, float* sx, float* sy, float* sz) {
     const std::size_t m = wb.nx.size();
     if (m == 0 || count == 0) return;
     const float* X = wb.nx.data();
@@ -39,7 +58,61 @@ void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCou
     const float* Z = wb.nz.data();
     std::size_t c = srcCount > 1 ? std::size_t(std::llround(double(src[0]) * double(m - 1) / double(srcCount - 1))) : 0;
     c = std::min(c, m - 1);
+#ifdef QS_WALK_VECTOR
+    const float* PX = wb.x.data();
+    const float* PY = wb.y.data();
+    const float* PZ = wb.z.data();
+    const V8 far = V8{} + kFarMm, sgn = V8{} + sign;
+#endif
     for (std::size_t i = 0; i < count; ++i) {
+#ifdef QS_WALK_VECTOR
+        // window >= 2: the walk takes its step and then tests the next one (window 1 would stop
+        // after the step without that test).
+        while (window >= 2 && c >= 1 && c + 10 <= m && i + 8 <= count) {
+            V8 px8, py8, pz8;
+            QS_LOAD8(px8, PX + i);
+            QS_LOAD8(py8, PY + i);
+            QS_LOAD8(pz8, PZ + i);
+            auto dist8 = [&](std::size_t j, V8& d) {  // out parameter: no V8 return (ABI warning)
+                V8 dx, dy, dz;
+                QS_LOAD8(dx, X + j);
+                QS_LOAD8(dy, Y + j);
+                QS_LOAD8(dz, Z + j);
+                dx -= px8;
+                dy -= py8;
+                dz -= pz8;
+                d = dx * dx + dy * dy + dz * dz;
+            };
+            V8 dL, dC, dR, dRR;
+            dist8(c - 1, dL);
+            dist8(c, dC);
+            dist8(c + 1, dR);
+            dist8(c + 2, dRR);
+            V8 qx, qy, qz;
+            QS_LOAD8(qx, X + c + 1);
+            QS_LOAD8(qy, Y + c + 1);
+            QS_LOAD8(qz, Z + c + 1);
+            // not left (dl < dc && dl <= dr), right (dr < dc), then stop (!(d[c+2] < d[c+1])),
+            // and the answer is not an empty cell.
+            const I8 ok = ~((dL < dC) & (dL <= dR)) & (dR < dC) & ~(dRR < dR) & (qx != far);
+            bool all = true;
+            for (int k = 0; k < 8; ++k) all = all && ok[k] != 0;
+            if (!all) break;
+            V8 ax, ay, az;
+            QS_LOAD8(ax, sx + i);
+            QS_LOAD8(ay, sy + i);
+            QS_LOAD8(az, sz + i);
+            ax += sgn * (qx - px8);
+            ay += sgn * (qy - py8);
+            az += sgn * (qz - pz8);
+            QS_STORE8(sx + i, ax);
+            QS_STORE8(sy + i, ay);
+            QS_STORE8(sz + i, az);
+            c += 8;
+            i += 8;
+        }
+        if (i >= count) break;
+#endif
         const float px = wb.x[i], py = wb.y[i], pz = wb.z[i];
         auto dist = [&](std::size_t j) {
             const float dx = X[j] - px, dy = Y[j] - py, dz = Z[j] - pz;
