@@ -106,6 +106,39 @@ TEST(PreprocessReference, BenchLineEveryStepAndChainBitIdentical) {
     for (int steps = 0; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
 }
 
+/// The neighbour walk's 8-point fast path (one step per point) and its fallback: neighbour lines
+/// of the same, twice and half the density, shifted, with empty cells, and walk windows 1..3.
+TEST(PreprocessReference, NeighbourWalkDensitiesBitIdentical) {
+    const ScanPass same = spherePass(3, 2048, 0.02, 21);
+    const ScanPass dense = spherePass(3, 4096, 0.02, 22);
+    const ScanPass sparse = spherePass(3, 1024, 0.02, 23);
+    Scanline holes = same.lines[2];
+    for (std::size_t i = 300; i < 340; ++i) holes.points[i] = Eigen::Vector3f::Constant(std::nanf(""));
+    for (std::size_t i = 1000; i < 2048; i += 61) holes.points[i] = Eigen::Vector3f::Constant(std::nanf(""));
+    Scanline shifted = same.lines[0];
+    shifted.points.erase(shifted.points.begin(), shifted.points.begin() + 37);
+    const std::vector<std::pair<const Scanline*, const Scanline*>> neighbours = {
+        {&same.lines[0], &same.lines[2]}, {&dense.lines[0], &sparse.lines[2]}, {&sparse.lines[0], &dense.lines[2]},
+        {&shifted, &holes},               {nullptr, &holes},                   {&dense.lines[0], nullptr}};
+    for (int steps : {0, 4}) {
+        for (int window : {1, 2, 3, 16}) {
+            PreprocessParams pp = benchParams(steps);
+            pp.weights.neighbourWindow = window;
+            ScanlinePreprocessor pre(pp);
+            ref::ReferencePreprocessor refPre(pp);
+            for (std::size_t k = 0; k < neighbours.size(); ++k) {
+                const auto [prev, next] = neighbours[k];
+                ASSERT_TRUE(sameResult(pre.process(same.lines[1], prev, next),
+                                       refPre.process(same.lines[1], prev, next, false)))
+                    << "steps " << steps << ", window " << window << ", neighbours " << k;
+                ASSERT_TRUE(sameResult(pre.processOrganized(holes, prev, next),
+                                       refPre.process(holes, prev, next, true)))
+                    << "organized, steps " << steps << ", window " << window << ", neighbours " << k;
+            }
+        }
+    }
+}
+
 TEST(PreprocessReference, OptionsBitIdentical) {
     ScanPass pass = spherePass(4, 1500, 0.03, 5);
     // Extraction quality, spikes, a gap (two runs) and NaN cells.
