@@ -216,7 +216,15 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
     RunFit res;
     f.u.resize(m);
     f.u[0] = 0.0;
-    for (std::size_t i = 1; i < m; ++i) f.u[i] = f.u[i - 1] + (p[i] - p[i - 1]).norm();
+    // Chord lengths: squared norms, then Eigen's packet sqrt over all of them (IEEE sqrt, the same
+    // values as norm() = sqrt(squaredNorm()) one by one, which waited on a scalar sqrt per point),
+    // then the running sum (u[i - 1] + |d|, the same additions).
+    for (std::size_t i = 1; i < m; ++i) f.u[i] = (p[i] - p[i - 1]).squaredNorm();
+    if (m > 1) {
+        Eigen::Map<Eigen::ArrayXd> chord(f.u.data() + 1, Eigen::Index(m - 1));
+        chord = chord.sqrt();
+    }
+    for (std::size_t i = 1; i < m; ++i) f.u[i] = f.u[i - 1] + f.u[i];
     const double len = f.u[m - 1];
     if (!(len > 0)) {
         res.stop = ResampleStop::CannotRefine;
@@ -239,15 +247,34 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         f.spanErr.assign(std::size_t(n), 0.0);
         f.spanCount.assign(std::size_t(n), 0);
         double maxDev2 = 0;
+        // The current span's maximum and count in registers (the points are sorted, so a span's
+        // points are consecutive), written back when the span changes: the same max() calls in
+        // the same order, without a store-to-load round trip per point.
+        int curS = -1;
+        double curErr = 0.0;
+        int curCount = 0;
         for (std::size_t i = 0; i < m; ++i) {
             const int s = f.span[i];
             const double* N = &f.N[4 * i];
             const Vec3 c = N[0] * f.P[std::size_t(s - 3)] + N[1] * f.P[std::size_t(s - 2)] +
                            N[2] * f.P[std::size_t(s - 1)] + N[3] * f.P[std::size_t(s)];
             const double d2 = (c - p[i]).squaredNorm();
-            f.spanErr[std::size_t(s)] = std::max(f.spanErr[std::size_t(s)], d2);
-            ++f.spanCount[std::size_t(s)];
+            if (s != curS) {
+                if (curS >= 0) {
+                    f.spanErr[std::size_t(curS)] = curErr;
+                    f.spanCount[std::size_t(curS)] = curCount;
+                }
+                curS = s;
+                curErr = f.spanErr[std::size_t(s)];
+                curCount = f.spanCount[std::size_t(s)];
+            }
+            curErr = std::max(curErr, d2);
+            ++curCount;
             maxDev2 = std::max(maxDev2, d2);
+        }
+        if (curS >= 0) {
+            f.spanErr[std::size_t(curS)] = curErr;
+            f.spanCount[std::size_t(curS)] = curCount;
         }
         res.maxDev = std::sqrt(maxDev2);
         res.poles = n;
