@@ -2,10 +2,9 @@
 
 namespace qs {
 
-Scanline toScanline(const LineProfile& profile, const SensorGeometry& geometry,
-                    const StageKinematics& stage, const StagePose& pose) {
+void toScanlineInto(const LineProfile& profile, const SensorGeometry& geometry, const StageKinematics& stage,
+                    const StagePose& pose, Scanline& line) {
     const Eigen::Isometry3d m2s = stage.machineToStage(pose);
-    Scanline line;
     line.id = profile.sequence;
     line.timestampS = profile.timestampS;
     line.sensorId = profile.sensorId;
@@ -13,14 +12,22 @@ Scanline toScanline(const LineProfile& profile, const SensorGeometry& geometry,
     line.laserOrigin = m2s * geometry.laserOrigin;
     line.fanDirection = (m2s.linear() * geometry.fanDirection).normalized();
     line.planeNormal = (m2s.linear() * geometry.planeNormal).normalized();
-    line.points.reserve(profile.points.size());
-    line.quality.reserve(profile.points.size());
+    const std::size_t n = profile.points.size();
+    line.points.resize(n);
+    line.quality.resize(n);
     const Eigen::Vector3d lat = geometry.lateral();
-    for (const ProfilePoint& p : profile.points) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const ProfilePoint& p = profile.points[i];
         const Eigen::Vector3d m = geometry.laserOrigin + double(p.lateralMm) * lat + double(p.depthMm) * geometry.fanDirection;
-        line.points.push_back((m2s * m).cast<float>());
-        line.quality.push_back(p.quality);
+        line.points[i] = (m2s * m).cast<float>();
+        line.quality[i] = p.quality;
     }
+}
+
+Scanline toScanline(const LineProfile& profile, const SensorGeometry& geometry,
+                    const StageKinematics& stage, const StagePose& pose) {
+    Scanline line;
+    toScanlineInto(profile, geometry, stage, pose, line);
     return line;
 }
 

@@ -74,4 +74,9 @@ struct StageKinematics {
 Scanline toScanline(const LineProfile& profile, const SensorGeometry& geometry,
                     const StageKinematics& stage, const StagePose& pose);
 
+/// toScanline into an existing Scanline, reusing its vectors' capacity (the session's pooled
+/// lines): every field of `out` is overwritten; the result equals toScanline's.
+void toScanlineInto(const LineProfile& profile, const SensorGeometry& geometry, const StageKinematics& stage,
+                    const StagePose& pose, Scanline& out);
+
 }  // namespace qs

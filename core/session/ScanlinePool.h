@@ -37,9 +37,4 @@ private:
     std::vector<std::unique_ptr<Scanline>> m_free;
 };
 
-/// toScanline (core/device/SensorGeometry.h) into an existing Scanline, reusing its vectors'
-/// capacity: the same arithmetic in the same order, so the result is bit-identical.
-void toScanlineInto(const LineProfile& profile, const SensorGeometry& geometry, const StageKinematics& stage,
-                    const StagePose& pose, Scanline& out);
-
 }  // namespace qs
