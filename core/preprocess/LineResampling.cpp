@@ -107,6 +107,71 @@ void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
     for (std::size_t i = done; i < m; ++i) basis(f.U.data(), f.span[i], f.u[i], &f.N[4 * i]);
 }
 
+/// The sums of one span's points into its 10 matrix entries a[r][k] (k <= r) and 4 right-hand
+/// sides: a[r][k] += (w N_r) N_{r-k}, r* += (w N_r) p*, point by point in order, as in the
+/// scalar loop, with the 4 rows r in the 4 lanes of a vector (diagonal k of the matrix in one
+/// vector, lanes r < k unused), so that the 22 sums stay in 7 registers. Each lane does the same
+/// operations in the same order as the scalar code: bit-identical.
+QS_SIMD_CLONES void spanSums(std::size_t cnt, const double* __restrict N, const Vec3* __restrict p,
+                             const float* __restrict w, double (*a)[kDeg + 1], double* rx, double* ry,
+                             double* rz) {
+#if defined(__GNUC__)
+    typedef double V4 __attribute__((vector_size(32)));
+    typedef long long I4 __attribute__((vector_size(32)));
+    const V4 zero = {0, 0, 0, 0};
+    V4 d0 = {a[0][0], a[1][0], a[2][0], a[3][0]};
+    V4 d1 = {0, a[1][1], a[2][1], a[3][1]};
+    V4 d2 = {0, 0, a[2][2], a[3][2]};
+    V4 d3 = {0, 0, 0, a[3][3]};
+    V4 vx = {rx[0], rx[1], rx[2], rx[3]}, vy = {ry[0], ry[1], ry[2], ry[3]}, vz = {rz[0], rz[1], rz[2], rz[3]};
+    for (std::size_t i = 0; i < cnt; ++i) {
+        V4 n;
+        std::memcpy(&n, N + 4 * i, sizeof(V4));
+#if defined(__clang__)
+        const V4 n1 = __builtin_shufflevector(zero, n, 0, 4, 5, 6);
+        const V4 n2 = __builtin_shufflevector(zero, n, 0, 1, 4, 5);
+        const V4 n3 = __builtin_shufflevector(zero, n, 0, 1, 2, 4);
+#else
+        const V4 n1 = __builtin_shuffle(zero, n, I4{0, 4, 5, 6});
+        const V4 n2 = __builtin_shuffle(zero, n, I4{0, 1, 4, 5});
+        const V4 n3 = __builtin_shuffle(zero, n, I4{0, 1, 2, 4});
+#endif
+        const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
+        const V4 wa = wi * n;
+        const double px = p[i].x(), py = p[i].y(), pz = p[i].z();
+        vx += wa * px;
+        vy += wa * py;
+        vz += wa * pz;
+        d0 += wa * n;
+        d1 += wa * n1;
+        d2 += wa * n2;
+        d3 += wa * n3;
+    }
+    for (int r = 0; r <= kDeg; ++r) {
+        rx[r] = vx[r];
+        ry[r] = vy[r];
+        rz[r] = vz[r];
+        a[r][0] = d0[r];
+        if (r >= 1) a[r][1] = d1[r];
+        if (r >= 2) a[r][2] = d2[r];
+        if (r >= 3) a[r][3] = d3[r];
+    }
+#else
+    for (std::size_t i = 0; i < cnt; ++i) {
+        const double* Ni = N + 4 * i;
+        const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
+        const double px = p[i].x(), py = p[i].y(), pz = p[i].z();
+        for (int r = 0; r <= kDeg; ++r) {
+            const double wa = wi * Ni[r];
+            rx[r] += wa * px;
+            ry[r] += wa * py;
+            rz[r] += wa * pz;
+            for (int b = 0; b <= r; ++b) a[r][r - b] += wa * Ni[b];
+        }
+    }
+#endif
+}
+
 /// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
 /// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
 void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
@@ -117,7 +182,7 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
     double* A = f.A.data();
     // The points of one span add to the same 10 matrix and 4 right-hand-side entries: they are
     // summed in registers over the span (loaded at its first point, stored after its last), the
-    // same additions in the same order as entry by entry in memory.
+    // same additions in the same order as entry by entry in memory (spanSums: 4 rows per vector).
     for (std::size_t i0 = 0; i0 < m;) {
         const int s = f.span[i0];
         std::size_t i1 = i0 + 1;
@@ -132,18 +197,7 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
             ry[r] = q.y();
             rz[r] = q.z();
         }
-        for (std::size_t i = i0; i < i1; ++i) {
-            const double* N = &f.N[4 * i];
-            const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
-            const double px = p[i].x(), py = p[i].y(), pz = p[i].z();
-            for (int r = 0; r <= kDeg; ++r) {
-                const double wa = wi * N[r];
-                rx[r] += wa * px;
-                ry[r] += wa * py;
-                rz[r] += wa * pz;
-                for (int b = 0; b <= r; ++b) a[r][r - b] += wa * N[b];
-            }
-        }
+        spanSums(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
         for (int r = 0; r <= kDeg; ++r) {
             const int row = s - kDeg + r;
             for (int k = 0; k <= r; ++k) A[row * bw + k] = a[r][k];
