@@ -21,19 +21,29 @@ typedef int I8 __attribute__((vector_size(32)));
 #define QS_STORE8(ptr, v) std::memcpy((ptr), &(v), sizeof(V8))
 #endif
 
+/// m packed xyz points into x/y/z, a point with a non-finite coordinate -> kFarMm. Finite as
+/// |v| <= FLT_MAX (false for NaN and inf, like std::isfinite) with & instead of &&, so that the
+/// loop vectorises (the same values: selects only).
+QS_SIMD_CLONES void loadFinite(std::size_t m, const float* __restrict xyz, float* __restrict x,
+                               float* __restrict y, float* __restrict z) {
+    const float big = std::numeric_limits<float>::max();
+    for (std::size_t j = 0; j < m; ++j) {
+        const float px = xyz[3 * j], py = xyz[3 * j + 1], pz = xyz[3 * j + 2];
+        const bool ok = (std::fabs(px) <= big) & (std::fabs(py) <= big) & (std::fabs(pz) <= big);
+        x[j] = ok ? px : kFarMm;
+        y[j] = ok ? py : kFarMm;
+        z[j] = ok ? pz : kFarMm;
+    }
+}
+
 /// The neighbour line's points into nx/ny/nz (non-finite -> kFarMm).
 void loadNeighbour(const Scanline& l, WeightBuffers& b) {
+    static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed xyz points");
     const std::size_t m = l.points.size();
     b.nx.resize(m);
     b.ny.resize(m);
     b.nz.resize(m);
-    for (std::size_t j = 0; j < m; ++j) {
-        const Eigen::Vector3f& o = l.points[j];
-        const bool ok = std::isfinite(o.x()) && std::isfinite(o.y()) && std::isfinite(o.z());
-        b.nx[j] = ok ? o.x() : kFarMm;
-        b.ny[j] = ok ? o.y() : kFarMm;
-        b.nz[j] = ok ? o.z() : kFarMm;
-    }
+    if (m > 0) loadFinite(m, l.points.data()->data(), b.nx.data(), b.ny.data(), b.nz.data());
 }
 
 /// Nearest point of the loaded neighbour line for every point of the line, tracked along it: the
