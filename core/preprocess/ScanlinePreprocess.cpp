@@ -30,6 +30,31 @@ using pre::smooth;
 using pre::SmoothBuffers;
 using pre::splitRuns;
 
+namespace {
+
+/// Whether all n packed xyz points are finite (|v| <= FLT_MAX: false for NaN and inf, like
+/// std::isfinite), without a branch per point (vectorised).
+QS_SIMD_CLONES bool allFinite(std::size_t n, const float* xyz) {
+    const float big = std::numeric_limits<float>::max();
+    const std::size_t c = 3 * n;
+    unsigned bad = 0;  // per 3 * 256 coordinates, so that it cannot overflow
+    for (std::size_t k0 = 0; k0 < c && bad == 0; k0 += 768) {
+        const std::size_t k1 = std::min(c, k0 + 768);
+        for (std::size_t k = k0; k < k1; ++k) bad += std::fabs(xyz[k]) <= big ? 0u : 1u;
+    }
+    return bad == 0;
+}
+
+/// out[k] = double(xyz[k]) for the 3n coordinates, src[i] = i (the NaN filter when nothing is
+/// dropped: the same values as the point-by-point cast).
+QS_SIMD_CLONES void widenAll(std::size_t n, const float* __restrict xyz, double* __restrict out,
+                             std::size_t* __restrict src) {
+    for (std::size_t k = 0; k < 3 * n; ++k) out[k] = double(xyz[k]);
+    for (std::size_t i = 0; i < n; ++i) src[i] = i;
+}
+
+}  // namespace
+
 void validatePreprocessParams(const PreprocessParams& p) {
     const auto& w = p.weights;
     require(w.baselinePoints >= 1, "weights.baselinePoints must be >= 1, got " + std::to_string(w.baselinePoints));
@@ -124,14 +149,22 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     p.resize(line.points.size());
     src.resize(line.points.size());
     std::size_t kept = 0;
-    for (std::size_t i = 0; i < line.points.size(); ++i) {
-        const Eigen::Vector3f& q = line.points[i];
-        if (std::isfinite(q.x()) && std::isfinite(q.y()) && std::isfinite(q.z())) {
-            p[kept] = q.cast<double>();
-            src[kept] = i;
-            ++kept;
-        } else {
-            res.removed.push_back({i, RemovalReason::NotFinite});
+    static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float) && sizeof(Vec3) == 3 * sizeof(double),
+                  "packed xyz points");
+    const std::size_t nIn = line.points.size();
+    if (nIn > 0 && allFinite(nIn, line.points.data()->data())) {  // the usual case: keep every point
+        widenAll(nIn, line.points.data()->data(), p.data()->data(), src.data());
+        kept = nIn;
+    } else {
+        for (std::size_t i = 0; i < line.points.size(); ++i) {
+            const Eigen::Vector3f& q = line.points[i];
+            if (std::isfinite(q.x()) && std::isfinite(q.y()) && std::isfinite(q.z())) {
+                p[kept] = q.cast<double>();
+                src[kept] = i;
+                ++kept;
+            } else {
+                res.removed.push_back({i, RemovalReason::NotFinite});
+            }
         }
     }
     p.resize(kept);
