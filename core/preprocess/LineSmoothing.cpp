@@ -160,15 +160,25 @@ void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, f
     for (std::size_t i = hi; i < e; ++i) windowPoint(s, b, e, i, r, iS, iR);
 }
 
+/// The n packed double xyz points into the float input o and the current positions c.
+QS_SIMD_CLONES void narrowPoints(std::size_t n, const double* __restrict xyz, float* __restrict ox,
+                                 float* __restrict oy, float* __restrict oz, float* __restrict cx,
+                                 float* __restrict cy, float* __restrict cz) {
+    for (std::size_t i = 0; i < n; ++i) {
+        ox[i] = cx[i] = float(xyz[3 * i]);
+        oy[i] = cy[i] = float(xyz[3 * i + 1]);
+        oz[i] = cz[i] = float(xyz[3 * i + 2]);
+    }
+}
+
 double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
               SmoothBuffers& s) {
     const std::size_t n = p.size();
     s.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        s.ox[i] = s.cx[i] = float(p[i].x());
-        s.oy[i] = s.cy[i] = float(p[i].y());
-        s.oz[i] = s.cz[i] = float(p[i].z());
-    }
+    static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
+    if (n > 0)
+        narrowPoints(n, p.data()->data(), s.ox.data(), s.oy.data(), s.oz.data(), s.cx.data(), s.cy.data(),
+                     s.cz.data());
     const double sigS = std::max(1e-12, sp.radiusPoints * spacing);
     const double sigR = sp.rangeSigmaMm > 0 ? sp.rangeSigmaMm : 2.0 * sp.toleranceMm;
     const float iS = float(1.0 / (2 * sigS * sigS)), iR = float(1.0 / (2 * sigR * sigR));
