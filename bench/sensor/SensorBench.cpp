@@ -178,6 +178,8 @@ void BM_ProfileStage1MTriangles(benchmark::State& state) {
         }
     }
     benchmark::DoNotOptimize(blocked);
+    // Triangles the last fan query collected (leaves straddling the laser plane).
+    if (state.range(0) == 0) state.counters["candidates"] = double(ws.tris.size());
 }
 BENCHMARK(BM_ProfileStage1MTriangles)->Arg(0)->Arg(1)->ArgName("stage")->Unit(benchmark::kMicrosecond);
 
