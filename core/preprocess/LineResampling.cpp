@@ -266,20 +266,37 @@ void buildPolys(FitBuffers& f) {
 
 
 /// Squared deviation d2[i] = |c_i - p_i|^2 of each of the m points from the curve, c_i =
-/// N0 P[s-3] + N1 P[s-2] + N2 P[s-1] + N3 P[s] (s = span[i], N = the 4 basis values of point i),
-/// in a separate branch-free pass so that it vectorises (4 points at a time in the avx2 clone). The
-/// same operations in the same order as Eigen's Vec3 expression and squaredNorm
-/// ((dx^2 + dy^2) + dz^2), no contraction (the avx2 clone has no FMA): the same values.
+/// N0 P[s-3] + N1 P[s-2] + N2 P[s-1] + N3 P[s] (s = span[i], N = the 4 basis values of point i;
+/// nP poles). One point at a time with x, y, z in the lanes of a 4-double vector (AVX in the avx2
+/// clone): the 4 poles are contiguous, so each is one unaligned load (the 4th lane reads the next
+/// double and is ignored; the last points, whose load would pass the end, go scalar). The same
+/// operations in the same order as Eigen's Vec3 expression and squaredNorm ((dx^2 + dy^2) +
+/// dz^2), no contraction (the avx2 clone has no FMA): the same values.
+typedef double V4d __attribute__((vector_size(32)));
 QS_SIMD_CLONES void deviations(std::size_t m, const int* __restrict span, const double* __restrict N,
-                               const double* __restrict P, const double* __restrict p, double* __restrict d2) {
+                               const double* __restrict P, std::size_t nP, const double* __restrict p,
+                               double* __restrict d2) {
     for (std::size_t i = 0; i < m; ++i) {
-        const double* a = P + 3 * std::size_t(span[i] - 3);
+        const std::size_t s = std::size_t(span[i]);
+        const double* a = P + 3 * (s - 3);
         const double n0 = N[4 * i], n1 = N[4 * i + 1], n2 = N[4 * i + 2], n3 = N[4 * i + 3];
-        const double cx = ((n0 * a[0] + n1 * a[3]) + n2 * a[6]) + n3 * a[9];
-        const double cy = ((n0 * a[1] + n1 * a[4]) + n2 * a[7]) + n3 * a[10];
-        const double cz = ((n0 * a[2] + n1 * a[5]) + n2 * a[8]) + n3 * a[11];
-        const double dx = cx - p[3 * i], dy = cy - p[3 * i + 1], dz = cz - p[3 * i + 2];
-        d2[i] = (dx * dx + dy * dy) + dz * dz;
+        if (s + 1 < nP && i + 1 < m) {
+            V4d a0, a1, a2, a3, q;
+            std::memcpy(&a0, a, sizeof(V4d));
+            std::memcpy(&a1, a + 3, sizeof(V4d));
+            std::memcpy(&a2, a + 6, sizeof(V4d));
+            std::memcpy(&a3, a + 9, sizeof(V4d));
+            std::memcpy(&q, p + 3 * i, sizeof(V4d));
+            const V4d d = (((n0 * a0 + n1 * a1) + n2 * a2) + n3 * a3) - q;
+            const V4d dd = d * d;
+            d2[i] = (dd[0] + dd[1]) + dd[2];
+        } else {
+            const double cx = ((n0 * a[0] + n1 * a[3]) + n2 * a[6]) + n3 * a[9];
+            const double cy = ((n0 * a[1] + n1 * a[4]) + n2 * a[7]) + n3 * a[10];
+            const double cz = ((n0 * a[2] + n1 * a[5]) + n2 * a[8]) + n3 * a[11];
+            const double dx = cx - p[3 * i], dy = cy - p[3 * i + 1], dz = cz - p[3 * i + 2];
+            d2[i] = (dx * dx + dy * dy) + dz * dz;
+        }
     }
 }
 
@@ -326,7 +343,7 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         double curErr = 0.0;
         int curCount = 0;
         f.d2.resize(m);
-        if (m > 0) deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), p->data(), f.d2.data());
+        if (m > 0) deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
         for (std::size_t i = 0; i < m; ++i) {
             const int s = f.span[i];
             const double d2 = f.d2[i];
