@@ -265,6 +265,11 @@ void buildPolys(FitBuffers& f) {
 }
 
 
+/// u[i] /= len for the n values (true division, 4-wide in the avx2 clone).
+QS_SIMD_CLONES void divideAll(std::size_t n, double* __restrict u, double len) {
+    for (std::size_t i = 0; i < n; ++i) u[i] /= len;
+}
+
 /// Squared deviation d2[i] = |c_i - p_i|^2 of each of the m points from the curve, c_i =
 /// N0 P[s-3] + N1 P[s-2] + N2 P[s-1] + N3 P[s] (s = span[i], N = the 4 basis values of point i;
 /// nP poles). One point at a time with x, y, z in the lanes of a 4-double vector (AVX in the avx2
@@ -307,7 +312,8 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
     f.u[0] = 0.0;
     // Chord lengths: squared norms, then Eigen's packet sqrt over all of them (IEEE sqrt, the same
     // values as norm() = sqrt(squaredNorm()) one by one, which waited on a scalar sqrt per point),
-    // then the running sum (u[i - 1] + |d|, the same additions).
+    // then the running sum (u[i - 1] + |d|, the same additions). (A cloned kernel with std::sqrt
+    // stays scalar: the errno call blocks vectorisation.)
     for (std::size_t i = 1; i < m; ++i) f.u[i] = (p[i] - p[i - 1]).squaredNorm();
     if (m > 1) {
         Eigen::Map<Eigen::ArrayXd> chord(f.u.data() + 1, Eigen::Index(m - 1));
@@ -319,7 +325,7 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         res.stop = ResampleStop::CannotRefine;
         return res;
     }
-    for (auto& x : f.u) x /= len;
+    divideAll(m, f.u.data(), len);
     f.u[m - 1] = 1.0;
     const int spans0 = std::max(1, std::min(std::max(rp.initialSpans, int(m / 48)), int(m) - kDeg));
     f.interior.clear();
