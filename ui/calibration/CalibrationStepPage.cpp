@@ -16,6 +16,7 @@
 
 #include <atomic>
 #include <exception>
+#include <memory>
 
 namespace qs::ui {
 
@@ -59,6 +60,19 @@ QListWidget* imageList(QWidget* parent, const QString& name) {
     l->setMaximumHeight(110);
     l->setSelectionMode(QAbstractItemView::ExtendedSelection);
     return l;
+}
+/// Runs a calibration service call on the worker; an exception becomes a failed outcome with its
+/// message (the page shows it), so the worker never throws into QtConcurrent.
+template <class Outcome, class Call>
+std::shared_ptr<Outcome> outcomeOf(Call&& call) {
+    auto out = std::make_shared<Outcome>();
+    try {
+        *out = call();
+    } catch (const std::exception& e) {
+        out->ok = false;
+        out->message = e.what();
+    }
+    return out;
 }
 }  // namespace
 
@@ -170,13 +184,7 @@ void CalibrationStepPage::captureImages() {
     auto sink = m_progressSink;
     const CalibrationStepKind kind = m_kind;
     m_captureFuture = QtConcurrent::run([this, service, sink, kind] {
-        auto out = std::make_shared<CalibrationCaptureOutcome>();
-        try {
-            *out = service->capture(kind, sink.get());
-        } catch (const std::exception& e) {
-            out->ok = false;
-            out->message = e.what();
-        }
+        auto out = outcomeOf<CalibrationCaptureOutcome>([&] { return service->capture(kind, sink.get()); });
         QMetaObject::invokeMethod(
             this, [this, out] {
                 m_captureOutcome = *out;
@@ -258,13 +266,7 @@ void CalibrationStepPage::runStep() {
     auto sink = m_progressSink;
     const CalibrationStepKind kind = m_kind;
     m_future = QtConcurrent::run([this, service, sink, kind, in] {
-        auto out = std::make_shared<CalibrationStepOutcome>();
-        try {
-            *out = service->run(kind, in, sink.get());
-        } catch (const std::exception& e) {
-            out->ok = false;
-            out->message = e.what();
-        }
+        auto out = outcomeOf<CalibrationStepOutcome>([&] { return service->run(kind, in, sink.get()); });
         QMetaObject::invokeMethod(
             this, [this, out] {
                 m_outcome = *out;

@@ -388,6 +388,17 @@ void addBox(TriangleMesh& m, const Eigen::Vector3f& lo, const Eigen::Vector3f& h
     for (const auto& t : f) m.faces.push_back({b + t[0], b + t[1], b + t[2]});
 }
 
+/// A 100 x 100 x 3 mm plate with a 2 x 40 x 12 mm wall across its middle, as a binary STL in a
+/// fresh test folder named `name`; returns its path.
+std::string writeWallObject(const std::string& name) {
+    TriangleMesh m;
+    addBox(m, {-50.f, -50.f, 0.f}, {50.f, 50.f, 3.f});
+    addBox(m, {-1.f, -20.f, 3.f}, {1.f, 20.f, 15.f});
+    const std::string stl = freshDir(name) + ".stl";
+    saveMeshStlBinary(m, stl);
+    return stl;
+}
+
 }  // namespace
 
 TEST(ScanSession, PlantedOcclusionShowsUpAsAGapInTheLiveReportBeforeThePassEnds) {
@@ -395,11 +406,7 @@ TEST(ScanSession, PlantedOcclusionShowsUpAsAGapInTheLiveReportBeforeThePassEnds)
     // SimSensorConfig::standard) cannot see the plate just behind the wall, where the laser still
     // lights it. Geometry: wall at x in [-1, 1], y in [-20, 20], 12 mm above the plate top (z = 3);
     // the camera at (-120, 0, 250) looks over it, so the hidden strip is x in (1, 1 + 12 * 120 / 247).
-    TriangleMesh m;
-    addBox(m, {-50.f, -50.f, 0.f}, {50.f, 50.f, 3.f});
-    addBox(m, {-1.f, -20.f, 3.f}, {1.f, 20.f, 15.f});
-    const std::string stl = freshDir("wall_object") + ".stl";
-    saveMeshStlBinary(m, stl);
+    const std::string stl = writeWallObject("wall_object");
     app::SimulatedBackendParams bp;
     bp.object = stl;
     bp.sensors = 1;
@@ -596,11 +603,7 @@ TEST(ScanSession, SnapshotsCarryOnlyChangedRowsAndAddUpToTheFinalMeshes) {
     // knots in rows published long before: the final snapshot must carry them (it no longer
     // carries the whole grid). Observers that apply the updates in order hold exactly the
     // session's final meshes, knot for knot.
-    TriangleMesh m;
-    addBox(m, {-50.f, -50.f, 0.f}, {50.f, 50.f, 3.f});
-    addBox(m, {-1.f, -20.f, 3.f}, {1.f, 20.f, 15.f});
-    const std::string stl = freshDir("wall_object_fill") + ".stl";
-    saveMeshStlBinary(m, stl);
+    const std::string stl = writeWallObject("wall_object_fill");
     app::SimulatedBackendParams bp;
     bp.object = stl;
     bp.sensors = 1;
