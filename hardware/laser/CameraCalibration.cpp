@@ -59,7 +59,7 @@ bool findChessboard(const cv::Mat& image, const ChessboardParams& p, std::vector
         candidates.push_back(red);
     }
     const cv::Size pattern(p.innerCornersX, p.innerCornersY);
-    const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+    const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | (p.fastCheck ? cv::CALIB_CB_FAST_CHECK : 0);
     for (const cv::Mat& grey : candidates) {
         const int longSide = std::max(grey.cols, grey.rows);
         const double scale =

@@ -22,6 +22,10 @@ struct ChessboardParams {
     /// (faster, and more robust on blurry webcam frames); corners are then refined at full
     /// resolution with cornerSubPix (11 x 11 window). Default 640.
     int detectionMaxSidePx = 640;
+    /// CALIB_CB_FAST_CHECK: a quick test for a chessboard before the full search, so an image
+    /// without one (board out of view, lens cap) is rejected in milliseconds instead of the
+    /// full search's seconds to minutes. Default false (calibration images all show a board).
+    bool fastCheck = false;
 };
 
 /// One chessboard image: a name for messages (the file name) and the image (any 8-bit type).

@@ -13,3 +13,6 @@ list(APPEND QS_HARDWARE_SOURCES
 list(APPEND QS_HARDWARE_SOURCES
   laser/CalibrationProcedure.cpp
 )
+list(APPEND QS_HARDWARE_SOURCES
+  laser/BoardTargetTracker.cpp
+)
