@@ -5,6 +5,8 @@
 #include "hardware/laser/Triangulator.h"
 
 #include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <mutex>
 
 namespace qs::hw {
@@ -21,6 +23,37 @@ struct CameraLineSensor::Impl {
     std::mutex latestMutex;
     std::optional<CameraImage> latest;
     double latestTimeS = -1.0;
+    // nextFrame(): frames read so far, the open requests, and the last frame copied for them.
+    std::mutex grabMutex;
+    std::condition_variable grabCv;
+    std::uint64_t framesRead = 0;
+    int grabRequests = 0;
+    CameraFrame grabbed;
+    std::uint64_t grabbedIndex = 0;
+    bool threadEnded = false;
+
+    // Counts a frame and, while someone waits in nextFrame(), copies it for them.
+    void offer(const CameraFrame& frame) {
+        {
+            std::lock_guard<std::mutex> lock(grabMutex);
+            ++framesRead;
+            if (grabRequests == 0) return;
+            grabbed.image = frame.image.clone();
+            grabbed.timestampS = frame.timestampS;
+            grabbed.sequence = frame.sequence;
+            grabbed.laserOn = frame.laserOn;
+            grabbed.name = frame.name;
+            grabbedIndex = framesRead;
+        }
+        grabCv.notify_all();
+    }
+    void ended() {
+        {
+            std::lock_guard<std::mutex> lock(grabMutex);
+            threadEnded = true;
+        }
+        grabCv.notify_all();
+    }
 
     // Keeps a display copy of a laser-on frame, at most every 0.1 s (a copy costs a frame's memory).
     void keep(const CameraFrame& frame, const ExtractionResult& stripe, const LineProfile& profile) {
@@ -74,6 +107,10 @@ void CameraLineSensor::start() {
     if (m_thread.joinable()) return;
     m_impl->source->open();
     m_impl->background.release();
+    {
+        std::lock_guard<std::mutex> lock(m_impl->grabMutex);
+        m_impl->threadEnded = false;
+    }
     beginRun();
     m_stop = false;
     m_thread = std::thread([this] { run(); });
@@ -92,6 +129,46 @@ std::optional<CameraImage> CameraLineSensor::cameraImage() {
     return m_impl->latest;
 }
 
+const SensorCalibration& CameraLineSensor::calibration() const noexcept { return m_impl->calibration; }
+
+CameraFrame CameraLineSensor::nextFrame(double timeoutS, int skipFrames) {
+    if (skipFrames < 0) throw InvalidArgument("CameraLineSensor::nextFrame: skipFrames must be >= 0, got " + std::to_string(skipFrames));
+    Impl& im = *m_impl;
+    std::unique_lock<std::mutex> lock(im.grabMutex);
+    if (!isRunning() || im.threadEnded)
+        throw DeviceError("camera '" + name() + "' is not streaming (" + sensorStateName(status().state) +
+                          "): connect the devices (Devices > Connect) and try again");
+    const std::uint64_t wanted = im.framesRead + std::uint64_t(skipFrames) + 1;
+    ++im.grabRequests;
+    const bool got = im.grabCv.wait_for(lock, std::chrono::duration<double>(std::max(0.0, timeoutS)),
+                                        [&] { return im.grabbedIndex >= wanted || im.threadEnded; });
+    --im.grabRequests;
+    if (!got || im.grabbedIndex < wanted) {
+        const SensorStatus st = status();
+        throw DeviceError("camera '" + name() + "': " +
+                          (im.threadEnded ? std::string("stopped before the frame arrived (") + sensorStateName(st.state) +
+                                                (st.message.empty() ? "" : ": " + st.message) + ")"
+                                          : "no frame within " + std::to_string(timeoutS) + " s (" + std::to_string(skipFrames) +
+                                                " skipped first)"));
+    }
+    CameraFrame f = im.grabbed;
+    f.image = im.grabbed.image.clone();  // the next offer() overwrites the shared copy
+    return f;
+}
+
+CameraLineSensor::LaserFramePair CameraLineSensor::captureLaserPair(const std::function<void(bool)>& setLaser, double timeoutS,
+                                                                    int settleFrames) {
+    if (!setLaser) throw InvalidArgument("CameraLineSensor::captureLaserPair: no laser switch given");
+    LaserFramePair pair;
+    setLaser(true);
+    pair.laserOn = nextFrame(timeoutS, settleFrames);
+    pair.laserOn.laserOn = true;
+    setLaser(false);
+    pair.laserOff = nextFrame(timeoutS, settleFrames);
+    pair.laserOff.laserOn = false;
+    return pair;
+}
+
 void CameraLineSensor::run() {
     Impl& im = *m_impl;
     CameraFrame frame;
@@ -102,6 +179,7 @@ void CameraLineSensor::run() {
             if (!im.source->read(frame, 0.1)) {
                 if (im.source->atEnd()) {
                     setState(SensorState::Stopped, "end of replay");
+                    im.ended();
                     return;
                 }
                 continue;  // timeout: poll the stop flag again
@@ -109,6 +187,7 @@ void CameraLineSensor::run() {
             const std::uint64_t d = im.source->droppedFrames();
             for (; deviceDrops < d; ++deviceDrops) countDrop();
             countFrame();
+            im.offer(frame);
             if (!frame.laserOn) {
                 im.background = frame.image.clone();
                 continue;
@@ -129,6 +208,7 @@ void CameraLineSensor::run() {
     } catch (const std::exception& e) {
         setState(SensorState::Faulted, name() + ": " + e.what());
     }
+    im.ended();
 }
 
 }  // namespace qs::hw

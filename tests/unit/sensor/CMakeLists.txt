@@ -9,6 +9,8 @@ qs_add_test(test_sensor
     SampleObjectsTest.cpp
     ProfileRayCasterTest.cpp
     CalibrationTargetTest.cpp
+    BoardTargetTrackerTest.cpp
+    CameraCaptureTest.cpp
   LIBS qs_hardware qs_core ${OpenCV_LIBS})
 target_include_directories(test_sensor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
