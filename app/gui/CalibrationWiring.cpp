@@ -2,6 +2,8 @@
 
 #include "core/common/Error.h"
 #include "core/common/Format.h"
+#include "hardware/camera/CameraLineSensor.h"
+#include "hardware/laser/BoardTargetTracker.h"
 #include "hardware/laser/CalibrationProcedure.h"
 #include "hardware/laser/StageCalibration.h"
 #include "hardware/sensorsim/CalibrationTargetPoses.h"
@@ -13,6 +15,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -41,6 +44,17 @@ public:
                                                   ProgressSink* progress) = 0;
     /// The truth the captured images were rendered with; nullptr for a real camera.
     virtual const hw::SensorCalibration* truth() const { return nullptr; }
+
+    // The stage steps' target camera.
+    /// The calibration the sensor works with: its camera-to-machine pose, and the intrinsics
+    /// the tracker uses when the camera step has none for this camera.
+    virtual hw::SensorCalibration sensorCalibration() const = 0;
+    /// Before / after a series of targetImage() calls (a live camera streams meanwhile).
+    virtual void beginTarget() {}
+    virtual void endTarget() {}
+    /// A laser-off camera image (BGR or grey) of the board `boardOnStage` with the stage
+    /// settled at `pose`.
+    virtual cv::Mat targetImage(const SessionDevices& d, const StagePose& pose, const Eigen::Isometry3d& boardOnStage) = 0;
 };
 
 void writePng(const std::filesystem::path& file, const cv::Mat& image) {
@@ -58,6 +72,14 @@ public:
                    : "";
     }
     const hw::SensorCalibration* truth() const override { return &m_renderer.truth(); }
+    hw::SensorCalibration sensorCalibration() const override { return m_sensor->nominalCalibration(); }
+    // The board rendered with the TRUE camera at the TRUE stage pose (the simulator's
+    // kinematics), so the tracker sees what a real camera would.
+    cv::Mat targetImage(const SessionDevices& d, const StagePose& pose, const Eigen::Isometry3d& boardOnStage) override {
+        const Eigen::Isometry3d boardToCamera =
+            m_renderer.truth().cameraToMachine.inverse() * d.kinematics.stageToMachine(pose) * boardOnStage;
+        return m_renderer.render(boardToCamera, false, m_targetRng);
+    }
     ui::CalibrationCaptureOutcome capture(ui::CalibrationStepKind kind, const std::filesystem::path& dir, ProgressSink* progress) override {
         ui::CalibrationCaptureOutcome o;
         o.replace = true;
@@ -110,36 +132,48 @@ private:
     std::shared_ptr<hw::SimulatedLineSensor> m_sensor;
     hw::CalibrationTargetRenderer m_renderer;
     std::uint64_t m_captures = 0;
+    std::mt19937_64 m_targetRng{11};
 };
 
-// A real camera: its latest live frame (LineSensor::cameraImage(); the extraction channel,
-// grey), one board pose per capture.
+// A real camera, one board pose per capture. Camera step: its latest live frame
+// (LineSensor::cameraImage(); the extraction channel, grey). Laser step and stage target: whole
+// frames of a CameraLineSensor (nextFrame / captureLaserPair), the laser switched through the
+// stage output of the device set.
 class LiveCameraCapture : public CalibrationCapture {
 public:
-    explicit LiveCameraCapture(std::shared_ptr<LineSensor> sensor) : m_sensor(std::move(sensor)) {}
+    LiveCameraCapture(std::shared_ptr<LineSensor> sensor, std::shared_ptr<MotionStage> stage, std::string laserOutput)
+        : m_sensor(std::move(sensor)), m_camera(std::dynamic_pointer_cast<hw::CameraLineSensor>(m_sensor)),
+          m_stage(std::move(stage)), m_laserOutput(std::move(laserOutput)) {}
+    hw::SensorCalibration sensorCalibration() const override {
+        if (!m_camera) throw DeviceError("sensor '" + m_sensor->name() + "' is not a camera sensor with a calibration");
+        return m_camera->calibration();
+    }
+    void beginTarget() override { m_targetStarted = startIfStopped(); }
+    void endTarget() override {
+        if (m_targetStarted) m_sensor->stop();
+        m_targetStarted = false;
+    }
+    cv::Mat targetImage(const SessionDevices&, const StagePose&, const Eigen::Isometry3d&) override {
+        if (hasLaserOutput()) m_stage->setOutput(m_laserOutput, false);
+        if (m_camera) return m_camera->nextFrame(kFrameTimeoutS, kSettleFrames).image;
+        std::optional<CameraImage> img = m_sensor->cameraImage();
+        if (!img || img->empty()) throw DeviceError("no live frame from camera '" + m_sensor->name() + "'");
+        return cv::Mat(img->height, img->width, CV_8UC1, img->pixels.data()).clone();
+    }
     std::string label(ui::CalibrationStepKind kind) const override {
         return kind == ui::CalibrationStepKind::CameraIntrinsics || kind == ui::CalibrationStepKind::LaserPlane ? "Capture from the camera"
                                                                                                                 : "";
     }
     ui::CalibrationCaptureOutcome capture(ui::CalibrationStepKind kind, const std::filesystem::path& dir, ProgressSink*) override {
-        if (kind == ui::CalibrationStepKind::LaserPlane)
-            return {false,
-                    "camera '" + m_sensor->name() +
-                        "': the laser step needs a laser-off frame of each pose, which the live camera does not keep in this build; "
-                        "add laser-on / laser-off image files instead",
-                    {},
-                    false};
+        if (kind == ui::CalibrationStepKind::LaserPlane) return captureLaserPair(dir);
         if (kind != ui::CalibrationStepKind::CameraIntrinsics) return {false, "this step needs no images", {}, false};
         // A stopped camera (the panel is disconnected) is opened for this one frame, so a
         // missing camera is named at once ("no camera found ...").
         bool started = false;
-        if (m_sensor->status().state != SensorState::Running) {
-            try {
-                m_sensor->start();
-                started = true;
-            } catch (const std::exception& e) {
-                return {false, "camera '" + m_sensor->name() + "': " + e.what(), {}, false};
-            }
+        try {
+            started = startIfStopped();
+        } catch (const std::exception& e) {
+            return {false, e.what(), {}, false};
         }
         std::optional<CameraImage> img = m_sensor->cameraImage();
         for (int k = 0; k < 20 && (!img || img->empty()) && m_sensor->isRunning(); ++k) {
@@ -168,8 +202,68 @@ public:
     }
 
 private:
+    static constexpr double kFrameTimeoutS = 3.0;
+    static constexpr int kSettleFrames = 2;
+
+    bool hasLaserOutput() const {
+        if (!m_stage || m_laserOutput.empty()) return false;
+        const auto names = m_stage->outputNames();
+        return std::find(names.begin(), names.end(), m_laserOutput) != names.end();
+    }
+    // Starts a stopped camera; returns whether it did. Throws qs::DeviceError naming the camera.
+    bool startIfStopped() {
+        if (m_sensor->status().state == SensorState::Running) return false;
+        try {
+            m_sensor->start();
+        } catch (const std::exception& e) {
+            throw DeviceError("camera '" + m_sensor->name() + "': " + e.what());
+        }
+        return true;
+    }
+    // Laser step: a laser-on and a laser-off frame of the pose the board is in now.
+    ui::CalibrationCaptureOutcome captureLaserPair(const std::filesystem::path& dir) {
+        if (!m_camera)
+            return {false, "sensor '" + m_sensor->name() + "' gives no whole camera frames; add laser-on / laser-off image files", {}, false};
+        if (!hasLaserOutput())
+            return {false,
+                    "camera '" + m_sensor->name() + "': the laser step switches the laser through the stage output '" + m_laserOutput +
+                        "', which the stage " + (m_stage ? "does not have" : "is not connected for") +
+                        "; add laser-on / laser-off image files instead",
+                    {},
+                    false};
+        bool started = false;
+        hw::CameraLineSensor::LaserFramePair pair;
+        try {
+            started = startIfStopped();
+            pair = m_camera->captureLaserPair([this](bool on) { m_stage->setOutput(m_laserOutput, on); }, kFrameTimeoutS, kSettleFrames);
+        } catch (const std::exception& e) {
+            if (started) m_sensor->stop();
+            return {false, e.what(), {}, false};
+        }
+        if (started) m_sensor->stop();
+        char on[40], off[40];
+        std::snprintf(on, sizeof on, "live-laser-on-%02d.png", m_laserCount);
+        std::snprintf(off, sizeof off, "live-laser-off-%02d.png", m_laserCount++);
+        writePng(dir / on, pair.laserOn.image);
+        writePng(dir / off, pair.laserOff.image);
+        ui::CalibrationCaptureOutcome o;
+        o.ok = true;
+        o.inputs.laserOnImages.push_back((dir / on).string());
+        o.inputs.laserOffImages.push_back((dir / off).string());
+        o.message = "captured " + std::string(on) + " / " + off + " from camera '" + m_sensor->name() + "' (" +
+                    std::to_string(pair.laserOn.image.cols) + " x " + std::to_string(pair.laserOn.image.rows) +
+                    ", laser switched by the stage output '" + m_laserOutput +
+                    "', left off); move the board to the next pose and capture again";
+        return o;
+    }
+
     std::shared_ptr<LineSensor> m_sensor;
+    std::shared_ptr<hw::CameraLineSensor> m_camera;  // null when the sensor is no CameraLineSensor
+    std::shared_ptr<MotionStage> m_stage;
+    std::string m_laserOutput;
     int m_count = 0;
+    int m_laserCount = 0;
+    bool m_targetStarted = false;
 };
 
 std::atomic<int> g_captureDirs{0};
@@ -183,10 +277,10 @@ struct State {
     hw::CalibrationProcedure procedure;
     std::shared_ptr<DeviceSet> devices;
     CalibrationThresholds limits;
-    std::mt19937_64 rng{7};
     std::unique_ptr<CalibrationCapture> capture;  // created on first use
     std::filesystem::path captureDir;             // temporary folder of the captured images
     std::set<std::string> simulatedFiles;         // images rendered from the simulator's truth
+    hw::BoardTargetParams target;                 // the stage steps' chessboard
 };
 
 // The capture of the device set's first sensor; nullptr (and `why`) when there is none.
@@ -204,7 +298,7 @@ CalibrationCapture* captureFor(State& s, std::string& why) {
     if (auto sim = std::dynamic_pointer_cast<hw::SimulatedLineSensor>(d.sensors.front()))
         s.capture = std::make_unique<SimulatedCapture>(std::move(sim));
     else
-        s.capture = std::make_unique<LiveCameraCapture>(d.sensors.front());
+        s.capture = std::make_unique<LiveCameraCapture>(d.sensors.front(), d.stage, d.laserOutput);
     return s.capture.get();
 }
 
@@ -361,43 +455,134 @@ StagePose moveTo(MotionStage& stage, const SessionDevices& d, const std::vector<
     return pose;
 }
 
-// The simulator's target: a point fixed on the stage, seen in the machine frame through the
-// simulator's true kinematics, with 0.01 mm measurement noise.
-Eigen::Vector3d measureTarget(State& s, const SessionDevices& d, const StagePose& pose) {
-    const Eigen::Vector3d onStage(30.0, 10.0, 5.0);
-    std::normal_distribution<double> noise(0.0, 0.01);
-    return d.kinematics.stageToMachine(pose) * onStage + Eigen::Vector3d(noise(s.rng), noise(s.rng), noise(s.rng));
+// Where the stage steps' chessboard lies: flat on the table (board z down, away from the
+// camera above), its long side along stage -Y (image x), its centre kBoardCentreOnStage.
+// With the standard simulated camera this keeps the whole board (margin included) in the
+// image at A = -60 .. 90 deg and at X, Y = -20 .. 20 mm, seen about 27 deg off its normal.
+const Eigen::Vector3d kBoardCentreOnStage(40.0, 0.0, 0.0);
+constexpr double kRotaryStartDeg = -60.0, kRotaryStepDeg = 30.0;
+constexpr int kRotarySteps = 6;
+
+Eigen::Isometry3d boardOnStage(const hw::BoardTargetParams& target) {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear().col(0) = -Eigen::Vector3d::UnitY();
+    t.linear().col(1) = -Eigen::Vector3d::UnitX();
+    t.linear().col(2) = -Eigen::Vector3d::UnitZ();
+    const hw::ChessboardParams& b = target.board;
+    const Eigen::Vector3d gridCentre(0.5 * (b.innerCornersX - 1) * b.squareMm, 0.5 * (b.innerCornersY - 1) * b.squareMm, 0.0);
+    t.translation() = kBoardCentreOnStage - t.linear() * gridCentre;
+    return t;
 }
+
+// A stage pose's rotary reading near the commanded angle (a wrapping axis reads -60 as 300).
+double unwrapNear(double readDeg, double commandDeg) { return commandDeg + std::remainder(readDeg - commandDeg, 360.0); }
+
+// endTarget() on every way out of a stage step.
+struct TargetSeries {
+    explicit TargetSeries(CalibrationCapture& c) : capture(c) { capture.beginTarget(); }
+    ~TargetSeries() { capture.endTarget(); }
+    CalibrationCapture& capture;
+};
+
+// The stage steps' target measurements: one tracked board per stage pose, machine frame.
+struct TargetRun {
+    State& s;
+    const SessionDevices& d;
+    CalibrationCapture& capture;
+    hw::CameraIntrinsics intrinsics;
+    Eigen::Isometry3d cameraToMachine;
+    std::vector<std::string> notFound;  // messages of the views without a board
+    double worstRmsPx = 0.0;
+    int found = 0;
+
+    std::optional<Eigen::Vector3d> observe(const StagePose& pose, const std::string& view) {
+        const hw::BoardTargetView v{view, capture.targetImage(d, pose, boardOnStage(s.target))};
+        const hw::BoardTargetObservation o = hw::observeBoardTarget(v, intrinsics, cameraToMachine, s.target);
+        if (!o.found) {
+            notFound.push_back(o.message);
+            return std::nullopt;
+        }
+        ++found;
+        worstRmsPx = std::max(worstRmsPx, o.reprojectionRmsPx);
+        return o.pointMachineMm;
+    }
+    std::string missing() const {
+        std::string m;
+        for (const auto& n : notFound) m += "; " + n;
+        return m;
+    }
+};
 
 ui::CalibrationStepOutcome runStage(State& s, ui::CalibrationStepKind kind, ProgressSink* progress) {
     if (!s.devices || !s.devices->devices().stage)
         return {false, "no stage: connect the devices first (Devices > Connect)", {}};
-    if (!s.devices->isSimulated())
-        return {false, "the stage steps need a target tracker, which this build has only for the simulated devices", {}};
+    std::string why;
+    CalibrationCapture* cap = captureFor(s, why);
+    if (!cap) return {false, why, {}};
     const SessionDevices d = s.devices->devices();
     MotionStage& stage = *d.stage;
+    const hw::SensorCalibration sensorCal = cap->sensorCalibration();
+    // The intrinsics: the camera step's when they are for this camera's image size, else the
+    // sensor's own calibration (e.g. the camera step ran on images of another camera).
+    TargetRun run{s, d, *cap, sensorCal.intrinsics, sensorCal.cameraToMachine, {}, 0.0, 0};
+    std::string intrinsicsFrom = "the sensor's calibration";
+    if (s.procedure.done(hw::CalibrationStep::CameraIntrinsics)) {
+        const hw::CameraIntrinsics& k = s.procedure.calibration().intrinsics;
+        if (k.widthPx == run.intrinsics.widthPx && k.heightPx == run.intrinsics.heightPx) {
+            run.intrinsics = k;
+            intrinsicsFrom = "the camera step";
+        } else {
+            intrinsicsFrom = "the sensor's calibration (the camera step's are for " + std::to_string(k.widthPx) + " x " +
+                             std::to_string(k.heightPx) + " px images, this camera's for " + std::to_string(run.intrinsics.widthPx) +
+                             " x " + std::to_string(run.intrinsics.heightPx) + ")";
+        }
+    }
+    s.procedure.setCameraToMachine(sensorCal.cameraToMachine);
+    const TargetSeries series(*cap);
+    const std::string tracked = "chessboard target (" + std::to_string(s.target.board.innerCornersX) + " x " +
+                                std::to_string(s.target.board.innerCornersY) + ", " + formatNumber(s.target.board.squareMm, 3) +
+                                " mm; intrinsics from " + intrinsicsFrom + ")";
+    const hw::SensorCalibration* truth = cap->truth();
     ui::CalibrationStepOutcome o;
+    auto targetFigures = [&](int views) {
+        o.figures.push_back({"board reprojection rms (worst view)", run.worstRmsPx, "px", below(s.limits.worstViewRmsPx, "px"),
+                             run.worstRmsPx < s.limits.worstViewRmsPx});
+        o.figures.push_back({"views without board", double(views - run.found), "views", "", true});
+    };
     if (kind == ui::CalibrationStepKind::StageRotaryAxis) {
         std::vector<Eigen::Vector3d> positions;
         std::vector<double> angles;
-        for (int k = 0; k < 6; ++k) {
+        for (int k = 0; k < kRotarySteps; ++k) {
             if (isCancelled(progress)) return {false, "cancelled", {}};
-            const StagePose pose = moveTo(stage, d, {{d.xAxis, 0.0}, {d.yAxis, 0.0}, {d.rotaryAxis, 30.0 * k}});
-            positions.push_back(measureTarget(s, d, pose));
-            angles.push_back(pose.aDeg);
-            reportProgress(progress, (k + 1) / 7.0, "rotary axis");
+            const double cmd = kRotaryStartDeg + kRotaryStepDeg * k;
+            const StagePose pose = moveTo(stage, d, {{d.xAxis, 0.0}, {d.yAxis, 0.0}, {d.rotaryAxis, cmd}});
+            if (const auto p = run.observe(pose, "rotary A = " + formatNumber(cmd, 4) + " deg")) {
+                positions.push_back(*p);
+                angles.push_back(unwrapNear(pose.aDeg, cmd));
+            }
+            reportProgress(progress, (k + 1) / double(kRotarySteps + 1), "rotary axis: tracking the board");
         }
         moveTo(stage, d, {{d.rotaryAxis, 0.0}});
+        if (run.found < 4)
+            return {false, "the " + tracked + " was found in " + std::to_string(run.found) + " of " + std::to_string(kRotarySteps) +
+                               " rotary poses (need >= 4)" + run.missing(),
+                    {}};
         const auto report = s.procedure.runStageRotaryAxis(positions, angles);
         o = fromReport(report);
+        o.message += " (" + tracked + ")" + run.missing();
         for (const auto& f : report.figures) {
             if (f.name == "circle rms") o.figures.push_back(check(f, below(s.limits.stageRmsMm, "mm"), f.value < s.limits.stageRmsMm));
             else o.figures.push_back(info(f));
         }
-        if (report.ok) {
-            const Eigen::Vector3d fitted = s.procedure.calibration().stage.axisDirection;
-            const double err = std::acos(std::min(1.0, std::fabs(fitted.dot(d.kinematics.axisDirection.normalized())))) * 180.0 / kPi;
+        targetFigures(kRotarySteps);
+        if (report.ok && truth) {
+            const StageKinematics& fit = s.procedure.calibration().stage;
+            const Eigen::Vector3d r = d.kinematics.axisDirection.normalized();
+            const double err = std::acos(std::min(1.0, std::fabs(fit.axisDirection.dot(r)))) * 180.0 / kPi;
             o.figures.push_back({"axis direction vs simulator truth", err, "deg", below(s.limits.axisAngleDeg, "deg"), err < s.limits.axisAngleDeg});
+            const Eigen::Vector3d off = fit.axisPoint - d.kinematics.axisPoint;
+            const double dist = (off - off.dot(r) * r).norm();
+            o.figures.push_back({"axis position vs simulator truth", dist, "mm", below(s.limits.axisPositionMm, "mm"), dist < s.limits.axisPositionMm});
         }
     } else {
         std::vector<Eigen::Vector3d> xp, yp;
@@ -405,20 +590,31 @@ ui::CalibrationStepOutcome runStage(State& s, ui::CalibrationStepKind kind, Prog
         for (int k = 0; k < 5; ++k) {
             if (isCancelled(progress)) return {false, "cancelled", {}};
             const double c = -20.0 + 10.0 * k;
-            xp.push_back(measureTarget(s, d, moveTo(stage, d, {{d.xAxis, c}, {d.yAxis, 0.0}, {d.rotaryAxis, 0.0}})));
-            xc.push_back(c);
-            reportProgress(progress, (k + 1) / 11.0, "X axis");
+            const StagePose pose = moveTo(stage, d, {{d.xAxis, c}, {d.yAxis, 0.0}, {d.rotaryAxis, 0.0}});
+            if (const auto p = run.observe(pose, "X = " + formatNumber(c, 4) + " mm")) {
+                xp.push_back(*p);
+                xc.push_back(pose.xMm);
+            }
+            reportProgress(progress, (k + 1) / 11.0, "X axis: tracking the board");
         }
         for (int k = 0; k < 5; ++k) {
             if (isCancelled(progress)) return {false, "cancelled", {}};
             const double c = -20.0 + 10.0 * k;
-            yp.push_back(measureTarget(s, d, moveTo(stage, d, {{d.xAxis, 0.0}, {d.yAxis, c}})));
-            yc.push_back(c);
-            reportProgress(progress, (k + 6) / 11.0, "Y axis");
+            const StagePose pose = moveTo(stage, d, {{d.xAxis, 0.0}, {d.yAxis, c}});
+            if (const auto p = run.observe(pose, "Y = " + formatNumber(c, 4) + " mm")) {
+                yp.push_back(*p);
+                yc.push_back(pose.yMm);
+            }
+            reportProgress(progress, (k + 6) / 11.0, "Y axis: tracking the board");
         }
         moveTo(stage, d, {{d.xAxis, 0.0}, {d.yAxis, 0.0}});
+        if (xp.size() < 3 || yp.size() < 3)
+            return {false, "the " + tracked + " was found in " + std::to_string(xp.size()) + " of 5 X and " + std::to_string(yp.size()) +
+                               " of 5 Y poses (need >= 3 each)" + run.missing(),
+                    {}};
         const auto report = s.procedure.runStageLinearAxes(xp, xc, yp, yc);
         o = fromReport(report);
+        o.message += " (" + tracked + ")" + run.missing();
         const std::string scaleRule = "1 +- " + formatNumber(s.limits.scaleTolerance, 3);
         const std::string angleRule = "90 +- " + formatNumber(s.limits.axisAngleDeg, 3) + " deg";
         for (const auto& f : report.figures) {
@@ -426,6 +622,16 @@ ui::CalibrationStepOutcome runStage(State& s, ui::CalibrationStepKind kind, Prog
             else if (f.unit == "mm/mm") o.figures.push_back(check(f, scaleRule, std::fabs(f.value - 1.0) < s.limits.scaleTolerance));
             else if (f.unit == "deg") o.figures.push_back(check(f, angleRule, std::fabs(f.value - 90.0) < s.limits.axisAngleDeg));
             else o.figures.push_back(info(f));
+        }
+        targetFigures(10);
+        if (report.ok && truth) {
+            const StageKinematics& fit = s.procedure.calibration().stage;
+            auto angle = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+                return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / kPi;
+            };
+            const double ex = angle(fit.xDirection, d.kinematics.xDirection), ey = angle(fit.yDirection, d.kinematics.yDirection);
+            o.figures.push_back({"x direction vs simulator truth", ex, "deg", below(s.limits.axisAngleDeg, "deg"), ex < s.limits.axisAngleDeg});
+            o.figures.push_back({"y direction vs simulator truth", ey, "deg", below(s.limits.axisAngleDeg, "deg"), ey < s.limits.axisAngleDeg});
         }
     }
     reportProgress(progress, 1.0, "done");
@@ -470,7 +676,11 @@ ui::CalibrationService calibrationService(std::shared_ptr<DeviceSet> devices, co
     s.instructions = [steps](ui::CalibrationStepKind k) {
         std::string text = steps[std::size_t(int(k))].instructions;
         if (k == ui::CalibrationStepKind::StageRotaryAxis || k == ui::CalibrationStepKind::StageLinearAxes)
-            text += " Run moves the stage by itself (keep clear of it); on the simulator the target is measured by the simulator.";
+            text += " Target: the chessboard (11 x 6 inner corners, 13 mm) flat on the table with the part removed, its centre about"
+                    " 40 mm from the rotary axis towards +X, its long side along Y. Run switches the laser off and moves the stage by"
+                    " itself (keep clear of it): A = -60 .. 90 deg in 30 deg steps, or X and Y = -20 .. 20 mm in 10 mm steps; at each"
+                    " pose the camera image is searched for the board, whose pose (solvePnP) gives the target position. On the"
+                    " simulator the camera image is rendered with the true camera at the true stage pose.";
         return text;
     };
     s.save = [state](const std::string& path) {

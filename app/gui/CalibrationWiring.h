@@ -5,10 +5,12 @@
 ///   camera intrinsics (Zhang via OpenCV, chessboard 11 x 6 inner corners, 13 mm squares):
 ///     reprojection rms < 0.5 px, worst view rms < 1 px;
 ///   laser plane (board poses laser on/off, RANSAC + least-squares plane): plane rms < 0.25 mm;
-///   stage rotary axis (target at 6 angles 0..150 deg, circle fit): circle rms < 0.1 mm, and on
-///     the simulator the axis direction within 0.5 deg of the simulator's truth;
-///   stage linear axes (target at 5 X and 5 Y positions, -20..20 mm): line rms < 0.1 mm,
-///     scale 1 +- 0.002, x-y angle 90 +- 0.5 deg.
+///   stage rotary axis (board target at A = -60 .. 90 deg in 30 deg steps, circle fit):
+///     circle rms < 0.1 mm, board reprojection rms < 1 px in every view; on the simulator the
+///     axis direction within 0.5 deg and the axis line within 0.2 mm of the simulator's truth;
+///   stage linear axes (board target at 5 X and 5 Y positions, -20..20 mm): line rms < 0.1 mm,
+///     scale 1 +- 0.002, x-y angle 90 +- 0.5 deg; on the simulator each direction within
+///     0.5 deg of the truth.
 /// Capture (the pages' "Capture from the ... camera" button, and Run with no images): on the
 /// simulated devices the camera and laser steps render their views with the simulated
 /// sensor's TRUE camera (hw::CalibrationTargetRenderer: 15 chessboard poses; 4 laser on/off
@@ -18,12 +20,18 @@
 ///     point) within 0.5 px over the central 80 % of the image;
 ///   laser plane: normal within 0.1 deg, offset within 0.1 mm.
 /// On real devices the camera step captures the sensor's latest live frame (one pose per
-/// click, LineSensor::cameraImage(); the sensor must be streaming: Devices > Connect), and
-/// fails naming the camera and its state when there is none; the laser step needs laser-off
-/// frames, which the real camera sensor does not keep, so it asks for image files.
-/// The stage steps move the stage of the device set. The target is measured by the simulator
-/// (its true stage kinematics, 0.01 mm noise); real devices have no target tracker in this
-/// build, so there the stage steps fail with that reason.
+/// click, LineSensor::cameraImage(); a stopped sensor is started for it), and fails naming the
+/// camera and its state when there is none; the laser step captures a laser-on and a laser-off
+/// frame of the pose (CameraLineSensor::captureLaserPair, the laser switched through the
+/// stage output SessionDevices::laserOutput) and fails naming what is missing (no camera
+/// frames, no laser output).
+/// The stage steps move the stage of the device set and track a chessboard lying on the stage
+/// (hw::observeBoardTarget: corners + solvePnP -> board centre in the machine frame through the
+/// sensor's camera-to-machine pose) in one laser-off camera image per pose: on the simulator an
+/// image rendered with the TRUE camera at the TRUE stage pose, on real devices the camera's
+/// next frame after the laser was switched off. Intrinsics: the camera step's when they are for
+/// the camera's image size, else the sensor's own calibration. Views without a board are
+/// named in the message; the step fails when fewer than 4 rotary / 3 per linear axis remain.
 
 #include "app/wiring/DeviceSet.h"
 #include "ui/calibration/CalibrationService.h"
@@ -38,6 +46,8 @@ struct CalibrationThresholds {
     double planeRmsMm = 0.25;
     double stageRmsMm = 0.1;
     double axisAngleDeg = 0.5;
+    /// Simulated stage steps: the fitted rotary axis line within this distance of the truth.
+    double axisPositionMm = 0.2;
     double scaleTolerance = 0.002;
     // Simulated views only: the calibration against the simulator's truth.
     double focalPercent = 0.1;

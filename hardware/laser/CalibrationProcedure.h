@@ -51,6 +51,10 @@ public:
     CalibrationStepReport runStageLinearAxes(const std::vector<Eigen::Vector3d>& xPositions, const std::vector<double>& xCommandMm,
                                              const std::vector<Eigen::Vector3d>& yPositions, const std::vector<double>& yCommandMm);
 
+    /// The camera pose in the machine frame (e.g. the sensor's calibrated extrinsics): the frame
+    /// the stage steps' target positions are given in, saved with the calibration.
+    void setCameraToMachine(const Eigen::Isometry3d& cameraToMachine) { m_cal.cameraToMachine = cameraToMachine; }
+
     bool done(CalibrationStep s) const { return m_done[int(s)]; }
     const SensorCalibration& calibration() const noexcept { return m_cal; }
 

@@ -1,7 +1,7 @@
 // The calibration wizard on the simulated devices: camera intrinsics and laser plane from the
-// real Ciclop images in tests/data (the simulated camera renders no chessboards), the stage
-// steps on the simulated stage (the wizard's service moves it; the simulator measures the
-// target). Every step is run by pressing its Run button and must pass its thresholds; the
+// real Ciclop images in tests/data, the stage steps on the simulated stage (the wizard's
+// service moves it and tracks a chessboard on it in camera images the simulator renders with
+// its true camera at the true stage pose: hw::observeBoardTarget). Every step is run by pressing its Run button and must pass its thresholds; the
 // calibration file is saved and read back. With no files, the camera and laser steps capture
 // their images from the simulated camera (rendered chessboards, hw::CalibrationTargetRenderer)
 // and are judged against the simulator's truth too.
@@ -102,6 +102,13 @@ TEST(CalibrationWizard, AllStepsPassOnTheSimulatorAndTheFileIsSaved) {
     ASSERT_TRUE(rotary.passed()) << rotary.message;
     EXPECT_LT(figure(rotary, "circle rms"), 0.1);
     EXPECT_LT(figure(rotary, "axis direction vs simulator truth"), 0.5);
+    EXPECT_LT(figure(rotary, "axis position vs simulator truth"), 0.2);
+    EXPECT_LT(figure(rotary, "board reprojection rms (worst view)"), 1.0);
+    EXPECT_EQ(figure(rotary, "views without board"), 0.0);
+    EXPECT_NEAR(figure(rotary, "target radius"), 40.0, 0.1);  // the board centre lies 40 mm from the axis
+    // The camera step ran on the Ciclop's 960 x 1280 images: the tracker uses the sensor's own intrinsics.
+    EXPECT_NE(rotary.message.find("intrinsics from the sensor's calibration (the camera step's are for 960 x 1280"), std::string::npos)
+        << rotary.message;
     EXPECT_EQ(wizard.stepPage(ui::CalibrationStepKind::StageRotaryAxis)->figureTable()->rowCount(), int(rotary.figures.size()));
     wizard.next();
 
@@ -111,10 +118,17 @@ TEST(CalibrationWizard, AllStepsPassOnTheSimulatorAndTheFileIsSaved) {
     EXPECT_LT(figure(linear, "y line rms"), 0.1);
     EXPECT_NEAR(figure(linear, "x scale"), 1.0, 0.002);
     EXPECT_NEAR(figure(linear, "x-y angle"), 90.0, 0.5);
+    EXPECT_LT(figure(linear, "x direction vs simulator truth"), 0.5);
+    EXPECT_LT(figure(linear, "y direction vs simulator truth"), 0.5);
+    EXPECT_EQ(figure(linear, "views without board"), 0.0);
     EXPECT_TRUE(wizard.grab().toImage().save(test::artefactDir() + "/calibration_wizard.png"));
-    std::printf("[ info ] camera rms %.4f px, plane rms %.4f mm, circle rms %.4f mm, x/y line rms %.4f / %.4f mm, x-y angle %.4f deg\n",
+    std::printf("[ info ] camera rms %.4f px, plane rms %.4f mm, circle rms %.4f mm, x/y line rms %.4f / %.4f mm, x-y angle %.4f deg; "
+                "vs truth: axis %.4f deg, %.4f mm, x %.4f deg, y %.4f deg, scale x %.6f y %.6f, board rms %.3f / %.3f px\n",
                 figure(cam, "reprojection rms"), figure(laser, "plane rms"), figure(rotary, "circle rms"), figure(linear, "x line rms"),
-                figure(linear, "y line rms"), figure(linear, "x-y angle"));
+                figure(linear, "y line rms"), figure(linear, "x-y angle"), figure(rotary, "axis direction vs simulator truth"),
+                figure(rotary, "axis position vs simulator truth"), figure(linear, "x direction vs simulator truth"),
+                figure(linear, "y direction vs simulator truth"), figure(linear, "x scale"), figure(linear, "y scale"),
+                figure(rotary, "board reprojection rms (worst view)"), figure(linear, "board reprojection rms (worst view)"));
     wizard.next();
 
     // Finish saves the file; it reads back with the quality figures of the four steps.
@@ -191,6 +205,31 @@ TEST(CalibrationWizard, CameraAndLaserStepsRunOnTheSimulatedCameraWithNoFiles) {
                 figure(cam, "distortion: projection vs truth (max)"), figure(laser, "plane rms"),
                 figure(laser, "plane normal vs simulator truth"), figure(laser, "plane offset vs simulator truth"),
                 figure(laser, "plane error at the working point"), figure(laser, "inliers"));
+    wizard.next();
+
+    // Stage steps: the board tracker uses the intrinsics the camera step just estimated.
+    for (const auto kind : {ui::CalibrationStepKind::StageRotaryAxis, ui::CalibrationStepKind::StageLinearAxes}) {
+        const auto& stage = runPage(wizard, kind);
+        ASSERT_TRUE(stage.passed()) << stage.message;
+        EXPECT_NE(stage.message.find("intrinsics from the camera step"), std::string::npos) << stage.message;
+        for (const auto& f : stage.figures) {
+            if (!f.rule.empty()) {
+                EXPECT_TRUE(f.pass) << f.name << " " << f.value;
+            }
+        }
+        if (kind == ui::CalibrationStepKind::StageRotaryAxis) {
+            EXPECT_LT(figure(stage, "axis direction vs simulator truth"), 0.5);
+            std::printf("[ info ] simulated camera, estimated intrinsics: axis %.4f deg, %.4f mm, circle rms %.4f mm\n",
+                        figure(stage, "axis direction vs simulator truth"), figure(stage, "axis position vs simulator truth"),
+                        figure(stage, "circle rms"));
+        } else {
+            EXPECT_NEAR(figure(stage, "x scale"), 1.0, 0.002);
+            std::printf("[ info ] simulated camera, estimated intrinsics: scale x %.6f y %.6f, x-y angle %.4f deg\n",
+                        figure(stage, "x scale"), figure(stage, "y scale"), figure(stage, "x-y angle"));
+        }
+        wizard.next();
+    }
+
     // The file-based path on the same set is not judged against the simulator's truth.
     ui::CalibrationService files = app::calibrationService(devices);
     const auto fromFiles = files.run(ui::CalibrationStepKind::CameraIntrinsics, ciclopInputs(), nullptr);
@@ -220,9 +259,16 @@ TEST(CalibrationWizard, CaptureFromAMissingRealCameraSaysWhy) {
     EXPECT_NE(cam.message.find("uvc:046d:0825"), std::string::npos) << cam.message;
     EXPECT_NE(cam.message.find("no camera found"), std::string::npos) << cam.message;
     EXPECT_FALSE(devices->devices().sensors.front()->isRunning());
+    // The laser step captures a laser-on / laser-off pair from the live camera: it is not there either.
     const auto laser = service.capture(ui::CalibrationStepKind::LaserPlane, nullptr);
     EXPECT_FALSE(laser.ok);
-    EXPECT_NE(laser.message.find("laser-off"), std::string::npos) << laser.message;
+    EXPECT_NE(laser.message.find("uvc:046d:0825"), std::string::npos) << laser.message;
+    EXPECT_NE(laser.message.find("no camera found"), std::string::npos) << laser.message;
+    // The stage steps track the board in the live camera's frames: no camera, no run.
+    const auto rotary = service.run(ui::CalibrationStepKind::StageRotaryAxis, {}, nullptr);
+    EXPECT_FALSE(rotary.ok);
+    EXPECT_NE(rotary.message.find("no camera found"), std::string::npos) << rotary.message;
+    EXPECT_FALSE(devices->devices().sensors.front()->isRunning());
     std::printf("[ info ] capture: %s\n", cam.message.c_str());
     // Without devices: no capture button, a reason from the service.
     ui::CalibrationService none = app::calibrationService(nullptr);
