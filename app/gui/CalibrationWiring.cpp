@@ -539,9 +539,9 @@ ui::CalibrationStepOutcome runStage(State& s, ui::CalibrationStepKind kind, Prog
     }
     s.procedure.setCameraToMachine(sensorCal.cameraToMachine);
     const TargetSeries series(*cap);
-    const std::string tracked = "chessboard target (" + std::to_string(s.target.board.innerCornersX) + " x " +
-                                std::to_string(s.target.board.innerCornersY) + ", " + formatNumber(s.target.board.squareMm, 3) +
-                                " mm; intrinsics from " + intrinsicsFrom + ")";
+    const std::string tracked = "chessboard target " + std::to_string(s.target.board.innerCornersX) + " x " +
+                                std::to_string(s.target.board.innerCornersY) + ", " + formatNumber(s.target.board.squareMm, 3) + " mm";
+    const std::string usedIntrinsics = "intrinsics from " + intrinsicsFrom;
     const hw::SensorCalibration* truth = cap->truth();
     ui::CalibrationStepOutcome o;
     auto targetFigures = [&](int views) {
@@ -565,11 +565,11 @@ ui::CalibrationStepOutcome runStage(State& s, ui::CalibrationStepKind kind, Prog
         moveTo(stage, d, {{d.rotaryAxis, 0.0}});
         if (run.found < 4)
             return {false, "the " + tracked + " was found in " + std::to_string(run.found) + " of " + std::to_string(kRotarySteps) +
-                               " rotary poses (need >= 4)" + run.missing(),
+                               " rotary poses (need >= 4); " + usedIntrinsics + run.missing(),
                     {}};
         const auto report = s.procedure.runStageRotaryAxis(positions, angles);
         o = fromReport(report);
-        o.message += " (" + tracked + ")" + run.missing();
+        o.message += "; " + tracked + ", " + usedIntrinsics + run.missing();
         for (const auto& f : report.figures) {
             if (f.name == "circle rms") o.figures.push_back(check(f, below(s.limits.stageRmsMm, "mm"), f.value < s.limits.stageRmsMm));
             else o.figures.push_back(info(f));
@@ -610,11 +610,11 @@ ui::CalibrationStepOutcome runStage(State& s, ui::CalibrationStepKind kind, Prog
         moveTo(stage, d, {{d.xAxis, 0.0}, {d.yAxis, 0.0}});
         if (xp.size() < 3 || yp.size() < 3)
             return {false, "the " + tracked + " was found in " + std::to_string(xp.size()) + " of 5 X and " + std::to_string(yp.size()) +
-                               " of 5 Y poses (need >= 3 each)" + run.missing(),
+                               " of 5 Y poses (need >= 3 each); " + usedIntrinsics + run.missing(),
                     {}};
         const auto report = s.procedure.runStageLinearAxes(xp, xc, yp, yc);
         o = fromReport(report);
-        o.message += " (" + tracked + ")" + run.missing();
+        o.message += "; " + tracked + ", " + usedIntrinsics + run.missing();
         const std::string scaleRule = "1 +- " + formatNumber(s.limits.scaleTolerance, 3);
         const std::string angleRule = "90 +- " + formatNumber(s.limits.axisAngleDeg, 3) + " deg";
         for (const auto& f : report.figures) {

@@ -161,7 +161,12 @@ CameraLineSensor::LaserFramePair CameraLineSensor::captureLaserPair(const std::f
     if (!setLaser) throw InvalidArgument("CameraLineSensor::captureLaserPair: no laser switch given");
     LaserFramePair pair;
     setLaser(true);
-    pair.laserOn = nextFrame(timeoutS, settleFrames);
+    try {
+        pair.laserOn = nextFrame(timeoutS, settleFrames);
+    } catch (...) {
+        setLaser(false);  // do not leave the laser on after a failed capture
+        throw;
+    }
     pair.laserOn.laserOn = true;
     setLaser(false);
     pair.laserOff = nextFrame(timeoutS, settleFrames);

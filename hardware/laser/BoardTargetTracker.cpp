@@ -67,10 +67,10 @@ BoardTargetObservation observeBoardTarget(const BoardTargetView& view, const Cam
     o.pointCameraMm = o.boardToCamera * params.trackedPoint();
     o.pointMachineMm = cameraToMachine * o.pointCameraMm;
     o.found = true;
-    char m[160];
-    std::snprintf(m, sizeof m, "view '%s': board at %.3f %.3f %.3f mm (machine), rms %.3f px", view.name.c_str(), o.pointMachineMm.x(),
-                  o.pointMachineMm.y(), o.pointMachineMm.z(), o.reprojectionRmsPx);
-    o.message = m;
+    char m[128];
+    std::snprintf(m, sizeof m, "board at %.3f %.3f %.3f mm (machine), rms %.3f px", o.pointMachineMm.x(), o.pointMachineMm.y(),
+                  o.pointMachineMm.z(), o.reprojectionRmsPx);
+    o.message = "view '" + view.name + "': " + m;
     return o;
 }
 

@@ -130,7 +130,8 @@ TEST(CameraCapture, ACameraWithoutFramesTimesOutNamingIt) {
         EXPECT_NE(m.find("test:switched-laser"), std::string::npos) << m;
         EXPECT_NE(m.find("no frame within"), std::string::npos) << m;
     }
-    EXPECT_EQ(calls, 1) << "gave up after the laser-on frame did not come";
+    EXPECT_EQ(calls, 2) << "gave up after the laser-on frame did not come, and switched the laser off again";
+    EXPECT_FALSE(laser->load());
     // A failing laser switch propagates its error.
     EXPECT_THROW(sensor.captureLaserPair([](bool) { throw DeviceError("stage: output laser: link lost"); }, 0.3), DeviceError);
     sensor.stop();
