@@ -4,6 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <limits>
 #include <string>
 
@@ -44,20 +48,23 @@ QS_SIMD_CLONES void moveClipped(std::size_t n, float* __restrict cx, float* __re
     }
 }
 
-/// One pair term of the bilateral filter: point c with unit tangent t, partner j. The same
-/// operations in the same order as the vector kernel below (bit-identical results).
+/// One pair term of the bilateral filter: point c with unit tangent t, partner j at d = j - c,
+/// sd = d . t (tangential), d2 = |d|^2, h2 = d2 - sd^2 (normal distance squared), x = sd^2 iS +
+/// h2 iR. The weight g(x) = 1 / (1 + x + x^2/2) = 2 / ((1 + x)^2 + 1) is summed as half of it,
+/// wj = 1 / (y^2 + 1) with y = 1 + x = sd^2 (iS - iR) + (d2 iR + 1) (the point itself then
+/// weighs 1/2: the ratios the move uses are the same). No clamp of h2 at 0 is needed: y >= 1 up
+/// to rounding, so wj <= 1/2 always. The same expression as the vector kernels (the FMA one
+/// rounds fewer times; docs/preprocess.md, round 7).
 struct PairSums {
-    float x = 0.0f, y = 0.0f, z = 0.0f, s = 0.0f, w = 1.0f;  // w d, w s and w; the point itself has weight 1
+    float x = 0.0f, y = 0.0f, z = 0.0f, s = 0.0f, w = 0.5f;  // wj d, wj sd and wj; the point itself weighs 1/2
 };
 inline void addPair(PairSums& a, float cx, float cy, float cz, float jx, float jy, float jz, float tx, float ty,
-                    float tz, float iS, float iR) {
+                    float tz, float iSR, float iR) {
     const float dx = jx - cx, dy = jy - cy, dz = jz - cz;
     const float sd = dx * tx + dy * ty + dz * tz;
     const float d2 = dx * dx + dy * dy + dz * dz;
-    const float h2r = d2 - sd * sd;
-    const float h2 = h2r > 0.0f ? h2r : 0.0f;
-    const float x = sd * sd * iS + h2 * iR;
-    const float wj = 1.0f / (1.0f + x + 0.5f * x * x);  // ~exp(-x), no libm call
+    const float y = sd * sd * iSR + (d2 * iR + 1.0f);
+    const float wj = 1.0f / (y * y + 1.0f);  // g(x) / 2, no libm call
     a.x += wj * dx;
     a.y += wj * dy;
     a.z += wj * dz;
@@ -67,13 +74,13 @@ inline void addPair(PairSums& a, float cx, float cy, float cz, float jx, float j
 
 /// Window sums of point i of the run [b, e) over the offsets +1, -1, +2, -2, ... +-r that stay
 /// inside the run (the run ends; the order is that of the vector kernel).
-inline void windowPoint(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t i, std::size_t r, float iS,
+inline void windowPoint(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t i, std::size_t r, float iSR,
                         float iR) {
     PairSums a;
     const float cx = s.cx[i], cy = s.cy[i], cz = s.cz[i], tx = s.tx[i], ty = s.ty[i], tz = s.tz[i];
     for (std::size_t k = 1; k <= r; ++k) {
-        if (i + k < e) addPair(a, cx, cy, cz, s.cx[i + k], s.cy[i + k], s.cz[i + k], tx, ty, tz, iS, iR);
-        if (i >= b + k) addPair(a, cx, cy, cz, s.cx[i - k], s.cy[i - k], s.cz[i - k], tx, ty, tz, iS, iR);
+        if (i + k < e) addPair(a, cx, cy, cz, s.cx[i + k], s.cy[i + k], s.cz[i + k], tx, ty, tz, iSR, iR);
+        if (i >= b + k) addPair(a, cx, cy, cz, s.cx[i - k], s.cy[i - k], s.cz[i - k], tx, ty, tz, iSR, iR);
     }
     s.ax[i] = a.x;
     s.ay[i] = a.y;
@@ -96,7 +103,7 @@ typedef float V8 __attribute__((vector_size(32)));
 /// per offset with the sums in memory). Returns how many points were done (a multiple of 8).
 QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const float* cxp, const float* cyp,
                                           const float* czp, const float* txp, const float* typ, const float* tzp,
-                                          float* axp, float* ayp, float* azp, float* asp, float* awp, float iS,
+                                          float* axp, float* ayp, float* azp, float* asp, float* awp, float iSR,
                                           float iR) {
     const V8 zero = {0, 0, 0, 0, 0, 0, 0, 0};
     const V8 one = zero + 1.0f, half = zero + 0.5f;
@@ -109,8 +116,8 @@ QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const fl
         QS_LOAD8(tx, txp + i);
         QS_LOAD8(ty, typ + i);
         QS_LOAD8(tz, tzp + i);
-        V8 ax = zero, ay = zero, az = zero, as = zero, aw = one;
-        auto pair = [&](std::ptrdiff_t off) {
+        V8 ax = zero, ay = zero, az = zero, as = zero, aw = half;
+        auto pair = [&](std::ptrdiff_t off) {  // addPair, 8 points at a time
             V8 jx, jy, jz;
             QS_LOAD8(jx, cxp + std::ptrdiff_t(i) + off);
             QS_LOAD8(jy, cyp + std::ptrdiff_t(i) + off);
@@ -118,10 +125,8 @@ QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const fl
             const V8 dx = jx - cx, dy = jy - cy, dz = jz - cz;
             const V8 sd = dx * tx + dy * ty + dz * tz;
             const V8 d2 = dx * dx + dy * dy + dz * dz;
-            const V8 h2r = d2 - sd * sd;
-            const V8 h2 = h2r > zero ? h2r : zero;
-            const V8 x = sd * sd * iS + h2 * iR;
-            const V8 wj = one / (one + x + half * x * x);
+            const V8 y = sd * sd * iSR + (d2 * iR + one);
+            const V8 wj = one / (y * y + one);
             ax += wj * dx;
             ay += wj * dy;
             az += wj * dz;
@@ -144,20 +149,84 @@ QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const fl
 #undef QS_STORE8
 #endif
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define QS_SMOOTH_FMA 1
+/// One pair term of windowInteriorFma for 8 points (partners at c[j .. j + 8)).
+__attribute__((always_inline, target("avx2,fma"))) inline void fmaPair(
+    std::ptrdiff_t j, const float* cxp, const float* cyp, const float* czp, const __m256& cx, const __m256& cy,
+    const __m256& cz, const __m256& tx, const __m256& ty, const __m256& tz, const __m256& vSR, const __m256& vR,
+    __m256& ax, __m256& ay, __m256& az, __m256& as, __m256& aw) {
+    const __m256 one = _mm256_set1_ps(1.0f);
+    const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(cxp + j), cx);
+    const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(cyp + j), cy);
+    const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(czp + j), cz);
+    const __m256 sd = _mm256_fmadd_ps(dz, tz, _mm256_fmadd_ps(dy, ty, _mm256_mul_ps(dx, tx)));
+    const __m256 d2 = _mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx)));
+    const __m256 y = _mm256_fmadd_ps(_mm256_mul_ps(sd, sd), vSR, _mm256_fmadd_ps(d2, vR, one));
+    const __m256 wj = _mm256_div_ps(one, _mm256_fmadd_ps(y, y, one));
+    ax = _mm256_fmadd_ps(wj, dx, ax);
+    ay = _mm256_fmadd_ps(wj, dy, ay);
+    az = _mm256_fmadd_ps(wj, dz, az);
+    as = _mm256_fmadd_ps(wj, sd, as);
+    aw = _mm256_add_ps(aw, wj);
+}
+
+/// windowInterior with AVX2 + FMA (x86-64-v3; chosen at run time when the CPU has both, as
+/// target_clones dispatches on one feature only): the same expression with the products fused
+/// into the additions (sd, d2, y, y^2 + 1 and the sums), 19 vector operations per pair instead
+/// of 29. Rounds fewer times than the plain kernel, so its values differ in the last bits
+/// (PreprocessReference compares within a tolerance).
+__attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
+    std::size_t n, std::size_t r, const float* cxp, const float* cyp, const float* czp, const float* txp,
+    const float* typ, const float* tzp, float* axp, float* ayp, float* azp, float* asp, float* awp, float iSR,
+    float iR) {
+    const __m256 vSR = _mm256_set1_ps(iSR), vR = _mm256_set1_ps(iR);
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256 cx = _mm256_loadu_ps(cxp + i), cy = _mm256_loadu_ps(cyp + i), cz = _mm256_loadu_ps(czp + i);
+        const __m256 tx = _mm256_loadu_ps(txp + i), ty = _mm256_loadu_ps(typ + i), tz = _mm256_loadu_ps(tzp + i);
+        __m256 ax = _mm256_setzero_ps(), ay = ax, az = ax, as = ax, aw = _mm256_set1_ps(0.5f);
+        for (std::ptrdiff_t k = 1; k <= std::ptrdiff_t(r); ++k) {  // the order of windowInterior: +1, -1, +2, -2, ...
+            fmaPair(std::ptrdiff_t(i) + k, cxp, cyp, czp, cx, cy, cz, tx, ty, tz, vSR, vR, ax, ay, az, as, aw);
+            fmaPair(std::ptrdiff_t(i) - k, cxp, cyp, czp, cx, cy, cz, tx, ty, tz, vSR, vR, ax, ay, az, as, aw);
+        }
+        _mm256_storeu_ps(axp + i, ax);
+        _mm256_storeu_ps(ayp + i, ay);
+        _mm256_storeu_ps(azp + i, az);
+        _mm256_storeu_ps(asp + i, as);
+        _mm256_storeu_ps(awp + i, aw);
+    }
+    return i;
+}
+
+/// Whether the CPU has AVX2 and FMA (checked once).
+bool haveAvx2Fma() {
+    static const bool ok = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    }();
+    return ok;
+}
+#endif
+
 /// Window sums of every point of the run [b, e): the interior by the vector kernel, the rest
 /// (run ends, remainder) point by point in the same order.
-void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, float iS, float iR) {
+void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, float iSR, float iR) {
     std::size_t lo = b, hi = b;  // [lo, hi): done by the vector kernel
 #ifdef QS_SMOOTH_VECTOR
     if (e - b > 2 * r) {
         lo = b + r;
-        hi = lo + windowInterior(e - b - 2 * r, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo,
-                                 s.tx.data() + lo, s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo,
-                                 s.ay.data() + lo, s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, iS, iR);
+        auto* kernel = &windowInterior;
+#ifdef QS_SMOOTH_FMA
+        if (haveAvx2Fma()) kernel = &windowInteriorFma;
+#endif
+        hi = lo + kernel(e - b - 2 * r, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.tx.data() + lo,
+                         s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo, s.az.data() + lo,
+                         s.as.data() + lo, s.aw.data() + lo, iSR, iR);
     }
 #endif
-    for (std::size_t i = b; i < lo; ++i) windowPoint(s, b, e, i, r, iS, iR);
-    for (std::size_t i = hi; i < e; ++i) windowPoint(s, b, e, i, r, iS, iR);
+    for (std::size_t i = b; i < lo; ++i) windowPoint(s, b, e, i, r, iSR, iR);
+    for (std::size_t i = hi; i < e; ++i) windowPoint(s, b, e, i, r, iSR, iR);
 }
 
 /// The n packed double xyz points into the float input o and the current positions c.
@@ -171,6 +240,26 @@ QS_SIMD_CLONES void narrowPoints(std::size_t n, const double* __restrict xyz, fl
     }
 }
 
+/// p += c - o for the n points (packed double xyz), in double: the bound holds against the float
+/// input o, and d is clipped to tol again for the float rounding at the clip; disp[i] = min(|d|, tol).
+/// The operations of the Eigen expression it replaces (|d| = sqrt((dx^2 + dy^2) + dz^2)), element-wise
+/// without Vec3 temporaries.
+QS_SIMD_CLONES void applyMoves(std::size_t n, const float* __restrict cx, const float* __restrict cy,
+                               const float* __restrict cz, const float* __restrict ox, const float* __restrict oy,
+                               const float* __restrict oz, double tol, double* __restrict xyz,
+                               double* __restrict disp) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const double dx = double(cx[i]) - double(ox[i]), dy = double(cy[i]) - double(oy[i]),
+                     dz = double(cz[i]) - double(oz[i]);
+        const double dn = std::sqrt((dx * dx + dy * dy) + dz * dz);
+        const double f = dn > tol ? tol / dn : 1.0;
+        xyz[3 * i] += dx * f;
+        xyz[3 * i + 1] += dy * f;
+        xyz[3 * i + 2] += dz * f;
+        disp[i] = tol < dn ? tol : dn;
+    }
+}
+
 double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
               SmoothBuffers& s) {
     const std::size_t n = p.size();
@@ -181,7 +270,8 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
                      s.cz.data());
     const double sigS = std::max(1e-12, sp.radiusPoints * spacing);
     const double sigR = sp.rangeSigmaMm > 0 ? sp.rangeSigmaMm : 2.0 * sp.toleranceMm;
-    const float iS = float(1.0 / (2 * sigS * sigS)), iR = float(1.0 / (2 * sigR * sigR));
+    const double iS = 1.0 / (2 * sigS * sigS), iR = 1.0 / (2 * sigR * sigR);
+    const float iSR = float(iS - iR), iRf = float(iR);  // y = 1 + x = sd^2 (iS - iR) + (d2 iR + 1)
     const std::ptrdiff_t r = sp.radiusPoints;
     const float tol = float(sp.toleranceMm);
     bool moved = false;
@@ -201,7 +291,7 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
                 s.ty[i] = y * inv;
                 s.tz[i] = z * inv;
             }
-            windowSums(s, b, e, std::size_t(r), iS, iR);
+            windowSums(s, b, e, std::size_t(r), iSR, iRf);
         }
         // Move along the normal component of the weighted mean offset, clipped to the
         // tolerance from the input position. Jacobi update: the window loops above used the old
@@ -215,17 +305,11 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
         }
     }
     if (!moved) return 0.0;
+    s.disp.resize(n);
+    applyMoves(n, s.cx.data(), s.cy.data(), s.cz.data(), s.ox.data(), s.oy.data(), s.oz.data(), sp.toleranceMm,
+               p.data()->data(), s.disp.data());
     double maxD = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        // The bound holds against the float input; report it in double.
-        const Vec3 q(s.cx[i], s.cy[i], s.cz[i]);
-        const Vec3 o0(s.ox[i], s.oy[i], s.oz[i]);
-        Vec3 d = q - o0;
-        const double dn = d.norm();
-        if (dn > sp.toleranceMm) d *= sp.toleranceMm / dn;  // float rounding at the clip
-        p[i] += d;
-        maxD = std::max(maxD, std::min(dn, sp.toleranceMm));
-    }
+    for (std::size_t i = 0; i < n; ++i) maxD = std::max(maxD, s.disp[i]);
     return maxD;
 }
 

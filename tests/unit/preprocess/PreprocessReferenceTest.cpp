@@ -1,8 +1,13 @@
 // The optimised pre-processing chain against the reference copy of the code before the round-3
-// optimisations (ReferencePreprocess.cpp): the output must be bit-identical (points, weights,
-// removed points, the reported figures) for every step alone and the whole chain, on simulated
+// optimisations (ReferencePreprocess.cpp), for every step alone and the whole chain, on simulated
 // lines with neighbours, organized lines with NaN cells, edges, spikes, both resampling modes,
 // the power-law exponents and a reused ScanlinePreprocessor over lines of different lengths.
+// Without smoothing the output must be bit-identical (points, weights, removed points, the
+// reported figures). With smoothing it must agree within kPointTolMm / kWeightTol: since round 7
+// the smoothing sums its pair weights in another (fused, FMA) order, which changes the float
+// positions in the last bit or two (about 4e-6 mm at 50 mm, one float ulp; 1e-4 mm is three ulps
+// at 256 mm and 1/800 of the bench's smoothing tolerance, while a wrong window, partner or weight
+// moves points by 1e-3 mm or more), and the resampled weights follow the sample parameters.
 #include "core/preprocess/ScanlinePreprocess.h"
 #include "tests/unit/preprocess/ReferencePreprocess.h"
 
@@ -23,19 +28,30 @@ namespace {
 bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-/// Bit-identical results; the first difference is reported with its index.
-::testing::AssertionResult sameResult(const PreprocessResult& a, const PreprocessResult& b) {
+/// Agreement bounds when smoothing is enabled (see the file comment): positions and the reported
+/// distances in mm, weights in [0, 1].
+constexpr double kPointTolMm = 1e-4;
+constexpr double kWeightTol = 1e-5;
+
+/// tol = 0: bit-identical; else |a - b| <= tol.
+bool agree(double a, double b, double tol) { return tol == 0 ? sameBits(a, b) : std::fabs(a - b) <= tol; }
+bool agree(float a, float b, double tol) { return tol == 0 ? sameBits(a, b) : std::fabs(double(a) - double(b)) <= tol; }
+
+/// Bit-identical results (exact) or within the bounds above; the first difference is reported
+/// with its index. Counts, removed points, poles and the stop reason always equal.
+::testing::AssertionResult sameResult(const PreprocessResult& a, const PreprocessResult& b, bool exact = true) {
+    const double pt = exact ? 0.0 : kPointTolMm, wt = exact ? 0.0 : kWeightTol;
     if (a.line.points.size() != b.line.points.size())
         return ::testing::AssertionFailure() << "points " << a.line.points.size() << " vs " << b.line.points.size();
     for (std::size_t i = 0; i < a.line.points.size(); ++i)
         for (int c = 0; c < 3; ++c)
-            if (!sameBits(a.line.points[i][c], b.line.points[i][c]))
+            if (!agree(a.line.points[i][c], b.line.points[i][c], pt))
                 return ::testing::AssertionFailure() << "point " << i << "[" << c << "] " << a.line.points[i][c]
                                                      << " vs " << b.line.points[i][c];
     if (a.line.quality.size() != b.line.quality.size())
         return ::testing::AssertionFailure() << "quality " << a.line.quality.size() << " vs " << b.line.quality.size();
     for (std::size_t i = 0; i < a.line.quality.size(); ++i)
-        if (!sameBits(a.line.quality[i], b.line.quality[i]))
+        if (!agree(a.line.quality[i], b.line.quality[i], wt))
             return ::testing::AssertionFailure() << "quality " << i << " " << a.line.quality[i] << " vs "
                                                  << b.line.quality[i];
     if (a.removed.size() != b.removed.size())
@@ -43,9 +59,9 @@ bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
     for (std::size_t i = 0; i < a.removed.size(); ++i)
         if (a.removed[i].index != b.removed[i].index || a.removed[i].reason != b.removed[i].reason)
             return ::testing::AssertionFailure() << "removed " << i;
-    if (!sameBits(a.maxDisplacementMm, b.maxDisplacementMm))
+    if (!agree(a.maxDisplacementMm, b.maxDisplacementMm, pt))
         return ::testing::AssertionFailure() << "maxDisplacementMm " << a.maxDisplacementMm << " vs " << b.maxDisplacementMm;
-    if (!sameBits(a.maxFitDeviationMm, b.maxFitDeviationMm))
+    if (!agree(a.maxFitDeviationMm, b.maxFitDeviationMm, pt))
         return ::testing::AssertionFailure() << "maxFitDeviationMm " << a.maxFitDeviationMm << " vs " << b.maxFitDeviationMm;
     if (a.fitPoles != b.fitPoles || a.fitStop != b.fitStop)
         return ::testing::AssertionFailure() << "poles " << a.fitPoles << " vs " << b.fitPoles << ", stop "
@@ -77,8 +93,10 @@ PreprocessParams benchParams(int steps) {
     return p;
 }
 
-/// Every line of the pass through one reused preprocessor and through the reference.
+/// Every line of the pass through one reused preprocessor and through the reference: bit-identical
+/// without smoothing, within the bounds with it.
 void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool organized, const std::string& what) {
+    const bool exact = !pp.smoothing.enabled;
     ScanlinePreprocessor pre(pp);
     ref::ReferencePreprocessor refPre(pp);
     const std::size_t n = pass.lines.size();
@@ -88,7 +106,7 @@ void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool 
         const PreprocessResult& got = organized ? pre.processOrganized(pass.lines[i], prev, next)
                                                 : pre.process(pass.lines[i], prev, next);
         const PreprocessResult& want = refPre.process(pass.lines[i], prev, next, organized);
-        ASSERT_TRUE(sameResult(got, want)) << what << ", line " << i;
+        ASSERT_TRUE(sameResult(got, want, exact)) << what << ", line " << i;
     }
     // The allocating free functions agree too.
     const std::size_t mid = n / 2;
@@ -96,19 +114,19 @@ void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool 
     const Scanline* next = mid + 1 < n ? &pass.lines[mid + 1] : nullptr;
     if (n > 0 && !organized) {
         ASSERT_TRUE(sameResult(preprocessScanline(pass.lines[mid], pp, prev, next),
-                               ref::referencePreprocess(pass.lines[mid], pp, prev, next, false)))
+                               ref::referencePreprocess(pass.lines[mid], pp, prev, next, false), exact))
             << what << ", free function";
     }
 }
 
-TEST(PreprocessReference, BenchLineEveryStepAndChainBitIdentical) {
+TEST(PreprocessReference, BenchLineEveryStepAndChainMatchReference) {
     const ScanPass pass = spherePass(5, 2048, 0.02, 1);
     for (int steps = 0; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
 }
 
 /// The neighbour walk's 8-point fast path (one step per point) and its fallback: neighbour lines
 /// of the same, twice and half the density, shifted, with empty cells, and walk windows 1..3.
-TEST(PreprocessReference, NeighbourWalkDensitiesBitIdentical) {
+TEST(PreprocessReference, NeighbourWalkDensitiesMatchReference) {
     const ScanPass same = spherePass(3, 2048, 0.02, 21);
     const ScanPass dense = spherePass(3, 4096, 0.02, 22);
     const ScanPass sparse = spherePass(3, 1024, 0.02, 23);
@@ -129,17 +147,17 @@ TEST(PreprocessReference, NeighbourWalkDensitiesBitIdentical) {
             for (std::size_t k = 0; k < neighbours.size(); ++k) {
                 const auto [prev, next] = neighbours[k];
                 ASSERT_TRUE(sameResult(pre.process(same.lines[1], prev, next),
-                                       refPre.process(same.lines[1], prev, next, false)))
+                                       refPre.process(same.lines[1], prev, next, false), !pp.smoothing.enabled))
                     << "steps " << steps << ", window " << window << ", neighbours " << k;
                 ASSERT_TRUE(sameResult(pre.processOrganized(holes, prev, next),
-                                       refPre.process(holes, prev, next, true)))
+                                       refPre.process(holes, prev, next, true), !pp.smoothing.enabled))
                     << "organized, steps " << steps << ", window " << window << ", neighbours " << k;
             }
         }
     }
 }
 
-TEST(PreprocessReference, OptionsBitIdentical) {
+TEST(PreprocessReference, OptionsMatchReference) {
     ScanPass pass = spherePass(4, 1500, 0.03, 5);
     // Extraction quality, spikes, a gap (two runs) and NaN cells.
     std::mt19937 rng(11);
@@ -182,7 +200,7 @@ TEST(PreprocessReference, OptionsBitIdentical) {
     expectPassIdentical(pass, p, false, "explicit gap and spike");
 }
 
-TEST(PreprocessReference, EdgesShortLinesAndReuseBitIdentical) {
+TEST(PreprocessReference, EdgesShortLinesAndReuseMatchReference) {
     // A step, a roof corner, short lines (fewer points than the windows) and lines of varying
     // length through one preprocessor (buffers grown and reused).
     std::vector<Scanline> lines;
@@ -222,7 +240,7 @@ TEST(PreprocessReference, EdgesShortLinesAndReuseBitIdentical) {
     expectPassIdentical(pass, p, false, "max rounds");
 }
 
-TEST(PreprocessReference, BunnyOrganizedRowsBitIdentical) {
+TEST(PreprocessReference, BunnyOrganizedRowsMatchReference) {
     LoadedInput in = loadAnyInput(std::string(QS_TEST_DATA_DIR) + "/organized/stanford_bunny/bun045.ply");
     ASSERT_EQ(in.passes.size(), 1u);
     const ScanPass& pass = in.passes[0];
