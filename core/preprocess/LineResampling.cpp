@@ -28,83 +28,109 @@ inline void basis(const double* U, int span, double u, double* N) {
 
 
 
-#if defined(__GNUC__)
-/// 4 doubles (GCC/Clang vector extension: AVX in the avx2 clone, two SSE halves otherwise).
-typedef double V4d __attribute__((vector_size(32)));
-
-/// basis() for 4 points at a time: the same operations in the same order (A2.2 unrolled for
-/// degree 3, including the additions to the initial 0), so the values are bit-identical, with
-/// the six divisions of each point done 4 wide. Returns how many points were done.
-QS_SIMD_CLONES std::size_t basis4(std::size_t m, const double* __restrict u, const int* __restrict span,
-                                  const double* __restrict U, double* __restrict N) {
-    const V4d zero = {0, 0, 0, 0};
-    const V4d one = zero + 1.0;
-    std::size_t i = 0;
-    for (; i + 4 <= m; i += 4) {
-        const int s0 = span[i], s1 = span[i + 1], s2 = span[i + 2], s3 = span[i + 3];
-        const V4d x = {u[i], u[i + 1], u[i + 2], u[i + 3]};
-        // U[s + o] for o = -2 .. 3
-        const V4d um2 = {U[s0 - 2], U[s1 - 2], U[s2 - 2], U[s3 - 2]};
-        const V4d um1 = {U[s0 - 1], U[s1 - 1], U[s2 - 1], U[s3 - 1]};
-        const V4d u0 = {U[s0], U[s1], U[s2], U[s3]};
-        const V4d up1 = {U[s0 + 1], U[s1 + 1], U[s2 + 1], U[s3 + 1]};
-        const V4d up2 = {U[s0 + 2], U[s1 + 2], U[s2 + 2], U[s3 + 2]};
-        const V4d up3 = {U[s0 + 3], U[s1 + 3], U[s2 + 3], U[s3 + 3]};
-        const V4d left1 = x - u0, right1 = up1 - x;
-        const V4d left2 = x - um1, right2 = up2 - x;
-        const V4d left3 = x - um2, right3 = up3 - x;
-        V4d n0 = one, n1, n2, n3, tmp, saved;
-        // j = 1
-        tmp = n0 / (right1 + left1);
-        n0 = zero + right1 * tmp;
-        saved = left1 * tmp;
-        n1 = saved;
-        // j = 2
-        tmp = n0 / (right1 + left2);
-        n0 = zero + right1 * tmp;
-        saved = left2 * tmp;
-        tmp = n1 / (right2 + left1);
-        n1 = saved + right2 * tmp;
-        saved = left1 * tmp;
-        n2 = saved;
-        // j = 3
-        tmp = n0 / (right1 + left3);
-        n0 = zero + right1 * tmp;
-        saved = left3 * tmp;
-        tmp = n1 / (right2 + left2);
-        n1 = saved + right2 * tmp;
-        saved = left2 * tmp;
-        tmp = n2 / (right3 + left1);
-        n2 = saved + right3 * tmp;
-        saved = left1 * tmp;
-        n3 = saved;
-        for (int l = 0; l < 4; ++l) {
-            double* o = N + 4 * (i + std::size_t(l));
-            o[0] = n0[l];
-            o[1] = n1[l];
-            o[2] = n2[l];
-            o[3] = n3[l];
-        }
+/// The knots and the reciprocals of the six knot differences that A2.2 divides by for degree 3,
+/// of one span s: the divisor right[r+1] + left[j-r] = (U[s+r+1] - u) + (u - U[s+1-j+r]) is
+/// the knot difference U[s+r+1] - U[s+1-j+r], the same for every point of the span (> 0: the
+/// span holds points, so U[s] < U[s+1]). Dividing by it point by point (six divisions per point)
+/// was the cost of the basis evaluation; per span it is six divisions in all. The products by
+/// the reciprocals differ from the quotients in the last bit (docs/preprocess.md, round 7).
+struct SpanKnots {
+    double um2, um1, u0, up1, up2, up3;  // U[s + o], o = -2 .. 3
+    double r11, r21, r22, r31, r32, r33;  // 1 / (U[s+r+1] - U[s+1-j+r]) for (j, r+1)
+    SpanKnots(const double* U, int s) {
+        um2 = U[s - 2], um1 = U[s - 1], u0 = U[s], up1 = U[s + 1], up2 = U[s + 2], up3 = U[s + 3];
+        r11 = 1.0 / (up1 - u0);
+        r21 = 1.0 / (up1 - um1);
+        r22 = 1.0 / (up2 - u0);
+        r31 = 1.0 / (up1 - um2);
+        r32 = 1.0 / (up2 - um1);
+        r33 = 1.0 / (up3 - u0);
     }
-    return i;
-}
-#endif
+};
 
-/// Spans and basis values of all points (u sorted: one forward pass over the knots).
+/// The four basis values N_{s-3..s,3}(x) of one point of the span (A2.2 unrolled for degree 3,
+/// the divisions replaced by the span's reciprocals). T = double or a vector of doubles: the
+/// same operations lane by lane.
+template <typename T>
+inline void basisKnots(const SpanKnots& k, T x, T& n0, T& n1, T& n2, T& n3) {
+    const T left1 = x - k.u0, right1 = k.up1 - x;
+    const T left2 = x - k.um1, right2 = k.up2 - x;
+    const T left3 = x - k.um2, right3 = k.up3 - x;
+    T tmp, saved;
+    // j = 1 (N[0] = 1)
+    tmp = T{} + k.r11;
+    n0 = right1 * tmp;
+    n1 = left1 * tmp;
+    // j = 2
+    tmp = n0 * k.r21;
+    n0 = right1 * tmp;
+    saved = left2 * tmp;
+    tmp = n1 * k.r22;
+    n1 = saved + right2 * tmp;
+    n2 = left1 * tmp;
+    // j = 3
+    tmp = n0 * k.r31;
+    n0 = right1 * tmp;
+    saved = left3 * tmp;
+    tmp = n1 * k.r32;
+    n1 = saved + right2 * tmp;
+    saved = left2 * tmp;
+    tmp = n2 * k.r33;
+    n2 = saved + right3 * tmp;
+    n3 = left1 * tmp;
+}
+
+/// Basis values of the cnt points u[0, cnt) of span s (knots U) into N (4 per point), 4 points
+/// at a time with the knots and reciprocals broadcast (no gathers), the rest one by one.
+QS_SIMD_CLONES void basisSpan(std::size_t cnt, const double* __restrict u, const double* __restrict U, int s,
+                              double* __restrict N) {
+    const SpanKnots k(U, s);
+    std::size_t i = 0;
+#if defined(__GNUC__)
+    typedef double V4 __attribute__((vector_size(32)));
+    typedef long long I4 __attribute__((vector_size(32)));
+    for (; i + 4 <= cnt; i += 4) {
+        V4 x, n0, n1, n2, n3;
+        std::memcpy(&x, u + i, sizeof(V4));
+        basisKnots(k, x, n0, n1, n2, n3);
+        // 4 x 4 transpose: lanes = points -> N[4 (i + l) + r]
+#if defined(__clang__)
+        const V4 t0 = __builtin_shufflevector(n0, n1, 0, 4, 2, 6), t1 = __builtin_shufflevector(n0, n1, 1, 5, 3, 7);
+        const V4 t2 = __builtin_shufflevector(n2, n3, 0, 4, 2, 6), t3 = __builtin_shufflevector(n2, n3, 1, 5, 3, 7);
+        const V4 p0 = __builtin_shufflevector(t0, t2, 0, 1, 4, 5), p1 = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+        const V4 p2 = __builtin_shufflevector(t0, t2, 2, 3, 6, 7), p3 = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+#else
+        const V4 t0 = __builtin_shuffle(n0, n1, I4{0, 4, 2, 6}), t1 = __builtin_shuffle(n0, n1, I4{1, 5, 3, 7});
+        const V4 t2 = __builtin_shuffle(n2, n3, I4{0, 4, 2, 6}), t3 = __builtin_shuffle(n2, n3, I4{1, 5, 3, 7});
+        const V4 p0 = __builtin_shuffle(t0, t2, I4{0, 1, 4, 5}), p1 = __builtin_shuffle(t1, t3, I4{0, 1, 4, 5});
+        const V4 p2 = __builtin_shuffle(t0, t2, I4{2, 3, 6, 7}), p3 = __builtin_shuffle(t1, t3, I4{2, 3, 6, 7});
+#endif
+        std::memcpy(N + 4 * i, &p0, sizeof(V4));
+        std::memcpy(N + 4 * i + 4, &p1, sizeof(V4));
+        std::memcpy(N + 4 * i + 8, &p2, sizeof(V4));
+        std::memcpy(N + 4 * i + 12, &p3, sizeof(V4));
+    }
+#endif
+    for (; i < cnt; ++i) basisKnots(k, u[i], N[4 * i], N[4 * i + 1], N[4 * i + 2], N[4 * i + 3]);
+}
+
+/// Spans and basis values of all points (u sorted: one forward pass over the knots, the points
+/// of a span consecutive).
 void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
     f.span.resize(m);
     f.N.resize(4 * m);
     int s = kDeg;
-    for (std::size_t i = 0; i < m; ++i) {
-        const double ui = f.u[i];
-        while (s < nPoles - 1 && ui >= f.U[std::size_t(s + 1)]) ++s;
-        f.span[i] = s;
+    for (std::size_t i = 0; i < m;) {
+        while (s < nPoles - 1 && f.u[i] >= f.U[std::size_t(s + 1)]) ++s;
+        std::size_t i1 = i + 1;  // the points [i, i1) of span s
+        if (s < nPoles - 1)
+            while (i1 < m && f.u[i1] < f.U[std::size_t(s + 1)]) ++i1;
+        else
+            i1 = m;
+        for (std::size_t k = i; k < i1; ++k) f.span[k] = s;
+        basisSpan(i1 - i, f.u.data() + i, f.U.data(), s, f.N.data() + 4 * i);
+        i = i1;
     }
-    std::size_t done = 0;
-#if defined(__GNUC__)
-    done = basis4(m, f.u.data(), f.span.data(), f.U.data(), f.N.data());
-#endif
-    for (std::size_t i = done; i < m; ++i) basis(f.U.data(), f.span[i], f.u[i], &f.N[4 * i]);
 }
 
 /// The sums of one span's points into its 10 matrix entries a[r][k] (k <= r) and 4 right-hand
@@ -406,6 +432,14 @@ inline double spanLength(const SpanPoly& q, double t0, double t1) {
     return s * h;
 }
 
+/// inv[i] = 1 / max(1e-300, u[i + 1] - u[i]) for the n intervals of u (4 wide in the avx2 clone).
+QS_SIMD_CLONES void segmentReciprocals(std::size_t n, const double* __restrict u, double* __restrict inv) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const double d = u[i + 1] - u[i];
+        inv[i] = 1.0 / (d > 1e-300 ? d : 1e-300);
+    }
+}
+
 /// Samples the fitted run at `count` equally spaced coordinates (arc length, or fan angle when
 /// `angle`), appending points and their interpolated weights. Coordinates are tabulated at
 /// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); each target is found by
@@ -464,7 +498,11 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     f.tgt.resize(count);
     f.tk.resize(count);
     f.jk.resize(count);
-    for (std::size_t k = 0; k < count; ++k) f.tgt[k] = c0 + total * double(k) / double(count - 1);
+    {  // c0 + k (total / (count - 1)): one division, not one per sample
+        const double step = total / double(count - 1);
+        double kd = 0.0;
+        for (std::size_t k = 0; k < count; ++k, kd += 1.0) f.tgt[k] = c0 + kd * step;
+    }
     // The table interval of sample k: the first one from that of sample k - 1 on whose end is
     // not below the target, or the last one.
     {
@@ -474,12 +512,17 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
             f.jk[k] = j;
         }
     }
-    // Curve parameter within the span, t in [0, 1].
+    // Curve parameter within the span, t in [0, 1]: linear in the table interval, by the
+    // reciprocal of its width (one division per interval, not per sample; 0 for an empty one).
+    f.inv.resize(T - 1);
+    for (std::size_t j = 0; j + 1 < T; ++j) {
+        const double den = f.cum[j + 1] - f.cum[j];
+        f.inv[j] = den > 0 ? 1.0 / den : 0.0;
+    }
     for (std::size_t k = 0; k < count; ++k) {
         const std::size_t j = f.jk[k];
         const double ta = double(j % kSub) / kSub;
-        const double den = f.cum[j + 1] - f.cum[j];
-        const double a = den > 0 ? std::clamp((f.tgt[k] - f.cum[j]) / den, 0.0, 1.0) : 0.0;
+        const double a = std::clamp((f.tgt[k] - f.cum[j]) * f.inv[j], 0.0, 1.0);
         f.tk[k] = ta + a / kSub;
     }
     if (angle)
@@ -521,6 +564,10 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
         while (f.u[wi] <= uk) ++wi;
         f.jk[k] = wi;
     }
+    // The reciprocals of the input intervals, 4 wide (as many divisions as samples when the count
+    // is kept, but not one by one on the scalar divider).
+    f.inv.resize(m);
+    if (m > 1) segmentReciprocals(m - 1, f.u.data(), f.inv.data() + 1);
     for (std::size_t k = 0; k < count; ++k) {
         const std::size_t i = f.jk[k];
         const double uk = f.tgt[k];
@@ -528,7 +575,7 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
         if (i == 0) wk = w[0];
         else if (i >= m) wk = w[m - 1];
         else {
-            const double b = (uk - f.u[i - 1]) / std::max(1e-300, f.u[i] - f.u[i - 1]);
+            const double b = (uk - f.u[i - 1]) * f.inv[i];
             wk = float((1 - b) * w[i - 1] + b * w[i]);
         }
         outW[cells ? cells[k] : outBase + k] = wk;

@@ -2,12 +2,15 @@
 // optimisations (ReferencePreprocess.cpp), for every step alone and the whole chain, on simulated
 // lines with neighbours, organized lines with NaN cells, edges, spikes, both resampling modes,
 // the power-law exponents and a reused ScanlinePreprocessor over lines of different lengths.
-// Without smoothing the output must be bit-identical (points, weights, removed points, the
-// reported figures). With smoothing it must agree within kPointTolMm / kWeightTol: since round 7
-// the smoothing sums its pair weights in another (fused, FMA) order, which changes the float
-// positions in the last bit or two (about 4e-6 mm at 50 mm, one float ulp; 1e-4 mm is three ulps
-// at 256 mm and 1/800 of the bench's smoothing tolerance, while a wrong window, partner or weight
-// moves points by 1e-3 mm or more), and the resampled weights follow the sample parameters.
+// The weights and the outlier removal must be bit-identical (points, weights, removed points, the
+// reported figures). With smoothing or resampling the output must agree within kPointTolMm /
+// kWeightTol: since round 7 the smoothing sums its pair weights in another (fused, FMA) order,
+// and the resampling multiplies by reciprocals of knot and table intervals instead of dividing
+// point by point, which changes the float positions in the last bit or two (about 4e-6 mm at
+// 50 mm, one float ulp; 1e-4 mm is three ulps at 256 mm and 1/800 of the bench's smoothing
+// tolerance, while a wrong window, partner, weight or basis value moves points by 1e-3 mm or
+// more), and the resampled weights follow the sample parameters. Counts, removed points, pole
+// counts and stop reasons must still be equal (no knot decision may change).
 #include "core/preprocess/ScanlinePreprocess.h"
 #include "tests/unit/preprocess/ReferencePreprocess.h"
 
@@ -93,10 +96,13 @@ PreprocessParams benchParams(int steps) {
     return p;
 }
 
+/// Whether the optimised chain must be bit-identical to the reference for these parameters.
+bool exactFor(const PreprocessParams& pp) { return !pp.smoothing.enabled && !pp.resample.enabled; }
+
 /// Every line of the pass through one reused preprocessor and through the reference: bit-identical
-/// without smoothing, within the bounds with it.
+/// without smoothing and resampling, within the bounds with them.
 void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool organized, const std::string& what) {
-    const bool exact = !pp.smoothing.enabled;
+    const bool exact = exactFor(pp);
     ScanlinePreprocessor pre(pp);
     ref::ReferencePreprocessor refPre(pp);
     const std::size_t n = pass.lines.size();
@@ -147,10 +153,10 @@ TEST(PreprocessReference, NeighbourWalkDensitiesMatchReference) {
             for (std::size_t k = 0; k < neighbours.size(); ++k) {
                 const auto [prev, next] = neighbours[k];
                 ASSERT_TRUE(sameResult(pre.process(same.lines[1], prev, next),
-                                       refPre.process(same.lines[1], prev, next, false), !pp.smoothing.enabled))
+                                       refPre.process(same.lines[1], prev, next, false), exactFor(pp)))
                     << "steps " << steps << ", window " << window << ", neighbours " << k;
                 ASSERT_TRUE(sameResult(pre.processOrganized(holes, prev, next),
-                                       refPre.process(holes, prev, next, true), !pp.smoothing.enabled))
+                                       refPre.process(holes, prev, next, true), exactFor(pp)))
                     << "organized, steps " << steps << ", window " << window << ", neighbours " << k;
             }
         }
