@@ -490,7 +490,12 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     const std::size_t outBase = outP.size();
     if (!cells) {
         outP.resize(outBase + count);
-        if (haveW) outW.resize(outBase + count);
+        // outW grows by insert from a buffer of the run's size (a resize would zero-fill the
+        // new tail on every line, as outW is cleared per line).
+        if (haveW) {
+            f.wOut.resize(count);
+            outW.insert(outW.end(), f.wOut.begin(), f.wOut.end());
+        }
     }
     // In passes over the samples, so that the three divisions per sample are independent of
     // one another and of the table walk (the same expressions as one loop per sample, so the
@@ -498,32 +503,29 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     f.tgt.resize(count);
     f.tk.resize(count);
     f.jk.resize(count);
-    {  // c0 + k (total / (count - 1)): one division, not one per sample
-        const double step = total / double(count - 1);
-        double kd = 0.0;
-        for (std::size_t k = 0; k < count; ++k, kd += 1.0) f.tgt[k] = c0 + kd * step;
-    }
-    // The table interval of sample k: the first one from that of sample k - 1 on whose end is
-    // not below the target, or the last one.
-    {
-        std::size_t j = 0;
-        for (std::size_t k = 0; k < count; ++k) {
-            while (j + 2 < T && f.cum[j + 1] < f.tgt[k]) ++j;
-            f.jk[k] = j;
-        }
-    }
-    // Curve parameter within the span, t in [0, 1]: linear in the table interval, by the
-    // reciprocal of its width (one division per interval, not per sample; 0 for an empty one).
+    // Reciprocals of the table intervals (one division per interval, not per sample; 0 for an
+    // empty one).
     f.inv.resize(T - 1);
     for (std::size_t j = 0; j + 1 < T; ++j) {
         const double den = f.cum[j + 1] - f.cum[j];
         f.inv[j] = den > 0 ? 1.0 / den : 0.0;
     }
-    for (std::size_t k = 0; k < count; ++k) {
-        const std::size_t j = f.jk[k];
-        const double ta = double(j % kSub) / kSub;
-        const double a = std::clamp((f.tgt[k] - f.cum[j]) * f.inv[j], 0.0, 1.0);
-        f.tk[k] = ta + a / kSub;
+    // Per sample k: the target c0 + k (total / (count - 1)) (one division in all), its table
+    // interval (the first one from that of sample k - 1 on whose end is not below the target, or
+    // the last one) and the curve parameter within the span, t in [0, 1], linear in the interval.
+    {
+        const double step = total / double(count - 1);
+        double kd = 0.0;
+        std::size_t j = 0;
+        for (std::size_t k = 0; k < count; ++k, kd += 1.0) {
+            const double tg = c0 + kd * step;
+            while (j + 2 < T && f.cum[j + 1] < tg) ++j;
+            f.tgt[k] = tg;
+            f.jk[k] = j;
+            const double ta = double(j % kSub) / kSub;
+            const double a = std::clamp((tg - f.cum[j]) * f.inv[j], 0.0, 1.0);
+            f.tk[k] = ta + a / kSub;
+        }
     }
     if (angle)
         for (std::size_t k = 1; k + 1 < count; ++k) {  // one Newton step on the angle
@@ -542,40 +544,35 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
             }
             f.tk[k] = std::clamp(t, ta, ta + 1.0 / kSub);
         }
-    for (std::size_t k = 0; k < count; ++k) {
+    // The points, and (for the weights) the u of the samples into tgt.
+    for (std::size_t k = 0; k + 1 < count; ++k) {
         const SpanPoly& q = f.polys[f.jk[k] / kSub];
-        const Vec3 c = k + 1 == count ? f.polys[S - 1].at(1.0) : q.at(f.tk[k]);
-        outP[cells ? cells[k] : outBase + k] = c;
+        const double t = f.tk[k];
+        outP[cells ? cells[k] : outBase + k] = q.at(t);
+        f.tgt[k] = q.u0 + t * (q.u1 - q.u0);
     }
+    outP[cells ? cells[count - 1] : outBase + count - 1] = f.polys[S - 1].at(1.0);
+    f.tgt[count - 1] = 1.0;
     if (!haveW) return;
     // Weights: linear in u between the input points. u gets a +inf sentinel at u[m], so that
-    // the walk needs no bound test; tgt is reused for the u of the samples.
+    // the walk needs no bound test.
     f.u.resize(m + 1);
     f.u[m] = kInf;
-    for (std::size_t k = 0; k < count; ++k) {
-        const SpanPoly& q = f.polys[f.jk[k] / kSub];
-        f.tgt[k] = k + 1 == count ? 1.0 : q.u0 + f.tk[k] * (q.u1 - q.u0);
-    }
-    std::size_t wi = 0;
+    // The reciprocals of the input intervals, 4 wide (as many divisions as samples when the count
+    // is kept, but not one by one on the scalar divider).
+    f.invSeg.resize(m);
+    if (m > 1) segmentReciprocals(m - 1, f.u.data(), f.invSeg.data() + 1);
+    std::size_t i = 0;
     for (std::size_t k = 0; k < count; ++k) {
         const double uk = f.tgt[k];
         // A branch per step, not a branch-free step: that would chain each sample's start to
         // the previous sample's loads and compares (measured slower, as in the neighbour walk).
-        while (f.u[wi] <= uk) ++wi;
-        f.jk[k] = wi;
-    }
-    // The reciprocals of the input intervals, 4 wide (as many divisions as samples when the count
-    // is kept, but not one by one on the scalar divider).
-    f.inv.resize(m);
-    if (m > 1) segmentReciprocals(m - 1, f.u.data(), f.inv.data() + 1);
-    for (std::size_t k = 0; k < count; ++k) {
-        const std::size_t i = f.jk[k];
-        const double uk = f.tgt[k];
+        while (f.u[i] <= uk) ++i;
         float wk;
         if (i == 0) wk = w[0];
         else if (i >= m) wk = w[m - 1];
         else {
-            const double b = (uk - f.u[i - 1]) * f.inv[i];
+            const double b = (uk - f.u[i - 1]) * f.invSeg[i];
             wk = float((1 - b) * w[i - 1] + b * w[i]);
         }
         outW[cells ? cells[k] : outBase + k] = wk;

@@ -18,7 +18,8 @@ struct SpanPoly {
 
 /// Buffers of the resampling, reused between runs and lines.
 struct FitBuffers {
-    std::vector<double> u, N, U, A, interior, add, spanErr, cum, tgt, tk, d2, inv;
+    std::vector<double> u, N, U, A, interior, add, spanErr, cum, tgt, tk, d2, inv, invSeg;
+    std::vector<float> wOut;
     std::vector<int> span, spanCount;
     std::vector<std::size_t> jk;
     std::vector<Vec3> rhs, P;

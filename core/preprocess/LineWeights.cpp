@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -105,9 +106,11 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, std::size_t count, std
             // not left (dl < dc && dl <= dr), right (dr < dc), then stop (!(d[c+2] < d[c+1])),
             // and the answer is not an empty cell.
             const I8 ok = ~((dL < dC) & (dL <= dR)) & (dR < dC) & ~(dRR < dR) & (qx != far);
-            bool all = true;
-            for (int k = 0; k < 8; ++k) all = all && ok[k] != 0;
-            if (!all) break;
+            // Every lane true (all bits set): four 64-bit ANDs instead of eight lane extractions.
+            std::uint64_t q[4];
+            static_assert(sizeof q == sizeof ok, "8 lanes of 32 bits");
+            std::memcpy(q, &ok, sizeof q);
+            if ((q[0] & q[1] & q[2] & q[3]) != ~std::uint64_t(0)) break;
             V8 ax, ay, az;
             QS_LOAD8(ax, sx + i);
             QS_LOAD8(ay, sy + i);

@@ -169,8 +169,11 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     }
     p.resize(kept);
     src.resize(kept);
-    w.resize(line.hasQuality() ? kept : 0);
-    for (std::size_t i = 0; i < w.size(); ++i) w[i] = line.quality[src[i]];
+    // The weights step writes every w (sized here already, so that w does not shrink to 0 and
+    // grow again, zero-filled, on every line without quality).
+    w.resize(line.hasQuality() || params.weights.enabled ? kept : 0);
+    if (line.hasQuality())
+        for (std::size_t i = 0; i < w.size(); ++i) w[i] = line.quality[src[i]];
     // Squared segment lengths |p[i+1] - p[i]|^2, shared by the median spacing, the spike test
     // and the run split (each computed them itself before).
     std::vector<double>& seg2 = ws.seg2;

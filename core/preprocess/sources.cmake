@@ -10,5 +10,6 @@ list(APPEND QS_CORE_SOURCES
 # (-fno-trapping-math). Neither changes a value: sqrt, +, *, / stay IEEE (no -ffast-math, no
 # contraction), only errno and FP exception flags are not kept (PreprocessReference tests
 # compare bit for bit). Included from core/CMakeLists.txt, so the paths are relative to core/.
-set_source_files_properties(preprocess/LineWeights.cpp preprocess/LineSmoothing.cpp
+# LineResampling.cpp too since round 7 (its element-wise reciprocal kernel has a select).
+set_source_files_properties(preprocess/LineWeights.cpp preprocess/LineSmoothing.cpp preprocess/LineResampling.cpp
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
