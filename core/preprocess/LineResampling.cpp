@@ -4,6 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <limits>
 #include <string>
 
@@ -198,6 +202,53 @@ QS_SIMD_CLONES void spanSums(std::size_t cnt, const double* __restrict N, const 
 #endif
 }
 
+#ifdef QS_HAVE_FMA_PATH
+/// spanSums with AVX2 + FMA (chosen at run time): the same sums with each product fused into its
+/// addition (7 FMAs per point instead of 7 multiplications and 7 additions); rounds fewer times,
+/// so the last bits differ (PreprocessReference compares the resampling within a bound).
+__attribute__((noinline, target("avx2,fma"))) void spanSumsFma(std::size_t cnt, const double* __restrict N,
+                                                               const Vec3* __restrict p,
+                                                               const float* __restrict w, double (*a)[kDeg + 1],
+                                                               double* rx, double* ry, double* rz) {
+    const __m256d zero = _mm256_setzero_pd();
+    __m256d d0 = _mm256_setr_pd(a[0][0], a[1][0], a[2][0], a[3][0]);
+    __m256d d1 = _mm256_setr_pd(0, a[1][1], a[2][1], a[3][1]);
+    __m256d d2 = _mm256_setr_pd(0, 0, a[2][2], a[3][2]);
+    __m256d d3 = _mm256_setr_pd(0, 0, 0, a[3][3]);
+    __m256d vx = _mm256_loadu_pd(rx), vy = _mm256_loadu_pd(ry), vz = _mm256_loadu_pd(rz);
+    for (std::size_t i = 0; i < cnt; ++i) {
+        const __m256d n = _mm256_loadu_pd(N + 4 * i);
+        // n shifted up by 1, 2, 3 lanes with zeros below (row r pairs with N_{r-k})
+        const __m256d n1 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x90), zero, 0x1);
+        const __m256d n2 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x40), zero, 0x3);
+        const __m256d n3 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x00), zero, 0x7);
+        const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
+        const __m256d wa = _mm256_mul_pd(_mm256_set1_pd(wi), n);
+        vx = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].x()), vx);
+        vy = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].y()), vy);
+        vz = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].z()), vz);
+        d0 = _mm256_fmadd_pd(wa, n, d0);
+        d1 = _mm256_fmadd_pd(wa, n1, d1);
+        d2 = _mm256_fmadd_pd(wa, n2, d2);
+        d3 = _mm256_fmadd_pd(wa, n3, d3);
+    }
+    _mm256_storeu_pd(rx, vx);
+    _mm256_storeu_pd(ry, vy);
+    _mm256_storeu_pd(rz, vz);
+    alignas(32) double t0[4], t1[4], t2[4], t3[4];
+    _mm256_store_pd(t0, d0);
+    _mm256_store_pd(t1, d1);
+    _mm256_store_pd(t2, d2);
+    _mm256_store_pd(t3, d3);
+    for (int r = 0; r <= kDeg; ++r) {
+        a[r][0] = t0[r];
+        if (r >= 1) a[r][1] = t1[r];
+        if (r >= 2) a[r][2] = t2[r];
+        if (r >= 3) a[r][3] = t3[r];
+    }
+}
+#endif
+
 /// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
 /// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
 void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
@@ -223,7 +274,12 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
             ry[r] = q.y();
             rz[r] = q.z();
         }
-        spanSums(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
+#ifdef QS_HAVE_FMA_PATH
+        if (haveAvx2Fma())
+            spanSumsFma(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
+        else
+#endif
+            spanSums(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
         for (int r = 0; r <= kDeg; ++r) {
             const int row = s - kDeg + r;
             for (int k = 0; k <= r; ++k) A[row * bw + k] = a[r][k];
@@ -331,6 +387,38 @@ QS_SIMD_CLONES void deviations(std::size_t m, const int* __restrict span, const 
     }
 }
 
+#ifdef QS_HAVE_FMA_PATH
+/// deviations with AVX2 + FMA (chosen at run time): c_i by three FMAs on the x, y, z lanes; the
+/// last bits differ from the plain kernel (within PreprocessReference's bound).
+__attribute__((noinline, target("avx2,fma"))) void deviationsFma(std::size_t m, const int* __restrict span,
+                                                                 const double* __restrict N,
+                                                                 const double* __restrict P, std::size_t nP,
+                                                                 const double* __restrict p,
+                                                                 double* __restrict d2) {
+    for (std::size_t i = 0; i < m; ++i) {
+        const std::size_t s = std::size_t(span[i]);
+        const double* a = P + 3 * (s - 3);
+        const double n0 = N[4 * i], n1 = N[4 * i + 1], n2 = N[4 * i + 2], n3 = N[4 * i + 3];
+        if (s + 1 < nP && i + 1 < m) {
+            __m256d c = _mm256_mul_pd(_mm256_set1_pd(n0), _mm256_loadu_pd(a));
+            c = _mm256_fmadd_pd(_mm256_set1_pd(n1), _mm256_loadu_pd(a + 3), c);
+            c = _mm256_fmadd_pd(_mm256_set1_pd(n2), _mm256_loadu_pd(a + 6), c);
+            c = _mm256_fmadd_pd(_mm256_set1_pd(n3), _mm256_loadu_pd(a + 9), c);
+            const __m256d d = _mm256_sub_pd(c, _mm256_loadu_pd(p + 3 * i));
+            const __m256d dd = _mm256_mul_pd(d, d);
+            const __m128d lo = _mm256_castpd256_pd128(dd), hi = _mm256_extractf128_pd(dd, 1);
+            d2[i] = _mm_cvtsd_f64(_mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi));
+        } else {
+            const double cx = ((n0 * a[0] + n1 * a[3]) + n2 * a[6]) + n3 * a[9];
+            const double cy = ((n0 * a[1] + n1 * a[4]) + n2 * a[7]) + n3 * a[10];
+            const double cz = ((n0 * a[2] + n1 * a[5]) + n2 * a[8]) + n3 * a[11];
+            const double dx = cx - p[3 * i], dy = cy - p[3 * i + 1], dz = cz - p[3 * i + 2];
+            d2[i] = (dx * dx + dy * dy) + dz * dz;
+        }
+    }
+}
+#endif
+
 /// Fits the run and refines the knots; on success f holds the curve (polys built).
 RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp, FitBuffers& f) {
     RunFit res;
@@ -375,7 +463,13 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         double curErr = 0.0;
         int curCount = 0;
         f.d2.resize(m);
-        if (m > 0) deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
+        if (m > 0) {
+            auto* dev = &deviations;
+#ifdef QS_HAVE_FMA_PATH
+            if (haveAvx2Fma()) dev = &deviationsFma;
+#endif
+            dev(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
+        }
         for (std::size_t i = 0; i < m; ++i) {
             const int s = f.span[i];
             const double d2 = f.d2[i];

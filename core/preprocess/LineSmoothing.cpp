@@ -199,14 +199,6 @@ __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
     return i;
 }
 
-/// Whether the CPU has AVX2 and FMA (checked once).
-bool haveAvx2Fma() {
-    static const bool ok = [] {
-        __builtin_cpu_init();
-        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    }();
-    return ok;
-}
 #endif
 
 /// Window sums of every point of the run [b, e): the interior by the vector kernel, the rest

@@ -21,7 +21,29 @@
 #define QS_SIMD_CLONES
 #endif
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define QS_HAVE_FMA_PATH 1
+#endif
+
 namespace qs::pre {
+
+#ifdef QS_HAVE_FMA_PATH
+/// Whether the CPU has AVX2 and FMA (checked once): the kernels written for them with
+/// target("avx2,fma") are chosen at run time (target_clones dispatches on one feature only).
+/// Tests only: set to false, haveAvx2Fma() reports false, so that the plain kernels run (what a
+/// CPU without FMA executes). Not thread-safe; set it before processing.
+inline bool& fmaKernelsAllowed() {
+    static bool allowed = true;
+    return allowed;
+}
+inline bool haveAvx2Fma() {
+    static const bool ok = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    }();
+    return ok && fmaKernelsAllowed();
+}
+#endif
 
 using Vec3 = Eigen::Vector3d;
 using Run = std::pair<std::size_t, std::size_t>;  // [begin, end) in the compacted points

@@ -16,6 +16,7 @@
 //   shifts every later sample along the curve; observed up to 6e-4 mm) and where a knot decision
 //   flips on a noise-free corner (the roof line: 4.4e-3 mm, weight 0.04 at the corner). Every
 //   chain scenario is also run with each of the two steps alone against kStep.
+#include "core/preprocess/PreprocessCommon.h"
 #include "core/preprocess/ScanlinePreprocess.h"
 #include "tests/unit/preprocess/ReferencePreprocess.h"
 
@@ -156,6 +157,24 @@ void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool 
 TEST(PreprocessReference, BenchLineEveryStepAndChainMatchReference) {
     const ScanPass pass = spherePass(5, 2048, 0.02, 1);
     for (int steps = 0; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
+}
+
+/// The plain (non-FMA) smoothing and resampling kernels, which a CPU without AVX2 + FMA runs,
+/// against the reference too (on an FMA machine the other tests run the FMA kernels).
+TEST(PreprocessReference, PlainKernelsMatchReference) {
+#ifdef QS_HAVE_FMA_PATH
+    struct Restore {
+        ~Restore() { pre::fmaKernelsAllowed() = true; }
+    } restore;
+    pre::fmaKernelsAllowed() = false;
+#endif
+    const ScanPass pass = spherePass(3, 2048, 0.02, 4);
+    for (int steps = 2; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
+    PreprocessParams p = benchParams(4);
+    p.smoothing.radiusPoints = 9;
+    p.resample.mode = ResampleSpacing::ProjectionAngle;
+    p.resample.spacing = 0.05;
+    expectPassIdentical(pass, p, true, "radius 9, projection angle, organized");
 }
 
 /// The neighbour walk's 8-point fast path (one step per point) and its fallback: neighbour lines
