@@ -253,13 +253,21 @@ QS_SIMD_CLONES void applyMoves(std::size_t n, const float* __restrict cx, const 
 }
 
 double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
-              SmoothBuffers& s) {
+              SmoothBuffers& s, const float* const* pf) {
     const std::size_t n = p.size();
     s.resize(n);
     static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
-    if (n > 0)
+    if (n > 0 && pf) {  // the float copy the weights step made of the same points
+        std::memcpy(s.ox.data(), pf[0], n * sizeof(float));
+        std::memcpy(s.oy.data(), pf[1], n * sizeof(float));
+        std::memcpy(s.oz.data(), pf[2], n * sizeof(float));
+        std::memcpy(s.cx.data(), pf[0], n * sizeof(float));
+        std::memcpy(s.cy.data(), pf[1], n * sizeof(float));
+        std::memcpy(s.cz.data(), pf[2], n * sizeof(float));
+    } else if (n > 0) {
         narrowPoints(n, p.data()->data(), s.ox.data(), s.oy.data(), s.oz.data(), s.cx.data(), s.cy.data(),
                      s.cz.data());
+    }
     const double sigS = std::max(1e-12, sp.radiusPoints * spacing);
     const double sigR = sp.rangeSigmaMm > 0 ? sp.rangeSigmaMm : 2.0 * sp.toleranceMm;
     const double iS = 1.0 / (2 * sigS * sigS), iR = 1.0 / (2 * sigR * sigR);

@@ -16,8 +16,9 @@ struct SmoothBuffers {
     }
 };
 
-/// Bounded bilateral smoothing along the runs; returns the largest displacement (mm).
+/// Bounded bilateral smoothing along the runs; returns the largest displacement (mm). pf: x, y, z
+/// arrays of float(p[i]) when the caller has them (the weights step's copy), else null.
 double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
-              SmoothBuffers& s);
+              SmoothBuffers& s, const float* const* pf = nullptr);
 
 }  // namespace qs::pre

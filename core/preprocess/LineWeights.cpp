@@ -221,6 +221,16 @@ QS_SIMD_CLONES void weightKernel(std::size_t n, const float* __restrict ax, cons
     }
 }
 
+/// The n packed double xyz points into float x, y, z (element-wise: vectorised in the clones).
+QS_SIMD_CLONES void narrowXyz(std::size_t n, const double* __restrict xyz, float* __restrict x, float* __restrict y,
+                              float* __restrict z) {
+    for (std::size_t i = 0; i < n; ++i) {
+        x[i] = float(xyz[3 * i]);
+        y[i] = float(xyz[3 * i + 1]);
+        z[i] = float(xyz[3 * i + 2]);
+    }
+}
+
 void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std::vector<std::size_t>& src,
                     const std::vector<Run>& runs, const WeightParams& wp, const Scanline* prev, const Scanline* next,
                     std::vector<float>& w, WeightBuffers& wb) {
@@ -228,11 +238,8 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
     wb.x.resize(n);
     wb.y.resize(n);
     wb.z.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        wb.x[i] = float(p[i].x());
-        wb.y[i] = float(p[i].y());
-        wb.z[i] = float(p[i].z());
-    }
+    static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
+    if (n > 0) narrowXyz(n, p.data()->data(), wb.x.data(), wb.y.data(), wb.z.data());
     WeightConsts k;
     k.ox = float(line.laserOrigin.x());
     k.oy = float(line.laserOrigin.y());

@@ -53,6 +53,21 @@ QS_SIMD_CLONES void widenAll(std::size_t n, const float* __restrict xyz, double*
     for (std::size_t i = 0; i < n; ++i) src[i] = i;
 }
 
+/// The first k < n with seg2[k] > spike2 and seg2[k + 1] > spike2 (a spike candidate: point k + 1
+/// of the segments seg2[k], seg2[k + 1]), or n; in blocks of 64 with a vectorised count, so
+/// that the usual line (no candidate) costs no branch per point.
+QS_SIMD_CLONES std::size_t spikeCandidate(std::size_t n, const double* seg2, double spike2) {
+    std::size_t k0 = 0;
+    for (; k0 + 64 <= n; k0 += 64) {
+        unsigned c = 0;
+        for (std::size_t k = k0; k < k0 + 64; ++k) c += (seg2[k] > spike2) & (seg2[k + 1] > spike2) ? 1u : 0u;
+        if (c != 0) break;
+    }
+    for (std::size_t k = k0; k < n; ++k)
+        if (seg2[k] > spike2 && seg2[k + 1] > spike2) return k;
+    return n;
+}
+
 }  // namespace
 
 void validatePreprocessParams(const PreprocessParams& p) {
@@ -212,12 +227,17 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         const double spike2 = spike * spike;
         ws.drop.assign(p.size(), 0);
         bool any = false;
-        for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+        // Candidates (both segments longer than the spike distance) are rare: a vectorised scan
+        // for them first, the chord test only where one is found.
+        for (std::size_t i0 = 1; i0 + 1 < p.size();) {
+            const std::size_t i = i0 + spikeCandidate(p.size() - 1 - i0, seg2.data() + i0 - 1, spike2);
+            if (i + 1 >= p.size()) break;
             const double dp = seg2[i - 1], dn = seg2[i];  // the same values: (-d)^2 = d^2
-            if (dp > spike2 && dn > spike2 && (p[i + 1] - p[i - 1]).squaredNorm() < 0.25 * std::min(dp, dn)) {
+            if ((p[i + 1] - p[i - 1]).squaredNorm() < 0.25 * std::min(dp, dn)) {
                 ws.drop[i] = 1;
                 any = true;
             }
+            i0 = i + 1;
         }
         if (any) {
             keepOnly(ws.drop, RemovalReason::Spike);
@@ -244,7 +264,13 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     const std::vector<Run>& runs = ws.runs;
 
     if (params.weights.enabled) computeWeights(line, p, src, runs, params.weights, prev, next, w, ws.weights);
-    if (params.smoothing.enabled) res.maxDisplacementMm = smooth(p, runs, params.smoothing, spacing, ws.smooth);
+    if (params.smoothing.enabled) {
+        // The weights step's float copy of p (made just above, p unchanged since) saves the
+        // smoothing its own double -> float pass.
+        const float* pf[3] = {ws.weights.x.data(), ws.weights.y.data(), ws.weights.z.data()};
+        const bool haveF = params.weights.enabled && ws.weights.x.size() == p.size();
+        res.maxDisplacementMm = smooth(p, runs, params.smoothing, spacing, ws.smooth, haveF ? pf : nullptr);
+    }
 
     const bool haveW = !w.empty();
     std::vector<Eigen::Vector3f>& outPts = res.line.points;
