@@ -388,33 +388,49 @@ QS_SIMD_CLONES void deviations(std::size_t m, const int* __restrict span, const 
 }
 
 #ifdef QS_HAVE_FMA_PATH
-/// deviations with AVX2 + FMA (chosen at run time): c_i by three FMAs on the x, y, z lanes; the
-/// last bits differ from the plain kernel (within PreprocessReference's bound).
-__attribute__((noinline, target("avx2,fma"))) void deviationsFma(std::size_t m, const int* __restrict span,
-                                                                 const double* __restrict N,
-                                                                 const double* __restrict P, std::size_t nP,
-                                                                 const double* __restrict p,
-                                                                 double* __restrict d2) {
-    for (std::size_t i = 0; i < m; ++i) {
-        const std::size_t s = std::size_t(span[i]);
-        const double* a = P + 3 * (s - 3);
-        const double n0 = N[4 * i], n1 = N[4 * i + 1], n2 = N[4 * i + 2], n3 = N[4 * i + 3];
-        if (s + 1 < nP && i + 1 < m) {
-            __m256d c = _mm256_mul_pd(_mm256_set1_pd(n0), _mm256_loadu_pd(a));
-            c = _mm256_fmadd_pd(_mm256_set1_pd(n1), _mm256_loadu_pd(a + 3), c);
-            c = _mm256_fmadd_pd(_mm256_set1_pd(n2), _mm256_loadu_pd(a + 6), c);
-            c = _mm256_fmadd_pd(_mm256_set1_pd(n3), _mm256_loadu_pd(a + 9), c);
-            const __m256d d = _mm256_sub_pd(c, _mm256_loadu_pd(p + 3 * i));
-            const __m256d dd = _mm256_mul_pd(d, d);
-            const __m128d lo = _mm256_castpd256_pd128(dd), hi = _mm256_extractf128_pd(dd, 1);
-            d2[i] = _mm_cvtsd_f64(_mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi));
-        } else {
-            const double cx = ((n0 * a[0] + n1 * a[3]) + n2 * a[6]) + n3 * a[9];
-            const double cy = ((n0 * a[1] + n1 * a[4]) + n2 * a[7]) + n3 * a[10];
-            const double cz = ((n0 * a[2] + n1 * a[5]) + n2 * a[8]) + n3 * a[11];
-            const double dx = cx - p[3 * i], dy = cy - p[3 * i + 1], dz = cz - p[3 * i + 2];
-            d2[i] = (dx * dx + dy * dy) + dz * dz;
+/// The squared deviations of the cnt points of one span from the curve, AVX2 + FMA (chosen at run
+/// time): the span's 4 poles P (12 doubles, xyz each) are the same for all its points, so 4 points
+/// go at a time with the points in the lanes (basis values and points transposed, pole
+/// coordinates broadcast), c = n0 P0, then + n1 P1, + n2 P2, + n3 P3 fused, d2 = (dx^2 + dy^2) +
+/// dz^2; the rest one by one with the same operations. Rounds differently from the plain kernel
+/// in the last bits (PreprocessReference compares the resampling within a bound).
+__attribute__((noinline, target("avx2,fma"))) void spanDeviationsFma(std::size_t cnt, const double* __restrict N,
+                                                                     const double* __restrict P,
+                                                                     const double* __restrict p,
+                                                                     double* __restrict d2) {
+    std::size_t i = 0;
+    for (; i + 4 <= cnt; i += 4) {
+        const double* Ni = N + 4 * i;
+        const __m256d r0 = _mm256_loadu_pd(Ni), r1 = _mm256_loadu_pd(Ni + 4), r2 = _mm256_loadu_pd(Ni + 8),
+                      r3 = _mm256_loadu_pd(Ni + 12);
+        const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+        const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+        const __m256d n0 = _mm256_permute2f128_pd(t0, t2, 0x20), n1 = _mm256_permute2f128_pd(t1, t3, 0x20);
+        const __m256d n2 = _mm256_permute2f128_pd(t0, t2, 0x31), n3 = _mm256_permute2f128_pd(t1, t3, 0x31);
+        const double* q = p + 3 * i;
+        __m256d dc[3];
+        for (int c = 0; c < 3; ++c) {
+            __m256d v = _mm256_mul_pd(n0, _mm256_broadcast_sd(P + c));
+            v = _mm256_fmadd_pd(n1, _mm256_broadcast_sd(P + 3 + c), v);
+            v = _mm256_fmadd_pd(n2, _mm256_broadcast_sd(P + 6 + c), v);
+            v = _mm256_fmadd_pd(n3, _mm256_broadcast_sd(P + 9 + c), v);
+            dc[c] = _mm256_sub_pd(v, _mm256_setr_pd(q[c], q[3 + c], q[6 + c], q[9 + c]));
         }
+        const __m256d dd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dc[0], dc[0]), _mm256_mul_pd(dc[1], dc[1])),
+                                         _mm256_mul_pd(dc[2], dc[2]));
+        _mm256_storeu_pd(d2 + i, dd);
+    }
+    for (; i < cnt; ++i) {
+        const double* Ni = N + 4 * i;
+        double dc[3];
+        for (int c = 0; c < 3; ++c) {
+            double v = Ni[0] * P[c];
+            v = __builtin_fma(Ni[1], P[3 + c], v);
+            v = __builtin_fma(Ni[2], P[6 + c], v);
+            v = __builtin_fma(Ni[3], P[9 + c], v);
+            dc[c] = v - p[3 * i + std::size_t(c)];
+        }
+        d2[i] = (dc[0] * dc[0] + dc[1] * dc[1]) + dc[2] * dc[2];
     }
 }
 #endif
@@ -464,11 +480,19 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         int curCount = 0;
         f.d2.resize(m);
         if (m > 0) {
-            auto* dev = &deviations;
 #ifdef QS_HAVE_FMA_PATH
-            if (haveAvx2Fma()) dev = &deviationsFma;
+            if (haveAvx2Fma()) {
+                for (std::size_t i0 = 0; i0 < m;) {  // span by span (the points are sorted)
+                    const int s = f.span[i0];
+                    std::size_t i1 = i0 + 1;
+                    while (i1 < m && f.span[i1] == s) ++i1;
+                    spanDeviationsFma(i1 - i0, f.N.data() + 4 * i0, f.P[std::size_t(s - kDeg)].data(),
+                                      p[i0].data(), f.d2.data() + i0);
+                    i0 = i1;
+                }
+            } else
 #endif
-            dev(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
+                deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
         }
         for (std::size_t i = 0; i < m; ++i) {
             const int s = f.span[i];
