@@ -558,6 +558,23 @@ QS_SIMD_CLONES void segmentReciprocals(std::size_t n, const double* __restrict u
     }
 }
 
+/// C(t) = a + t (b + t (c + t d)) of one span at the cnt parameters t into xyz (packed), and
+/// u = u0 + t (u1 - u0): SpanPoly::at coordinate by coordinate, the same operations (no FMA
+/// contraction), 4 samples at a time in the clones.
+QS_SIMD_CLONES void evalSamples(std::size_t cnt, const SpanPoly& q, const double* __restrict t,
+                                double* __restrict xyz, double* __restrict u) {
+    const double ax = q.a.x(), ay = q.a.y(), az = q.a.z(), bx = q.b.x(), by = q.b.y(), bz = q.b.z();
+    const double cx = q.c.x(), cy = q.c.y(), cz = q.c.z(), dx = q.d.x(), dy = q.d.y(), dz = q.d.z();
+    const double u0 = q.u0, du = q.u1 - q.u0;
+    for (std::size_t i = 0; i < cnt; ++i) {
+        const double ti = t[i];
+        xyz[3 * i] = ax + ti * (bx + ti * (cx + ti * dx));
+        xyz[3 * i + 1] = ay + ti * (by + ti * (cy + ti * dy));
+        xyz[3 * i + 2] = az + ti * (bz + ti * (cz + ti * dz));
+        u[i] = u0 + ti * du;
+    }
+}
+
 /// Samples the fitted run at `count` equally spaced coordinates (arc length, or fan angle when
 /// `angle`), appending points and their interpolated weights. Coordinates are tabulated at
 /// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); each target is found by
@@ -662,12 +679,24 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
             }
             f.tk[k] = std::clamp(t, ta, ta + 1.0 / kSub);
         }
-    // The points, and (for the weights) the u of the samples into tgt.
-    for (std::size_t k = 0; k + 1 < count; ++k) {
-        const SpanPoly& q = f.polys[f.jk[k] / kSub];
-        const double t = f.tk[k];
-        outP[cells ? cells[k] : outBase + k] = q.at(t);
-        f.tgt[k] = q.u0 + t * (q.u1 - q.u0);
+    // The points, and (for the weights) the u of the samples into tgt: span by span (the samples
+    // of one span are consecutive), 4 at a time; one by one into organized cells.
+    if (!cells) {
+        static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
+        for (std::size_t k0 = 0; k0 + 1 < count;) {
+            const std::size_t sp = f.jk[k0] / kSub;
+            std::size_t k1 = k0 + 1;
+            while (k1 + 1 < count && f.jk[k1] / kSub == sp) ++k1;
+            evalSamples(k1 - k0, f.polys[sp], f.tk.data() + k0, outP[outBase + k0].data(), f.tgt.data() + k0);
+            k0 = k1;
+        }
+    } else {
+        for (std::size_t k = 0; k + 1 < count; ++k) {
+            const SpanPoly& q = f.polys[f.jk[k] / kSub];
+            const double t = f.tk[k];
+            outP[cells[k]] = q.at(t);
+            f.tgt[k] = q.u0 + t * (q.u1 - q.u0);
+        }
     }
     outP[cells ? cells[count - 1] : outBase + count - 1] = f.polys[S - 1].at(1.0);
     f.tgt[count - 1] = 1.0;
