@@ -68,6 +68,21 @@ QS_SIMD_CLONES std::size_t spikeCandidate(std::size_t n, const double* seg2, dou
     return n;
 }
 
+/// seg2[i] = |p[i+1] - p[i]|^2 for the n segments of the packed xyz points, (dx^2 + dy^2) + dz^2
+/// as Eigen's squaredNorm, element-wise (vectorised in the clones).
+QS_SIMD_CLONES void segmentSquares(std::size_t n, const double* __restrict xyz, double* __restrict seg2) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const double dx = xyz[3 * i + 3] - xyz[3 * i], dy = xyz[3 * i + 4] - xyz[3 * i + 1],
+                     dz = xyz[3 * i + 5] - xyz[3 * i + 2];
+        seg2[i] = (dx * dx + dy * dy) + dz * dz;
+    }
+}
+
+/// out[k] = float(xyz[k]) for the 3n coordinates of n packed points (the cast of each point).
+QS_SIMD_CLONES void narrowAll(std::size_t n, const double* __restrict xyz, float* __restrict out) {
+    for (std::size_t k = 0; k < 3 * n; ++k) out[k] = float(xyz[k]);
+}
+
 }  // namespace
 
 void validatePreprocessParams(const PreprocessParams& p) {
@@ -194,7 +209,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     std::vector<double>& seg2 = ws.seg2;
     auto segments = [&]() {
         seg2.resize(p.size() > 0 ? p.size() - 1 : 0);
-        for (std::size_t i = 0; i < seg2.size(); ++i) seg2[i] = (p[i + 1] - p[i]).squaredNorm();
+        if (!seg2.empty()) segmentSquares(seg2.size(), p.data()->data(), seg2.data());
     };
     segments();
 
@@ -315,7 +330,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
             res.fitPoles += rf.poles;
         }
         outPts.resize(outP.size());
-        for (std::size_t i = 0; i < outP.size(); ++i) outPts[i] = outP[i].cast<float>();
+        if (!outP.empty()) narrowAll(outP.size(), outP.data()->data(), outPts.data()->data());
         outQ.assign(outW.begin(), outW.end());
     } else if (organized) {
         outPts.assign(line.points.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
@@ -327,7 +342,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         }
     } else {
         outPts.resize(p.size());
-        for (std::size_t i = 0; i < p.size(); ++i) outPts[i] = p[i].cast<float>();
+        if (!p.empty()) narrowAll(p.size(), p.data()->data(), outPts.data()->data());
         outQ.assign(w.begin(), w.end());
     }
     // An organized line with no finite point still carries a (zero) weight per cell.
