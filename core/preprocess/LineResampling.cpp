@@ -56,7 +56,7 @@ struct SpanKnots {
 /// the divisions replaced by the span's reciprocals). T = double or a vector of doubles: the
 /// same operations lane by lane.
 template <typename T>
-inline void basisKnots(const SpanKnots& k, T x, T& n0, T& n1, T& n2, T& n3) {
+inline void basisKnots(const SpanKnots& k, const T& x, T& n0, T& n1, T& n2, T& n3) {
     const T left1 = x - k.u0, right1 = k.up1 - x;
     const T left2 = x - k.um1, right2 = k.up2 - x;
     const T left3 = x - k.um2, right3 = k.up3 - x;
@@ -123,6 +123,7 @@ QS_SIMD_CLONES void basisSpan(std::size_t cnt, const double* __restrict u, const
 void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
     f.span.resize(m);
     f.N.resize(4 * m);
+    f.spanRuns.clear();
     int s = kDeg;
     for (std::size_t i = 0; i < m;) {
         while (s < nPoles - 1 && f.u[i] >= f.U[std::size_t(s + 1)]) ++s;
@@ -133,6 +134,7 @@ void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
             i1 = m;
         for (std::size_t k = i; k < i1; ++k) f.span[k] = s;
         basisSpan(i1 - i, f.u.data() + i, f.U.data(), s, f.N.data() + 4 * i);
+        f.spanRuns.push_back({s, i, i1});
         i = i1;
     }
 }
@@ -251,7 +253,7 @@ __attribute__((noinline, target("avx2,fma"))) void spanSumsFma(std::size_t cnt, 
 
 /// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
 /// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
-void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
+void solveFit(FitBuffers& f, const Vec3* p, const float* w) {
     const int n = int(f.U.size()) - kDeg - 1;
     const int bw = kDeg + 1;
     f.A.assign(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
@@ -260,10 +262,9 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
     // The points of one span add to the same 10 matrix and 4 right-hand-side entries: they are
     // summed in registers over the span (loaded at its first point, stored after its last), the
     // same additions in the same order as entry by entry in memory (spanSums: 4 rows per vector).
-    for (std::size_t i0 = 0; i0 < m;) {
-        const int s = f.span[i0];
-        std::size_t i1 = i0 + 1;
-        while (i1 < m && f.span[i1] == s) ++i1;
+    for (const SpanRun& sr : f.spanRuns) {  // the points [i0, i1) of span s (evalBasis)
+        const int s = sr.span;
+        const std::size_t i0 = sr.begin, i1 = sr.end;
         double a[kDeg + 1][kDeg + 1];  // a[r][k] = A[(s - 3 + r) * bw + k], k <= r
         double rx[kDeg + 1], ry[kDeg + 1], rz[kDeg + 1];
         for (int r = 0; r <= kDeg; ++r) {
@@ -285,7 +286,6 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
             for (int k = 0; k <= r; ++k) A[row * bw + k] = a[r][k];
             f.rhs[std::size_t(row)] = Vec3(rx[r], ry[r], rz[r]);
         }
-        i0 = i1;
     }
     double tr = 0;
     for (int i = 0; i < n; ++i) tr += A[i * bw];
@@ -467,7 +467,7 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         f.U.insert(f.U.end(), kDeg + 1, 1.0);
         const int n = int(f.U.size()) - kDeg - 1;
         evalBasis(f, m, n);
-        solveFit(f, p, w, m);
+        solveFit(f, p, w);
         // Largest deviation per span, from the basis values already at hand.
         f.spanErr.assign(std::size_t(n), 0.0);
         f.spanCount.assign(std::size_t(n), 0);
@@ -482,14 +482,10 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         if (m > 0) {
 #ifdef QS_HAVE_FMA_PATH
             if (haveAvx2Fma()) {
-                for (std::size_t i0 = 0; i0 < m;) {  // span by span (the points are sorted)
-                    const int s = f.span[i0];
-                    std::size_t i1 = i0 + 1;
-                    while (i1 < m && f.span[i1] == s) ++i1;
-                    spanDeviationsFma(i1 - i0, f.N.data() + 4 * i0, f.P[std::size_t(s - kDeg)].data(),
-                                      p[i0].data(), f.d2.data() + i0);
-                    i0 = i1;
-                }
+                for (const SpanRun& sr : f.spanRuns)  // span by span (evalBasis)
+                    spanDeviationsFma(sr.end - sr.begin, f.N.data() + 4 * sr.begin,
+                                      f.P[std::size_t(sr.span - kDeg)].data(), p[sr.begin].data(),
+                                      f.d2.data() + sr.begin);
             } else
 #endif
                 deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());

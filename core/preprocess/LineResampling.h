@@ -16,8 +16,15 @@ struct SpanPoly {
     Vec3 deriv(double t) const { return b + t * (2.0 * c + t * 3.0 * d); }  // dC/dt
 };
 
+/// The points [begin, end) of one knot span (the parameters are sorted, so they are consecutive).
+struct SpanRun {
+    int span = 0;
+    std::size_t begin = 0, end = 0;
+};
+
 /// Buffers of the resampling, reused between runs and lines.
 struct FitBuffers {
+    std::vector<SpanRun> spanRuns;  // of the current round (evalBasis)
     std::vector<double> u, N, U, A, interior, add, spanErr, cum, tgt, tk, d2, inv, invSeg;
     std::vector<float> wOut;
     std::vector<int> span, spanCount;
