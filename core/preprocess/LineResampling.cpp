@@ -4,12 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#include <immintrin.h>
-#endif
 #include <limits>
 #include <string>
+
+#ifdef QS_HAVE_FMA_PATH  // PreprocessCommon.h
+#include <immintrin.h>
+#endif
 
 namespace qs::pre {
 

@@ -4,12 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#include <immintrin.h>
-#endif
 #include <limits>
 #include <string>
+
+#ifdef QS_HAVE_FMA_PATH  // PreprocessCommon.h
+#include <immintrin.h>
+#endif
 
 namespace qs::pre {
 
@@ -149,8 +149,7 @@ QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const fl
 #undef QS_STORE8
 #endif
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define QS_SMOOTH_FMA 1
+#ifdef QS_HAVE_FMA_PATH
 /// One pair term of windowInteriorFma for 8 points (partners at c[j .. j + 8)).
 __attribute__((always_inline, target("avx2,fma"))) inline void fmaPair(
     std::ptrdiff_t j, const float* cxp, const float* cyp, const float* czp, const __m256& cx, const __m256& cy,
@@ -209,7 +208,7 @@ void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, f
     if (e - b > 2 * r) {
         lo = b + r;
         auto* kernel = &windowInterior;
-#ifdef QS_SMOOTH_FMA
+#ifdef QS_HAVE_FMA_PATH
         if (haveAvx2Fma()) kernel = &windowInteriorFma;
 #endif
         hi = lo + kernel(e - b - 2 * r, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.tx.data() + lo,
