@@ -7,6 +7,10 @@
 #include <limits>
 #include <string>
 
+#ifdef QS_HAVE_FMA_PATH  // PreprocessCommon.h
+#include <immintrin.h>
+#endif
+
 namespace qs::pre {
 
 /// Basis functions N_{s-3..s,3}(u) of span s (The NURBS Book, A2.2).
@@ -28,83 +32,111 @@ inline void basis(const double* U, int span, double u, double* N) {
 
 
 
-#if defined(__GNUC__)
-/// 4 doubles (GCC/Clang vector extension: AVX in the avx2 clone, two SSE halves otherwise).
-typedef double V4d __attribute__((vector_size(32)));
-
-/// basis() for 4 points at a time: the same operations in the same order (A2.2 unrolled for
-/// degree 3, including the additions to the initial 0), so the values are bit-identical, with
-/// the six divisions of each point done 4 wide. Returns how many points were done.
-QS_SIMD_CLONES std::size_t basis4(std::size_t m, const double* __restrict u, const int* __restrict span,
-                                  const double* __restrict U, double* __restrict N) {
-    const V4d zero = {0, 0, 0, 0};
-    const V4d one = zero + 1.0;
-    std::size_t i = 0;
-    for (; i + 4 <= m; i += 4) {
-        const int s0 = span[i], s1 = span[i + 1], s2 = span[i + 2], s3 = span[i + 3];
-        const V4d x = {u[i], u[i + 1], u[i + 2], u[i + 3]};
-        // U[s + o] for o = -2 .. 3
-        const V4d um2 = {U[s0 - 2], U[s1 - 2], U[s2 - 2], U[s3 - 2]};
-        const V4d um1 = {U[s0 - 1], U[s1 - 1], U[s2 - 1], U[s3 - 1]};
-        const V4d u0 = {U[s0], U[s1], U[s2], U[s3]};
-        const V4d up1 = {U[s0 + 1], U[s1 + 1], U[s2 + 1], U[s3 + 1]};
-        const V4d up2 = {U[s0 + 2], U[s1 + 2], U[s2 + 2], U[s3 + 2]};
-        const V4d up3 = {U[s0 + 3], U[s1 + 3], U[s2 + 3], U[s3 + 3]};
-        const V4d left1 = x - u0, right1 = up1 - x;
-        const V4d left2 = x - um1, right2 = up2 - x;
-        const V4d left3 = x - um2, right3 = up3 - x;
-        V4d n0 = one, n1, n2, n3, tmp, saved;
-        // j = 1
-        tmp = n0 / (right1 + left1);
-        n0 = zero + right1 * tmp;
-        saved = left1 * tmp;
-        n1 = saved;
-        // j = 2
-        tmp = n0 / (right1 + left2);
-        n0 = zero + right1 * tmp;
-        saved = left2 * tmp;
-        tmp = n1 / (right2 + left1);
-        n1 = saved + right2 * tmp;
-        saved = left1 * tmp;
-        n2 = saved;
-        // j = 3
-        tmp = n0 / (right1 + left3);
-        n0 = zero + right1 * tmp;
-        saved = left3 * tmp;
-        tmp = n1 / (right2 + left2);
-        n1 = saved + right2 * tmp;
-        saved = left2 * tmp;
-        tmp = n2 / (right3 + left1);
-        n2 = saved + right3 * tmp;
-        saved = left1 * tmp;
-        n3 = saved;
-        for (int l = 0; l < 4; ++l) {
-            double* o = N + 4 * (i + std::size_t(l));
-            o[0] = n0[l];
-            o[1] = n1[l];
-            o[2] = n2[l];
-            o[3] = n3[l];
-        }
+/// The knots and the reciprocals of the six knot differences that A2.2 divides by for degree 3,
+/// of one span s: the divisor right[r+1] + left[j-r] = (U[s+r+1] - u) + (u - U[s+1-j+r]) is
+/// the knot difference U[s+r+1] - U[s+1-j+r], the same for every point of the span (> 0: the
+/// span holds points, so U[s] < U[s+1]). Dividing by it point by point (six divisions per point)
+/// was the cost of the basis evaluation; per span it is six divisions in all. The products by
+/// the reciprocals differ from the quotients in the last bit (docs/preprocess.md, round 7).
+struct SpanKnots {
+    double um2, um1, u0, up1, up2, up3;  // U[s + o], o = -2 .. 3
+    double r11, r21, r22, r31, r32, r33;  // 1 / (U[s+r+1] - U[s+1-j+r]) for (j, r+1)
+    SpanKnots(const double* U, int s) {
+        um2 = U[s - 2], um1 = U[s - 1], u0 = U[s], up1 = U[s + 1], up2 = U[s + 2], up3 = U[s + 3];
+        r11 = 1.0 / (up1 - u0);
+        r21 = 1.0 / (up1 - um1);
+        r22 = 1.0 / (up2 - u0);
+        r31 = 1.0 / (up1 - um2);
+        r32 = 1.0 / (up2 - um1);
+        r33 = 1.0 / (up3 - u0);
     }
-    return i;
-}
-#endif
+};
 
-/// Spans and basis values of all points (u sorted: one forward pass over the knots).
+/// The four basis values N_{s-3..s,3}(x) of one point of the span (A2.2 unrolled for degree 3,
+/// the divisions replaced by the span's reciprocals). T = double or a vector of doubles: the
+/// same operations lane by lane.
+template <typename T>
+inline void basisKnots(const SpanKnots& k, const T& x, T& n0, T& n1, T& n2, T& n3) {
+    const T left1 = x - k.u0, right1 = k.up1 - x;
+    const T left2 = x - k.um1, right2 = k.up2 - x;
+    const T left3 = x - k.um2, right3 = k.up3 - x;
+    T tmp, saved;
+    // j = 1 (N[0] = 1)
+    tmp = T{} + k.r11;
+    n0 = right1 * tmp;
+    n1 = left1 * tmp;
+    // j = 2
+    tmp = n0 * k.r21;
+    n0 = right1 * tmp;
+    saved = left2 * tmp;
+    tmp = n1 * k.r22;
+    n1 = saved + right2 * tmp;
+    n2 = left1 * tmp;
+    // j = 3
+    tmp = n0 * k.r31;
+    n0 = right1 * tmp;
+    saved = left3 * tmp;
+    tmp = n1 * k.r32;
+    n1 = saved + right2 * tmp;
+    saved = left2 * tmp;
+    tmp = n2 * k.r33;
+    n2 = saved + right3 * tmp;
+    n3 = left1 * tmp;
+}
+
+/// Basis values of the cnt points u[0, cnt) of span s (knots U) into N (4 per point), 4 points
+/// at a time with the knots and reciprocals broadcast (no gathers), the rest one by one.
+QS_SIMD_CLONES void basisSpan(std::size_t cnt, const double* __restrict u, const double* __restrict U, int s,
+                              double* __restrict N) {
+    const SpanKnots k(U, s);
+    std::size_t i = 0;
+#if defined(__GNUC__)
+    typedef double V4 __attribute__((vector_size(32)));
+    typedef long long I4 __attribute__((vector_size(32)));
+    for (; i + 4 <= cnt; i += 4) {
+        V4 x, n0, n1, n2, n3;
+        std::memcpy(&x, u + i, sizeof(V4));
+        basisKnots(k, x, n0, n1, n2, n3);
+        // 4 x 4 transpose: lanes = points -> N[4 (i + l) + r]
+#if defined(__clang__)
+        const V4 t0 = __builtin_shufflevector(n0, n1, 0, 4, 2, 6), t1 = __builtin_shufflevector(n0, n1, 1, 5, 3, 7);
+        const V4 t2 = __builtin_shufflevector(n2, n3, 0, 4, 2, 6), t3 = __builtin_shufflevector(n2, n3, 1, 5, 3, 7);
+        const V4 p0 = __builtin_shufflevector(t0, t2, 0, 1, 4, 5), p1 = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+        const V4 p2 = __builtin_shufflevector(t0, t2, 2, 3, 6, 7), p3 = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+#else
+        const V4 t0 = __builtin_shuffle(n0, n1, I4{0, 4, 2, 6}), t1 = __builtin_shuffle(n0, n1, I4{1, 5, 3, 7});
+        const V4 t2 = __builtin_shuffle(n2, n3, I4{0, 4, 2, 6}), t3 = __builtin_shuffle(n2, n3, I4{1, 5, 3, 7});
+        const V4 p0 = __builtin_shuffle(t0, t2, I4{0, 1, 4, 5}), p1 = __builtin_shuffle(t1, t3, I4{0, 1, 4, 5});
+        const V4 p2 = __builtin_shuffle(t0, t2, I4{2, 3, 6, 7}), p3 = __builtin_shuffle(t1, t3, I4{2, 3, 6, 7});
+#endif
+        std::memcpy(N + 4 * i, &p0, sizeof(V4));
+        std::memcpy(N + 4 * i + 4, &p1, sizeof(V4));
+        std::memcpy(N + 4 * i + 8, &p2, sizeof(V4));
+        std::memcpy(N + 4 * i + 12, &p3, sizeof(V4));
+    }
+#endif
+    for (; i < cnt; ++i) basisKnots(k, u[i], N[4 * i], N[4 * i + 1], N[4 * i + 2], N[4 * i + 3]);
+}
+
+/// Spans and basis values of all points (u sorted: one forward pass over the knots, the points
+/// of a span consecutive).
 void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
     f.span.resize(m);
     f.N.resize(4 * m);
+    f.spanRuns.clear();
     int s = kDeg;
-    for (std::size_t i = 0; i < m; ++i) {
-        const double ui = f.u[i];
-        while (s < nPoles - 1 && ui >= f.U[std::size_t(s + 1)]) ++s;
-        f.span[i] = s;
+    for (std::size_t i = 0; i < m;) {
+        while (s < nPoles - 1 && f.u[i] >= f.U[std::size_t(s + 1)]) ++s;
+        std::size_t i1 = i + 1;  // the points [i, i1) of span s
+        if (s < nPoles - 1)
+            while (i1 < m && f.u[i1] < f.U[std::size_t(s + 1)]) ++i1;
+        else
+            i1 = m;
+        for (std::size_t k = i; k < i1; ++k) f.span[k] = s;
+        basisSpan(i1 - i, f.u.data() + i, f.U.data(), s, f.N.data() + 4 * i);
+        f.spanRuns.push_back({s, i, i1});
+        i = i1;
     }
-    std::size_t done = 0;
-#if defined(__GNUC__)
-    done = basis4(m, f.u.data(), f.span.data(), f.U.data(), f.N.data());
-#endif
-    for (std::size_t i = done; i < m; ++i) basis(f.U.data(), f.span[i], f.u[i], &f.N[4 * i]);
 }
 
 /// The sums of one span's points into its 10 matrix entries a[r][k] (k <= r) and 4 right-hand
@@ -172,9 +204,56 @@ QS_SIMD_CLONES void spanSums(std::size_t cnt, const double* __restrict N, const 
 #endif
 }
 
+#ifdef QS_HAVE_FMA_PATH
+/// spanSums with AVX2 + FMA (chosen at run time): the same sums with each product fused into its
+/// addition (7 FMAs per point instead of 7 multiplications and 7 additions); rounds fewer times,
+/// so the last bits differ (PreprocessReference compares the resampling within a bound).
+__attribute__((noinline, target("avx2,fma"))) void spanSumsFma(std::size_t cnt, const double* __restrict N,
+                                                               const Vec3* __restrict p,
+                                                               const float* __restrict w, double (*a)[kDeg + 1],
+                                                               double* rx, double* ry, double* rz) {
+    const __m256d zero = _mm256_setzero_pd();
+    __m256d d0 = _mm256_setr_pd(a[0][0], a[1][0], a[2][0], a[3][0]);
+    __m256d d1 = _mm256_setr_pd(0, a[1][1], a[2][1], a[3][1]);
+    __m256d d2 = _mm256_setr_pd(0, 0, a[2][2], a[3][2]);
+    __m256d d3 = _mm256_setr_pd(0, 0, 0, a[3][3]);
+    __m256d vx = _mm256_loadu_pd(rx), vy = _mm256_loadu_pd(ry), vz = _mm256_loadu_pd(rz);
+    for (std::size_t i = 0; i < cnt; ++i) {
+        const __m256d n = _mm256_loadu_pd(N + 4 * i);
+        // n shifted up by 1, 2, 3 lanes with zeros below (row r pairs with N_{r-k})
+        const __m256d n1 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x90), zero, 0x1);
+        const __m256d n2 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x40), zero, 0x3);
+        const __m256d n3 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x00), zero, 0x7);
+        const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
+        const __m256d wa = _mm256_mul_pd(_mm256_set1_pd(wi), n);
+        vx = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].x()), vx);
+        vy = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].y()), vy);
+        vz = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].z()), vz);
+        d0 = _mm256_fmadd_pd(wa, n, d0);
+        d1 = _mm256_fmadd_pd(wa, n1, d1);
+        d2 = _mm256_fmadd_pd(wa, n2, d2);
+        d3 = _mm256_fmadd_pd(wa, n3, d3);
+    }
+    _mm256_storeu_pd(rx, vx);
+    _mm256_storeu_pd(ry, vy);
+    _mm256_storeu_pd(rz, vz);
+    alignas(32) double t0[4], t1[4], t2[4], t3[4];
+    _mm256_store_pd(t0, d0);
+    _mm256_store_pd(t1, d1);
+    _mm256_store_pd(t2, d2);
+    _mm256_store_pd(t3, d3);
+    for (int r = 0; r <= kDeg; ++r) {
+        a[r][0] = t0[r];
+        if (r >= 1) a[r][1] = t1[r];
+        if (r >= 2) a[r][2] = t2[r];
+        if (r >= 3) a[r][3] = t3[r];
+    }
+}
+#endif
+
 /// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
 /// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
-void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
+void solveFit(FitBuffers& f, const Vec3* p, const float* w) {
     const int n = int(f.U.size()) - kDeg - 1;
     const int bw = kDeg + 1;
     f.A.assign(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
@@ -183,10 +262,9 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
     // The points of one span add to the same 10 matrix and 4 right-hand-side entries: they are
     // summed in registers over the span (loaded at its first point, stored after its last), the
     // same additions in the same order as entry by entry in memory (spanSums: 4 rows per vector).
-    for (std::size_t i0 = 0; i0 < m;) {
-        const int s = f.span[i0];
-        std::size_t i1 = i0 + 1;
-        while (i1 < m && f.span[i1] == s) ++i1;
+    for (const SpanRun& sr : f.spanRuns) {  // the points [i0, i1) of span s (evalBasis)
+        const int s = sr.span;
+        const std::size_t i0 = sr.begin, i1 = sr.end;
         double a[kDeg + 1][kDeg + 1];  // a[r][k] = A[(s - 3 + r) * bw + k], k <= r
         double rx[kDeg + 1], ry[kDeg + 1], rz[kDeg + 1];
         for (int r = 0; r <= kDeg; ++r) {
@@ -197,13 +275,17 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, std::size_t m) {
             ry[r] = q.y();
             rz[r] = q.z();
         }
-        spanSums(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
+#ifdef QS_HAVE_FMA_PATH
+        if (haveAvx2Fma())
+            spanSumsFma(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
+        else
+#endif
+            spanSums(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
         for (int r = 0; r <= kDeg; ++r) {
             const int row = s - kDeg + r;
             for (int k = 0; k <= r; ++k) A[row * bw + k] = a[r][k];
             f.rhs[std::size_t(row)] = Vec3(rx[r], ry[r], rz[r]);
         }
-        i0 = i1;
     }
     double tr = 0;
     for (int i = 0; i < n; ++i) tr += A[i * bw];
@@ -305,6 +387,54 @@ QS_SIMD_CLONES void deviations(std::size_t m, const int* __restrict span, const 
     }
 }
 
+#ifdef QS_HAVE_FMA_PATH
+/// The squared deviations of the cnt points of one span from the curve, AVX2 + FMA (chosen at run
+/// time): the span's 4 poles P (12 doubles, xyz each) are the same for all its points, so 4 points
+/// go at a time with the points in the lanes (basis values and points transposed, pole
+/// coordinates broadcast), c = n0 P0, then + n1 P1, + n2 P2, + n3 P3 fused, d2 = (dx^2 + dy^2) +
+/// dz^2; the rest one by one with the same operations. Rounds differently from the plain kernel
+/// in the last bits (PreprocessReference compares the resampling within a bound).
+__attribute__((noinline, target("avx2,fma"))) void spanDeviationsFma(std::size_t cnt, const double* __restrict N,
+                                                                     const double* __restrict P,
+                                                                     const double* __restrict p,
+                                                                     double* __restrict d2) {
+    std::size_t i = 0;
+    for (; i + 4 <= cnt; i += 4) {
+        const double* Ni = N + 4 * i;
+        const __m256d r0 = _mm256_loadu_pd(Ni), r1 = _mm256_loadu_pd(Ni + 4), r2 = _mm256_loadu_pd(Ni + 8),
+                      r3 = _mm256_loadu_pd(Ni + 12);
+        const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+        const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+        const __m256d n0 = _mm256_permute2f128_pd(t0, t2, 0x20), n1 = _mm256_permute2f128_pd(t1, t3, 0x20);
+        const __m256d n2 = _mm256_permute2f128_pd(t0, t2, 0x31), n3 = _mm256_permute2f128_pd(t1, t3, 0x31);
+        const double* q = p + 3 * i;
+        __m256d dc[3];
+        for (int c = 0; c < 3; ++c) {
+            __m256d v = _mm256_mul_pd(n0, _mm256_broadcast_sd(P + c));
+            v = _mm256_fmadd_pd(n1, _mm256_broadcast_sd(P + 3 + c), v);
+            v = _mm256_fmadd_pd(n2, _mm256_broadcast_sd(P + 6 + c), v);
+            v = _mm256_fmadd_pd(n3, _mm256_broadcast_sd(P + 9 + c), v);
+            dc[c] = _mm256_sub_pd(v, _mm256_setr_pd(q[c], q[3 + c], q[6 + c], q[9 + c]));
+        }
+        const __m256d dd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dc[0], dc[0]), _mm256_mul_pd(dc[1], dc[1])),
+                                         _mm256_mul_pd(dc[2], dc[2]));
+        _mm256_storeu_pd(d2 + i, dd);
+    }
+    for (; i < cnt; ++i) {
+        const double* Ni = N + 4 * i;
+        double dc[3];
+        for (int c = 0; c < 3; ++c) {
+            double v = Ni[0] * P[c];
+            v = __builtin_fma(Ni[1], P[3 + c], v);
+            v = __builtin_fma(Ni[2], P[6 + c], v);
+            v = __builtin_fma(Ni[3], P[9 + c], v);
+            dc[c] = v - p[3 * i + std::size_t(c)];
+        }
+        d2[i] = (dc[0] * dc[0] + dc[1] * dc[1]) + dc[2] * dc[2];
+    }
+}
+#endif
+
 /// Fits the run and refines the knots; on success f holds the curve (polys built).
 RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp, FitBuffers& f) {
     RunFit res;
@@ -337,7 +467,7 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         f.U.insert(f.U.end(), kDeg + 1, 1.0);
         const int n = int(f.U.size()) - kDeg - 1;
         evalBasis(f, m, n);
-        solveFit(f, p, w, m);
+        solveFit(f, p, w);
         // Largest deviation per span, from the basis values already at hand.
         f.spanErr.assign(std::size_t(n), 0.0);
         f.spanCount.assign(std::size_t(n), 0);
@@ -349,7 +479,17 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         double curErr = 0.0;
         int curCount = 0;
         f.d2.resize(m);
-        if (m > 0) deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
+        if (m > 0) {
+#ifdef QS_HAVE_FMA_PATH
+            if (haveAvx2Fma()) {
+                for (const SpanRun& sr : f.spanRuns)  // span by span (evalBasis)
+                    spanDeviationsFma(sr.end - sr.begin, f.N.data() + 4 * sr.begin,
+                                      f.P[std::size_t(sr.span - kDeg)].data(), p[sr.begin].data(),
+                                      f.d2.data() + sr.begin);
+            } else
+#endif
+                deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
+        }
         for (std::size_t i = 0; i < m; ++i) {
             const int s = f.span[i];
             const double d2 = f.d2[i];
@@ -406,6 +546,31 @@ inline double spanLength(const SpanPoly& q, double t0, double t1) {
     return s * h;
 }
 
+/// inv[i] = 1 / max(1e-300, u[i + 1] - u[i]) for the n intervals of u (4 wide in the avx2 clone).
+QS_SIMD_CLONES void segmentReciprocals(std::size_t n, const double* __restrict u, double* __restrict inv) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const double d = u[i + 1] - u[i];
+        inv[i] = 1.0 / (d > 1e-300 ? d : 1e-300);
+    }
+}
+
+/// C(t) = a + t (b + t (c + t d)) of one span at the cnt parameters t into xyz (packed), and
+/// u = u0 + t (u1 - u0): SpanPoly::at coordinate by coordinate, the same operations (no FMA
+/// contraction), 4 samples at a time in the clones.
+QS_SIMD_CLONES void evalSamples(std::size_t cnt, const SpanPoly& q, const double* __restrict t,
+                                double* __restrict xyz, double* __restrict u) {
+    const double ax = q.a.x(), ay = q.a.y(), az = q.a.z(), bx = q.b.x(), by = q.b.y(), bz = q.b.z();
+    const double cx = q.c.x(), cy = q.c.y(), cz = q.c.z(), dx = q.d.x(), dy = q.d.y(), dz = q.d.z();
+    const double u0 = q.u0, du = q.u1 - q.u0;
+    for (std::size_t i = 0; i < cnt; ++i) {
+        const double ti = t[i];
+        xyz[3 * i] = ax + ti * (bx + ti * (cx + ti * dx));
+        xyz[3 * i + 1] = ay + ti * (by + ti * (cy + ti * dy));
+        xyz[3 * i + 2] = az + ti * (bz + ti * (cz + ti * dz));
+        u[i] = u0 + ti * du;
+    }
+}
+
 /// Samples the fitted run at `count` equally spaced coordinates (arc length, or fan angle when
 /// `angle`), appending points and their interpolated weights. Coordinates are tabulated at
 /// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); each target is found by
@@ -456,7 +621,12 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     const std::size_t outBase = outP.size();
     if (!cells) {
         outP.resize(outBase + count);
-        if (haveW) outW.resize(outBase + count);
+        // outW grows by insert from a buffer of the run's size (a resize would zero-fill the
+        // new tail on every line, as outW is cleared per line).
+        if (haveW) {
+            f.wOut.resize(count);
+            outW.insert(outW.end(), f.wOut.begin(), f.wOut.end());
+        }
     }
     // In passes over the samples, so that the three divisions per sample are independent of
     // one another and of the table walk (the same expressions as one loop per sample, so the
@@ -464,23 +634,29 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     f.tgt.resize(count);
     f.tk.resize(count);
     f.jk.resize(count);
-    for (std::size_t k = 0; k < count; ++k) f.tgt[k] = c0 + total * double(k) / double(count - 1);
-    // The table interval of sample k: the first one from that of sample k - 1 on whose end is
-    // not below the target, or the last one.
-    {
-        std::size_t j = 0;
-        for (std::size_t k = 0; k < count; ++k) {
-            while (j + 2 < T && f.cum[j + 1] < f.tgt[k]) ++j;
-            f.jk[k] = j;
-        }
-    }
-    // Curve parameter within the span, t in [0, 1].
-    for (std::size_t k = 0; k < count; ++k) {
-        const std::size_t j = f.jk[k];
-        const double ta = double(j % kSub) / kSub;
+    // Reciprocals of the table intervals (one division per interval, not per sample; 0 for an
+    // empty one).
+    f.inv.resize(T - 1);
+    for (std::size_t j = 0; j + 1 < T; ++j) {
         const double den = f.cum[j + 1] - f.cum[j];
-        const double a = den > 0 ? std::clamp((f.tgt[k] - f.cum[j]) / den, 0.0, 1.0) : 0.0;
-        f.tk[k] = ta + a / kSub;
+        f.inv[j] = den > 0 ? 1.0 / den : 0.0;
+    }
+    // Per sample k: the target c0 + k (total / (count - 1)) (one division in all), its table
+    // interval (the first one from that of sample k - 1 on whose end is not below the target, or
+    // the last one) and the curve parameter within the span, t in [0, 1], linear in the interval.
+    {
+        const double step = total / double(count - 1);
+        double kd = 0.0;
+        std::size_t j = 0;
+        for (std::size_t k = 0; k < count; ++k, kd += 1.0) {
+            const double tg = c0 + kd * step;
+            while (j + 2 < T && f.cum[j + 1] < tg) ++j;
+            f.tgt[k] = tg;
+            f.jk[k] = j;
+            const double ta = double(j % kSub) / kSub;
+            const double a = std::clamp((tg - f.cum[j]) * f.inv[j], 0.0, 1.0);
+            f.tk[k] = ta + a / kSub;
+        }
     }
     if (angle)
         for (std::size_t k = 1; k + 1 < count; ++k) {  // one Newton step on the angle
@@ -499,36 +675,47 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
             }
             f.tk[k] = std::clamp(t, ta, ta + 1.0 / kSub);
         }
-    for (std::size_t k = 0; k < count; ++k) {
-        const SpanPoly& q = f.polys[f.jk[k] / kSub];
-        const Vec3 c = k + 1 == count ? f.polys[S - 1].at(1.0) : q.at(f.tk[k]);
-        outP[cells ? cells[k] : outBase + k] = c;
+    // The points, and (for the weights) the u of the samples into tgt: span by span (the samples
+    // of one span are consecutive), 4 at a time; one by one into organized cells.
+    if (!cells) {
+        static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
+        for (std::size_t k0 = 0; k0 + 1 < count;) {
+            const std::size_t sp = f.jk[k0] / kSub;
+            std::size_t k1 = k0 + 1;
+            while (k1 + 1 < count && f.jk[k1] / kSub == sp) ++k1;
+            evalSamples(k1 - k0, f.polys[sp], f.tk.data() + k0, outP[outBase + k0].data(), f.tgt.data() + k0);
+            k0 = k1;
+        }
+    } else {
+        for (std::size_t k = 0; k + 1 < count; ++k) {
+            const SpanPoly& q = f.polys[f.jk[k] / kSub];
+            const double t = f.tk[k];
+            outP[cells[k]] = q.at(t);
+            f.tgt[k] = q.u0 + t * (q.u1 - q.u0);
+        }
     }
+    outP[cells ? cells[count - 1] : outBase + count - 1] = f.polys[S - 1].at(1.0);
+    f.tgt[count - 1] = 1.0;
     if (!haveW) return;
     // Weights: linear in u between the input points. u gets a +inf sentinel at u[m], so that
-    // the walk needs no bound test; tgt is reused for the u of the samples.
+    // the walk needs no bound test.
     f.u.resize(m + 1);
     f.u[m] = kInf;
-    for (std::size_t k = 0; k < count; ++k) {
-        const SpanPoly& q = f.polys[f.jk[k] / kSub];
-        f.tgt[k] = k + 1 == count ? 1.0 : q.u0 + f.tk[k] * (q.u1 - q.u0);
-    }
-    std::size_t wi = 0;
+    // The reciprocals of the input intervals, 4 wide (as many divisions as samples when the count
+    // is kept, but not one by one on the scalar divider).
+    f.invSeg.resize(m);
+    if (m > 1) segmentReciprocals(m - 1, f.u.data(), f.invSeg.data() + 1);
+    std::size_t i = 0;
     for (std::size_t k = 0; k < count; ++k) {
         const double uk = f.tgt[k];
         // A branch per step, not a branch-free step: that would chain each sample's start to
         // the previous sample's loads and compares (measured slower, as in the neighbour walk).
-        while (f.u[wi] <= uk) ++wi;
-        f.jk[k] = wi;
-    }
-    for (std::size_t k = 0; k < count; ++k) {
-        const std::size_t i = f.jk[k];
-        const double uk = f.tgt[k];
+        while (f.u[i] <= uk) ++i;
         float wk;
         if (i == 0) wk = w[0];
         else if (i >= m) wk = w[m - 1];
         else {
-            const double b = (uk - f.u[i - 1]) / std::max(1e-300, f.u[i] - f.u[i - 1]);
+            const double b = (uk - f.u[i - 1]) * f.invSeg[i];
             wk = float((1 - b) * w[i - 1] + b * w[i]);
         }
         outW[cells ? cells[k] : outBase + k] = wk;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -105,9 +106,11 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, std::size_t count, std
             // not left (dl < dc && dl <= dr), right (dr < dc), then stop (!(d[c+2] < d[c+1])),
             // and the answer is not an empty cell.
             const I8 ok = ~((dL < dC) & (dL <= dR)) & (dR < dC) & ~(dRR < dR) & (qx != far);
-            bool all = true;
-            for (int k = 0; k < 8; ++k) all = all && ok[k] != 0;
-            if (!all) break;
+            // Every lane true (all bits set): four 64-bit ANDs instead of eight lane extractions.
+            std::uint64_t q[4];
+            static_assert(sizeof q == sizeof ok, "8 lanes of 32 bits");
+            std::memcpy(q, &ok, sizeof q);
+            if ((q[0] & q[1] & q[2] & q[3]) != ~std::uint64_t(0)) break;
             V8 ax, ay, az;
             QS_LOAD8(ax, sx + i);
             QS_LOAD8(ay, sy + i);
@@ -218,6 +221,16 @@ QS_SIMD_CLONES void weightKernel(std::size_t n, const float* __restrict ax, cons
     }
 }
 
+/// The n packed double xyz points into float x, y, z (element-wise: vectorised in the clones).
+QS_SIMD_CLONES void narrowXyz(std::size_t n, const double* __restrict xyz, float* __restrict x, float* __restrict y,
+                              float* __restrict z) {
+    for (std::size_t i = 0; i < n; ++i) {
+        x[i] = float(xyz[3 * i]);
+        y[i] = float(xyz[3 * i + 1]);
+        z[i] = float(xyz[3 * i + 2]);
+    }
+}
+
 void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std::vector<std::size_t>& src,
                     const std::vector<Run>& runs, const WeightParams& wp, const Scanline* prev, const Scanline* next,
                     std::vector<float>& w, WeightBuffers& wb) {
@@ -225,11 +238,8 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
     wb.x.resize(n);
     wb.y.resize(n);
     wb.z.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        wb.x[i] = float(p[i].x());
-        wb.y[i] = float(p[i].y());
-        wb.z[i] = float(p[i].z());
-    }
+    static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
+    if (n > 0) narrowXyz(n, p.data()->data(), wb.x.data(), wb.y.data(), wb.z.data());
     WeightConsts k;
     k.ox = float(line.laserOrigin.x());
     k.oy = float(line.laserOrigin.y());

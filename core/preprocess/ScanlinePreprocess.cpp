@@ -53,6 +53,36 @@ QS_SIMD_CLONES void widenAll(std::size_t n, const float* __restrict xyz, double*
     for (std::size_t i = 0; i < n; ++i) src[i] = i;
 }
 
+/// The first k < n with seg2[k] > spike2 and seg2[k + 1] > spike2 (a spike candidate: point k + 1
+/// of the segments seg2[k], seg2[k + 1]), or n; in blocks of 64 with a vectorised count, so
+/// that the usual line (no candidate) costs no branch per point.
+QS_SIMD_CLONES std::size_t spikeCandidate(std::size_t n, const double* seg2, double spike2) {
+    std::size_t k0 = 0;
+    for (; k0 + 64 <= n; k0 += 64) {
+        unsigned c = 0;
+        for (std::size_t k = k0; k < k0 + 64; ++k) c += (seg2[k] > spike2) & (seg2[k + 1] > spike2) ? 1u : 0u;
+        if (c != 0) break;
+    }
+    for (std::size_t k = k0; k < n; ++k)
+        if (seg2[k] > spike2 && seg2[k + 1] > spike2) return k;
+    return n;
+}
+
+/// seg2[i] = |p[i+1] - p[i]|^2 for the n segments of the packed xyz points, (dx^2 + dy^2) + dz^2
+/// as Eigen's squaredNorm, element-wise (vectorised in the clones).
+QS_SIMD_CLONES void segmentSquares(std::size_t n, const double* __restrict xyz, double* __restrict seg2) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const double dx = xyz[3 * i + 3] - xyz[3 * i], dy = xyz[3 * i + 4] - xyz[3 * i + 1],
+                     dz = xyz[3 * i + 5] - xyz[3 * i + 2];
+        seg2[i] = (dx * dx + dy * dy) + dz * dz;
+    }
+}
+
+/// out[k] = float(xyz[k]) for the 3n coordinates of n packed points (the cast of each point).
+QS_SIMD_CLONES void narrowAll(std::size_t n, const double* __restrict xyz, float* __restrict out) {
+    for (std::size_t k = 0; k < 3 * n; ++k) out[k] = float(xyz[k]);
+}
+
 }  // namespace
 
 void validatePreprocessParams(const PreprocessParams& p) {
@@ -169,14 +199,17 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     }
     p.resize(kept);
     src.resize(kept);
-    w.resize(line.hasQuality() ? kept : 0);
-    for (std::size_t i = 0; i < w.size(); ++i) w[i] = line.quality[src[i]];
+    // The weights step writes every w (sized here already, so that w does not shrink to 0 and
+    // grow again, zero-filled, on every line without quality).
+    w.resize(line.hasQuality() || params.weights.enabled ? kept : 0);
+    if (line.hasQuality())
+        for (std::size_t i = 0; i < w.size(); ++i) w[i] = line.quality[src[i]];
     // Squared segment lengths |p[i+1] - p[i]|^2, shared by the median spacing, the spike test
     // and the run split (each computed them itself before).
     std::vector<double>& seg2 = ws.seg2;
     auto segments = [&]() {
         seg2.resize(p.size() > 0 ? p.size() - 1 : 0);
-        for (std::size_t i = 0; i < seg2.size(); ++i) seg2[i] = (p[i + 1] - p[i]).squaredNorm();
+        if (!seg2.empty()) segmentSquares(seg2.size(), p.data()->data(), seg2.data());
     };
     segments();
 
@@ -209,12 +242,17 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         const double spike2 = spike * spike;
         ws.drop.assign(p.size(), 0);
         bool any = false;
-        for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+        // Candidates (both segments longer than the spike distance) are rare: a vectorised scan
+        // for them first, the chord test only where one is found.
+        for (std::size_t i0 = 1; i0 + 1 < p.size();) {
+            const std::size_t i = i0 + spikeCandidate(p.size() - 1 - i0, seg2.data() + i0 - 1, spike2);
+            if (i + 1 >= p.size()) break;
             const double dp = seg2[i - 1], dn = seg2[i];  // the same values: (-d)^2 = d^2
-            if (dp > spike2 && dn > spike2 && (p[i + 1] - p[i - 1]).squaredNorm() < 0.25 * std::min(dp, dn)) {
+            if ((p[i + 1] - p[i - 1]).squaredNorm() < 0.25 * std::min(dp, dn)) {
                 ws.drop[i] = 1;
                 any = true;
             }
+            i0 = i + 1;
         }
         if (any) {
             keepOnly(ws.drop, RemovalReason::Spike);
@@ -241,7 +279,13 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     const std::vector<Run>& runs = ws.runs;
 
     if (params.weights.enabled) computeWeights(line, p, src, runs, params.weights, prev, next, w, ws.weights);
-    if (params.smoothing.enabled) res.maxDisplacementMm = smooth(p, runs, params.smoothing, spacing, ws.smooth);
+    if (params.smoothing.enabled) {
+        // The weights step's float copy of p (made just above, p unchanged since) saves the
+        // smoothing its own double -> float pass.
+        const float* pf[3] = {ws.weights.x.data(), ws.weights.y.data(), ws.weights.z.data()};
+        const bool haveF = params.weights.enabled && ws.weights.x.size() == p.size();
+        res.maxDisplacementMm = smooth(p, runs, params.smoothing, spacing, ws.smooth, haveF ? pf : nullptr);
+    }
 
     const bool haveW = !w.empty();
     std::vector<Eigen::Vector3f>& outPts = res.line.points;
@@ -286,7 +330,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
             res.fitPoles += rf.poles;
         }
         outPts.resize(outP.size());
-        for (std::size_t i = 0; i < outP.size(); ++i) outPts[i] = outP[i].cast<float>();
+        if (!outP.empty()) narrowAll(outP.size(), outP.data()->data(), outPts.data()->data());
         outQ.assign(outW.begin(), outW.end());
     } else if (organized) {
         outPts.assign(line.points.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
@@ -298,7 +342,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         }
     } else {
         outPts.resize(p.size());
-        for (std::size_t i = 0; i < p.size(); ++i) outPts[i] = p[i].cast<float>();
+        if (!p.empty()) narrowAll(p.size(), p.data()->data(), outPts.data()->data());
         outQ.assign(w.begin(), w.end());
     }
     // An organized line with no finite point still carries a (zero) weight per cell.

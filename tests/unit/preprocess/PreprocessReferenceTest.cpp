@@ -1,8 +1,22 @@
 // The optimised pre-processing chain against the reference copy of the code before the round-3
-// optimisations (ReferencePreprocess.cpp): the output must be bit-identical (points, weights,
-// removed points, the reported figures) for every step alone and the whole chain, on simulated
+// optimisations (ReferencePreprocess.cpp), for every step alone and the whole chain, on simulated
 // lines with neighbours, organized lines with NaN cells, edges, spikes, both resampling modes,
 // the power-law exponents and a reused ScanlinePreprocessor over lines of different lengths.
+// The weights and the outlier removal must be bit-identical (points, weights, removed points, the
+// reported figures). Since round 7 the smoothing sums its pair weights in another (fused, FMA)
+// order and the resampling multiplies by reciprocals of knot and table intervals instead of
+// dividing point by point; both change the float results in the last bit or two. So:
+// - smoothing alone and resampling alone agree within kStep (1e-4 mm: three float ulps at 256 mm,
+//   1/800 of the bench's smoothing tolerance; observed <= 7.6e-6 mm, one ulp at 64-128 mm; a wrong
+//   window, partner, weight or basis value moves points by 1e-3 mm or more);
+// - the chain with both agrees within kChain (1e-2 mm, weights 0.05), with the same counts,
+//   removed points, pole counts and stop reasons. Looser because the resampling amplifies its
+//   input's last-bit differences where it is ill-conditioned: in spans without data (gaps, NaN
+//   cells: only the tiny smoothness penalty holds those poles, and the arc length through them
+//   shifts every later sample along the curve; observed up to 6e-4 mm) and where a knot decision
+//   flips on a noise-free corner (the roof line: 4.4e-3 mm, weight 0.04 at the corner). Every
+//   chain scenario is also run with each of the two steps alone against kStep.
+#include "core/preprocess/PreprocessCommon.h"
 #include "core/preprocess/ScanlinePreprocess.h"
 #include "tests/unit/preprocess/ReferencePreprocess.h"
 
@@ -23,19 +37,40 @@ namespace {
 bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-/// Bit-identical results; the first difference is reported with its index.
-::testing::AssertionResult sameResult(const PreprocessResult& a, const PreprocessResult& b) {
+/// Agreement bounds (see the file comment): positions and the reported distances in mm, weights
+/// in [0, 1]. {0, 0} = bit-identical.
+struct Tol {
+    double point = 0.0, weight = 0.0;
+};
+constexpr Tol kExact{0.0, 0.0};
+constexpr Tol kStep{1e-4, 1e-5};
+constexpr Tol kChain{1e-2, 5e-2};
+
+/// tol = 0: bit-identical; else |a - b| <= tol or both NaN (empty organized cells).
+bool agree(double a, double b, double tol) {
+    if (tol == 0) return sameBits(a, b);
+    return std::isnan(a) ? std::isnan(b) : std::fabs(a - b) <= tol;
+}
+bool agree(float a, float b, double tol) { return tol == 0 ? sameBits(a, b) : agree(double(a), double(b), tol); }
+
+/// Bit-identical results (kExact) or within the bounds; the first difference is reported with its
+/// index. Counts, removed points, poles and the stop reason always equal.
+::testing::AssertionResult sameResult(const PreprocessResult& a, const PreprocessResult& b, Tol tol = kExact) {
+    const double pt = tol.point, wt = tol.weight;
+    if (a.fitPoles != b.fitPoles || a.fitStop != b.fitStop)
+        return ::testing::AssertionFailure() << "poles " << a.fitPoles << " vs " << b.fitPoles << ", stop "
+                                             << int(a.fitStop) << " vs " << int(b.fitStop);
     if (a.line.points.size() != b.line.points.size())
         return ::testing::AssertionFailure() << "points " << a.line.points.size() << " vs " << b.line.points.size();
     for (std::size_t i = 0; i < a.line.points.size(); ++i)
         for (int c = 0; c < 3; ++c)
-            if (!sameBits(a.line.points[i][c], b.line.points[i][c]))
+            if (!agree(a.line.points[i][c], b.line.points[i][c], pt))
                 return ::testing::AssertionFailure() << "point " << i << "[" << c << "] " << a.line.points[i][c]
                                                      << " vs " << b.line.points[i][c];
     if (a.line.quality.size() != b.line.quality.size())
         return ::testing::AssertionFailure() << "quality " << a.line.quality.size() << " vs " << b.line.quality.size();
     for (std::size_t i = 0; i < a.line.quality.size(); ++i)
-        if (!sameBits(a.line.quality[i], b.line.quality[i]))
+        if (!agree(a.line.quality[i], b.line.quality[i], wt))
             return ::testing::AssertionFailure() << "quality " << i << " " << a.line.quality[i] << " vs "
                                                  << b.line.quality[i];
     if (a.removed.size() != b.removed.size())
@@ -43,13 +78,10 @@ bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
     for (std::size_t i = 0; i < a.removed.size(); ++i)
         if (a.removed[i].index != b.removed[i].index || a.removed[i].reason != b.removed[i].reason)
             return ::testing::AssertionFailure() << "removed " << i;
-    if (!sameBits(a.maxDisplacementMm, b.maxDisplacementMm))
+    if (!agree(a.maxDisplacementMm, b.maxDisplacementMm, pt))
         return ::testing::AssertionFailure() << "maxDisplacementMm " << a.maxDisplacementMm << " vs " << b.maxDisplacementMm;
-    if (!sameBits(a.maxFitDeviationMm, b.maxFitDeviationMm))
+    if (!agree(a.maxFitDeviationMm, b.maxFitDeviationMm, pt))
         return ::testing::AssertionFailure() << "maxFitDeviationMm " << a.maxFitDeviationMm << " vs " << b.maxFitDeviationMm;
-    if (a.fitPoles != b.fitPoles || a.fitStop != b.fitStop)
-        return ::testing::AssertionFailure() << "poles " << a.fitPoles << " vs " << b.fitPoles << ", stop "
-                                             << int(a.fitStop) << " vs " << int(b.fitStop);
     return ::testing::AssertionSuccess();
 }
 
@@ -77,8 +109,16 @@ PreprocessParams benchParams(int steps) {
     return p;
 }
 
+/// The bound for these parameters: exact for the weights and outliers, kStep with smoothing or
+/// resampling alone, kChain with both.
+Tol tolFor(const PreprocessParams& pp) {
+    if (pp.smoothing.enabled && pp.resample.enabled) return kChain;
+    return pp.smoothing.enabled || pp.resample.enabled ? kStep : kExact;
+}
+
 /// Every line of the pass through one reused preprocessor and through the reference.
-void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool organized, const std::string& what) {
+void comparePass(const ScanPass& pass, const PreprocessParams& pp, bool organized, const std::string& what) {
+    const Tol tol = tolFor(pp);
     ScanlinePreprocessor pre(pp);
     ref::ReferencePreprocessor refPre(pp);
     const std::size_t n = pass.lines.size();
@@ -88,7 +128,7 @@ void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool 
         const PreprocessResult& got = organized ? pre.processOrganized(pass.lines[i], prev, next)
                                                 : pre.process(pass.lines[i], prev, next);
         const PreprocessResult& want = refPre.process(pass.lines[i], prev, next, organized);
-        ASSERT_TRUE(sameResult(got, want)) << what << ", line " << i;
+        ASSERT_TRUE(sameResult(got, want, tol)) << what << ", line " << i;
     }
     // The allocating free functions agree too.
     const std::size_t mid = n / 2;
@@ -96,19 +136,50 @@ void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool 
     const Scanline* next = mid + 1 < n ? &pass.lines[mid + 1] : nullptr;
     if (n > 0 && !organized) {
         ASSERT_TRUE(sameResult(preprocessScanline(pass.lines[mid], pp, prev, next),
-                               ref::referencePreprocess(pass.lines[mid], pp, prev, next, false)))
+                               ref::referencePreprocess(pass.lines[mid], pp, prev, next, false), tol))
             << what << ", free function";
     }
 }
 
-TEST(PreprocessReference, BenchLineEveryStepAndChainBitIdentical) {
+/// comparePass, and for a chain with smoothing and resampling also each of the two alone (kStep).
+void expectPassIdentical(const ScanPass& pass, const PreprocessParams& pp, bool organized, const std::string& what) {
+    comparePass(pass, pp, organized, what);
+    if (pp.smoothing.enabled && pp.resample.enabled) {
+        PreprocessParams alone = pp;
+        alone.resample.enabled = false;
+        comparePass(pass, alone, organized, what + " (smoothing alone)");
+        alone = pp;
+        alone.smoothing.enabled = false;
+        comparePass(pass, alone, organized, what + " (resampling alone)");
+    }
+}
+
+TEST(PreprocessReference, BenchLineEveryStepAndChainMatchReference) {
     const ScanPass pass = spherePass(5, 2048, 0.02, 1);
     for (int steps = 0; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
 }
 
+/// The plain (non-FMA) smoothing and resampling kernels, which a CPU without AVX2 + FMA runs,
+/// against the reference too (on an FMA machine the other tests run the FMA kernels).
+TEST(PreprocessReference, PlainKernelsMatchReference) {
+#ifdef QS_HAVE_FMA_PATH
+    struct Restore {
+        ~Restore() { pre::fmaKernelsAllowed() = true; }
+    } restore;
+    pre::fmaKernelsAllowed() = false;
+#endif
+    const ScanPass pass = spherePass(3, 2048, 0.02, 4);
+    for (int steps = 2; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
+    PreprocessParams p = benchParams(4);
+    p.smoothing.radiusPoints = 9;
+    p.resample.mode = ResampleSpacing::ProjectionAngle;
+    p.resample.spacing = 0.05;
+    expectPassIdentical(pass, p, true, "radius 9, projection angle, organized");
+}
+
 /// The neighbour walk's 8-point fast path (one step per point) and its fallback: neighbour lines
 /// of the same, twice and half the density, shifted, with empty cells, and walk windows 1..3.
-TEST(PreprocessReference, NeighbourWalkDensitiesBitIdentical) {
+TEST(PreprocessReference, NeighbourWalkDensitiesMatchReference) {
     const ScanPass same = spherePass(3, 2048, 0.02, 21);
     const ScanPass dense = spherePass(3, 4096, 0.02, 22);
     const ScanPass sparse = spherePass(3, 1024, 0.02, 23);
@@ -129,17 +200,17 @@ TEST(PreprocessReference, NeighbourWalkDensitiesBitIdentical) {
             for (std::size_t k = 0; k < neighbours.size(); ++k) {
                 const auto [prev, next] = neighbours[k];
                 ASSERT_TRUE(sameResult(pre.process(same.lines[1], prev, next),
-                                       refPre.process(same.lines[1], prev, next, false)))
+                                       refPre.process(same.lines[1], prev, next, false), tolFor(pp)))
                     << "steps " << steps << ", window " << window << ", neighbours " << k;
                 ASSERT_TRUE(sameResult(pre.processOrganized(holes, prev, next),
-                                       refPre.process(holes, prev, next, true)))
+                                       refPre.process(holes, prev, next, true), tolFor(pp)))
                     << "organized, steps " << steps << ", window " << window << ", neighbours " << k;
             }
         }
     }
 }
 
-TEST(PreprocessReference, OptionsBitIdentical) {
+TEST(PreprocessReference, OptionsMatchReference) {
     ScanPass pass = spherePass(4, 1500, 0.03, 5);
     // Extraction quality, spikes, a gap (two runs) and NaN cells.
     std::mt19937 rng(11);
@@ -182,7 +253,7 @@ TEST(PreprocessReference, OptionsBitIdentical) {
     expectPassIdentical(pass, p, false, "explicit gap and spike");
 }
 
-TEST(PreprocessReference, EdgesShortLinesAndReuseBitIdentical) {
+TEST(PreprocessReference, EdgesShortLinesAndReuseMatchReference) {
     // A step, a roof corner, short lines (fewer points than the windows) and lines of varying
     // length through one preprocessor (buffers grown and reused).
     std::vector<Scanline> lines;
@@ -222,7 +293,7 @@ TEST(PreprocessReference, EdgesShortLinesAndReuseBitIdentical) {
     expectPassIdentical(pass, p, false, "max rounds");
 }
 
-TEST(PreprocessReference, BunnyOrganizedRowsBitIdentical) {
+TEST(PreprocessReference, BunnyOrganizedRowsMatchReference) {
     LoadedInput in = loadAnyInput(std::string(QS_TEST_DATA_DIR) + "/organized/stanford_bunny/bun045.ply");
     ASSERT_EQ(in.passes.size(), 1u);
     const ScanPass& pass = in.passes[0];
