@@ -11,7 +11,16 @@ namespace qs {
 
 namespace {
 
-constexpr std::size_t kPacket = 8;
+// The visibility traversal gets an AVX2 clone next to the baseline SSE2 one (chosen at load time
+// by the CPU; the build targets plain x86-64). Neither uses FMA, so both clones compute the same
+// values as the scalar float test of Bvh::testTriangle().
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(QS_NO_SIMD_CLONES)
+#define QS_RAYCAST_CLONES __attribute__((noinline, target_clones("avx2", "default")))
+#else
+#define QS_RAYCAST_CLONES
+#endif
+
+constexpr std::size_t kPacket = 8;  // rays per packet (the 8 lanes of an AVX float vector)
 
 /// Visibility rays of one packet, structure of arrays (float, as Bvh::occluded() converts them).
 struct Packet {
@@ -23,9 +32,14 @@ struct Packet {
 
 constexpr std::size_t kGroup = 32;  // packets per shared traversal (bits of a 64-bit mask)
 
-/// Half-spaces n.p - off + delta >= 0 (four planes through the target) and depth <= zFar.
+typedef double V4d __attribute__((vector_size(32)));
+
+/// Half-spaces n.p - off + delta >= 0 (four planes through the target, one per vector lane) and
+/// depth <= zFar.
 struct Frustum {
-    double n[4][3], a[4][3], off[4], l1[4];
+    V4d n0, n1, n2;  // plane normals: x, y, z components
+    V4d a0, a1, a2;  // their absolute values
+    V4d off, l1;     // n.C and the L1 norm of n
     double delta = 0.0, zFar = 0.0, width = 0.0;
 };
 
@@ -54,6 +68,85 @@ inline void testPacket(Packet& p, const Bvh::StoredTriangle& tr) {
         const int ok = int(!(std::fabs(det) < 1e-20f)) & int(!(u < -eps)) & int(!(u > 1.0f + eps)) &
                        int(!(v < -eps)) & int(!(u + v > 1.0f + eps)) & int(!(t <= p.tMin[k])) & int(t < p.tMax[k]);
         p.hit[k] |= ok;
+    }
+}
+
+/// Does the box (centre c, half extent h, depth zMin, padded by m) meet the frustum? The four
+/// planes' sums are one vector expression (one AVX vector, two SSE2 ones; each lane the scalar
+/// operations), the comparisons scalar (vector compares of this width are not lowered well to SSE2).
+inline bool meets(const Frustum& fr, double c0, double c1, double c2, double h0, double h1, double h2, double zMin,
+                  double m, double azL1) {
+    if (zMin - m * azL1 > fr.zFar) return false;
+    const V4d s = c0 * fr.n0 + c1 * fr.n1 + c2 * fr.n2 - fr.off;
+    const V4d r = h0 * fr.a0 + h1 * fr.a1 + h2 * fr.a2 + m * fr.l1;
+    const V4d sr = s + r;
+    const double lim = -fr.delta;
+    return !(sr[0] < lim) & !(sr[1] < lim) & !(sr[2] < lim) & !(sr[3] < lim);
+}
+
+/// Constants of one object's visibility traversal (mesh frame).
+struct VisFrame {
+    double az[3], azA[3], azL1, azOff;  // depth axis, |az|, its L1 norm, az.C
+    double zNear, mz0;
+};
+
+/// One group's traversal: every packet of `packs[0..packets)` (frusta[p]; frusta[packets] bounds
+/// the group) against the leaves whose boxes meet its frustum; a packet whose rays are all
+/// blocked leaves the active mask.
+QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTriangle* st, Packet* packs,
+                                     const Frustum* frusta, std::size_t packets, const VisFrame& vf) {
+    const std::uint64_t full = packets >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << packets) - 1;
+    std::uint64_t done = 0;
+    const Frustum& groupFr = frusta[packets];
+    std::uint32_t stack[128];
+    std::uint64_t stackMask[128];
+    int sp = 0;
+    stack[sp] = 0;
+    stackMask[sp++] = full;
+    while (sp > 0) {
+        --sp;
+        const Bvh::Node& node = nodes[stack[sp]];
+        std::uint64_t mask = stackMask[sp] & ~done;
+        if (!mask) continue;
+        const double c0 = 0.5 * (double(node.bmin[0]) + double(node.bmax[0]));
+        const double c1 = 0.5 * (double(node.bmin[1]) + double(node.bmax[1]));
+        const double c2 = 0.5 * (double(node.bmin[2]) + double(node.bmax[2]));
+        const double h0 = 0.5 * (double(node.bmax[0]) - double(node.bmin[0]));
+        const double h1 = 0.5 * (double(node.bmax[1]) - double(node.bmin[1]));
+        const double h2 = 0.5 * (double(node.bmax[2]) - double(node.bmin[2]));
+        const double zc = c0 * vf.az[0] + c1 * vf.az[1] + c2 * vf.az[2] - vf.azOff;
+        const double zMin = zc - (h0 * vf.azA[0] + h1 * vf.azA[1] + h2 * vf.azA[2]);
+        if (zMin > vf.zNear) {  // nearer to the target: no cheap bound, keep
+            const double hSum = h0 + h1 + h2;
+            const double m = 1e-3 * hSum + vf.mz0;
+            if (mask == full && hSum > groupFr.width) {
+                if (!meets(groupFr, c0, c1, c2, h0, h1, h2, zMin, m, vf.azL1)) continue;
+            } else {
+                std::uint64_t keep = 0;
+                for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
+                    const int p = __builtin_ctzll(bits);
+                    if (meets(frusta[p], c0, c1, c2, h0, h1, h2, zMin, m, vf.azL1)) keep |= std::uint64_t(1) << p;
+                }
+                mask = keep;
+                if (!mask) continue;
+            }
+        }
+        if (node.count == 0) {
+            if (sp + 2 > 128) continue;  // cannot happen: the build caps the depth at 100
+            stack[sp] = node.leftOrFirst + 1;
+            stackMask[sp++] = mask;
+            stack[sp] = node.leftOrFirst;
+            stackMask[sp++] = mask;
+            continue;
+        }
+        for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
+            const int p = __builtin_ctzll(bits);
+            Packet& pk = packs[std::size_t(p)];
+            for (std::uint32_t t = node.leftOrFirst; t < node.leftOrFirst + node.count; ++t) testPacket(pk, st[t]);
+            int all = 1;
+            for (std::size_t k = 0; k < pk.count; ++k) all &= pk.hit[k];
+            if (all) done |= std::uint64_t(1) << p;
+        }
     }
 }
 
@@ -278,12 +371,17 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         const Aabb rootBox = bvh.bounds();
         const double mz0 = 1e-5 * ((rootBox.centre() - cl).norm() + rootBox.extent().norm() + cl.norm() + 1.0);
         const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, keep
-        const Bvh::StoredTriangle* st = bvh.storedTriangles();
-        const Bvh::Node* nodes = bvh.nodes();
         Packet packs[kGroup];
         Frustum frusta[kGroup + 1];
-        const double azA[3] = {std::fabs(az.x()), std::fabs(az.y()), std::fabs(az.z())};
-        const double azL1 = azA[0] + azA[1] + azA[2], azOff = az.dot(cl);
+        VisFrame vf;
+        for (int k = 0; k < 3; ++k) {
+            vf.az[k] = az[k];
+            vf.azA[k] = std::fabs(az[k]);
+        }
+        vf.azL1 = vf.azA[0] + vf.azA[1] + vf.azA[2];
+        vf.azOff = az.dot(cl);
+        vf.zNear = zNear;
+        vf.mz0 = mz0;
         // Groups of kGroup packets share one traversal: big nodes are tested against the group's
         // frustum only (while every packet is still active), small ones against each packet's.
         for (std::size_t g0 = 0; g0 < nLive; g0 += kPacket * kGroup) {
@@ -312,12 +410,13 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                 const Eigen::Vector3d planes[4] = {ax - xLo * az, xHi * az - ax, ay - yLo * az, yHi * az - ay};
                 for (int f = 0; f < 4; ++f) {
                     fr.off[f] = planes[f].dot(cl);
-                    fr.l1[f] = 0.0;
-                    for (int k = 0; k < 3; ++k) {
-                        fr.n[f][k] = planes[f][k];
-                        fr.a[f][k] = std::fabs(planes[f][k]);
-                        fr.l1[f] += fr.a[f][k];
-                    }
+                    fr.n0[f] = planes[f][0];
+                    fr.n1[f] = planes[f][1];
+                    fr.n2[f] = planes[f][2];
+                    fr.a0[f] = std::fabs(planes[f][0]);
+                    fr.a1[f] = std::fabs(planes[f][1]);
+                    fr.a2[f] = std::fabs(planes[f][2]);
+                    fr.l1[f] = (fr.a0[f] + fr.a1[f]) + fr.a2[f];
                 }
                 if (pi == packets) break;
                 Packet& pk = packs[pi];
@@ -339,68 +438,7 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                     pk.hit[k] = 0;
                 }
             }
-            const std::uint64_t full = packets >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << packets) - 1;
-            std::uint64_t done = 0;
-            // Does the box (padded by more than the triangle test's tolerance) meet frustum f?
-            auto meets = [&](const Frustum& fr, const double* c, const double* h, double zMin, double m) {
-                if (zMin - m * azL1 > fr.zFar) return false;
-                for (int f = 0; f < 4; ++f) {
-                    const double s = c[0] * fr.n[f][0] + c[1] * fr.n[f][1] + c[2] * fr.n[f][2] - fr.off[f];
-                    const double r = h[0] * fr.a[f][0] + h[1] * fr.a[f][1] + h[2] * fr.a[f][2] + m * fr.l1[f];
-                    if (s + r < -fr.delta) return false;
-                }
-                return true;
-            };
-            const Frustum& groupFr = frusta[packets];
-            std::uint32_t stack[128];
-            std::uint64_t stackMask[128];
-            int sp = 0;
-            stack[sp] = 0;
-            stackMask[sp++] = full;
-            while (sp > 0) {
-                --sp;
-                const Bvh::Node& node = nodes[stack[sp]];
-                std::uint64_t mask = stackMask[sp] & ~done;
-                if (!mask) continue;
-                double c[3], h[3];
-                for (int k = 0; k < 3; ++k) {
-                    c[k] = 0.5 * (double(node.bmin[k]) + double(node.bmax[k]));
-                    h[k] = 0.5 * (double(node.bmax[k]) - double(node.bmin[k]));
-                }
-                const double zc = c[0] * az.x() + c[1] * az.y() + c[2] * az.z() - azOff;
-                const double zMin = zc - (h[0] * azA[0] + h[1] * azA[1] + h[2] * azA[2]);
-                if (zMin > zNear) {  // nearer to the target: no cheap bound, keep
-                    const double hSum = h[0] + h[1] + h[2];
-                    const double m = 1e-3 * hSum + mz0;
-                    if (mask == full && hSum > groupFr.width) {
-                        if (!meets(groupFr, c, h, zMin, m)) continue;
-                    } else {
-                        std::uint64_t keep = 0;
-                        for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
-                            const int p = __builtin_ctzll(bits);
-                            if (meets(frusta[p], c, h, zMin, m)) keep |= std::uint64_t(1) << p;
-                        }
-                        mask = keep;
-                        if (!mask) continue;
-                    }
-                }
-                if (node.count == 0) {
-                    if (sp + 2 > 128) continue;  // cannot happen: the build caps the depth at 100
-                    stack[sp] = node.leftOrFirst + 1;
-                    stackMask[sp++] = mask;
-                    stack[sp] = node.leftOrFirst;
-                    stackMask[sp++] = mask;
-                    continue;
-                }
-                for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
-                    const int p = __builtin_ctzll(bits);
-                    Packet& pk = packs[std::size_t(p)];
-                    for (std::uint32_t t = node.leftOrFirst; t < node.leftOrFirst + node.count; ++t) testPacket(pk, st[t]);
-                    int all = 1;
-                    for (std::size_t k = 0; k < pk.count; ++k) all &= pk.hit[k];
-                    if (all) done |= std::uint64_t(1) << p;
-                }
-            }
+            traverseGroup(bvh.nodes(), bvh.storedTriangles(), packs, frusta, packets, vf);
             for (std::size_t pi = 0; pi < packets; ++pi) {
                 const Packet& pk = packs[pi];
                 for (std::size_t k = 0; k < pk.count; ++k)
