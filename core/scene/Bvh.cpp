@@ -305,26 +305,35 @@ bool Bvh::traverse(const Ray& ray, double tMinD, double tMaxD, RayHit* hit) cons
     return true;
 }
 
+Eigen::Vector3d Bvh::triangleNormal(std::uint32_t tri) const {
+    const Tri& tr = m_tris[tri];
+    const Eigen::Vector3d e1(tr.e1[0], tr.e1[1], tr.e1[2]);
+    const Eigen::Vector3d e2(tr.e2[0], tr.e2[1], tr.e2[2]);
+    const Eigen::Vector3d nrm = e1.cross(e2);
+    const double len = nrm.norm();
+    return len > 0 ? Eigen::Vector3d(nrm / len) : Eigen::Vector3d::UnitZ();
+}
+
 void Bvh::fillHit(const Ray& ray, std::uint32_t tri, float tBest, float bestU, float bestV, RayHit& out) const {
-    RayHit* hit = &out;
-    {
-        const Tri& tr = m_tris[tri];
-        const Eigen::Vector3d e1(tr.e1[0], tr.e1[1], tr.e1[2]);
-        const Eigen::Vector3d e2(tr.e2[0], tr.e2[1], tr.e2[2]);
-        const Eigen::Vector3d v0(tr.v0[0], tr.v0[1], tr.v0[2]);
-        // Recompute t in double from the barycentrics for a precise point on the triangle.
-        const Eigen::Vector3d p = v0 + double(bestU) * e1 + double(bestV) * e2;
-        Eigen::Vector3d nrm = e1.cross(e2);
-        const double len = nrm.norm();
-        hit->normal = len > 0 ? Eigen::Vector3d(nrm / len) : Eigen::Vector3d::UnitZ();
-        // Exact ray/plane intersection in double (the float t is only accurate to ~1e-7 relative).
-        const double denom = hit->normal.dot(ray.direction);
-        double t = double(tBest);
-        if (std::fabs(denom) > 1e-12) t = hit->normal.dot(p - ray.origin) / denom;
-        hit->t = t;
-        hit->point = ray.origin + t * ray.direction;
-        hit->primitiveIndex = m_triIndex[tri];
-    }
+    fillHit(ray, tri, tBest, bestU, bestV, triangleNormal(tri), out);
+}
+
+void Bvh::fillHit(const Ray& ray, std::uint32_t tri, float tBest, float bestU, float bestV, const Eigen::Vector3d& normal,
+                  RayHit& hit) const {
+    const Tri& tr = m_tris[tri];
+    const Eigen::Vector3d e1(tr.e1[0], tr.e1[1], tr.e1[2]);
+    const Eigen::Vector3d e2(tr.e2[0], tr.e2[1], tr.e2[2]);
+    const Eigen::Vector3d v0(tr.v0[0], tr.v0[1], tr.v0[2]);
+    // Recompute t in double from the barycentrics for a precise point on the triangle.
+    const Eigen::Vector3d p = v0 + double(bestU) * e1 + double(bestV) * e2;
+    hit.normal = normal;
+    // Exact ray/plane intersection in double (the float t is only accurate to ~1e-7 relative).
+    const double denom = normal.dot(ray.direction);
+    double t = double(tBest);
+    if (std::fabs(denom) > 1e-12) t = normal.dot(p - ray.origin) / denom;
+    hit.t = t;
+    hit.point = ray.origin + t * ray.direction;
+    hit.primitiveIndex = m_triIndex[tri];
 }
 
 void Bvh::triangleVertices(std::uint32_t i, Eigen::Vector3d& a, Eigen::Vector3d& b, Eigen::Vector3d& c) const {

@@ -113,6 +113,13 @@ public:
     /// The hit intersect() reports for stored triangle `tri` found at float t `tBest` with
     /// barycentrics (u, v) (double t from the triangle plane, point, unit normal, face index).
     void fillHit(const Ray& ray, std::uint32_t tri, float tBest, float u, float v, RayHit& hit) const;
+    /// fillHit() with the triangle's unit normal `normal` = triangleNormal(tri) already at hand
+    /// (batched callers whose consecutive rays hit the same triangle); the same values.
+    void fillHit(const Ray& ray, std::uint32_t tri, float tBest, float u, float v, const Eigen::Vector3d& normal,
+                 RayHit& hit) const;
+    /// The unit geometric normal (winding e1 x e2, mesh frame) fillHit() reports for stored
+    /// triangle `tri`; +z for a degenerate triangle.
+    Eigen::Vector3d triangleNormal(std::uint32_t tri) const;
 
     Aabb bounds() const;
     std::size_t nodeCount() const noexcept { return m_nodes.size(); }

@@ -197,9 +197,10 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         ws.keyTable[c] = std::uint32_t(i);
     }
     auto firstCandidate = [&](double x) -> std::size_t {
-        const double c = std::floor((x - key0) * invCellW) - 1.0;
-        if (!(c > 0.0)) return 0;  // also NaN
-        return ws.keyTable[std::size_t(std::min(c, double(cells)))];
+        // Cell floor(c) - 1; truncation is the floor for c >= 2 (and no std::floor call on SSE2).
+        const double c = (x - key0) * invCellW;
+        if (!(c >= 2.0)) return 0;  // also NaN
+        return ws.keyTable[c >= double(cells) + 1.0 ? cells : std::size_t(c) - 1];
     };
     auto lowerBound = [&](double x) {
         std::size_t i = firstCandidate(x);
@@ -300,12 +301,26 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
                 ws.bestV[i] = v;
             }
         }
+        // Neighbouring rays mostly hit the same triangle: its normals (mesh and stage frame) are
+        // computed once per run of rays, with the operations of fillHit() and record().
+        std::int64_t lastTri = -1;
+        Eigen::Vector3d meshNormal = Eigen::Vector3d::UnitZ(), stageNormal = meshNormal;
         for (std::size_t i = 0; i < n; ++i) {
             if (ws.bestTri[i] < 0) continue;
+            const auto tri = std::uint32_t(ws.bestTri[i]);
+            if (ws.bestTri[i] != lastTri) {
+                lastTri = ws.bestTri[i];
+                meshNormal = bvh.triangleNormal(tri);
+                stageNormal = (ob.pose.linear() * meshNormal).normalized();
+            }
             RayHit h;
-            bvh.fillHit(Ray{ol, inv.linear() * dirs[i]}, std::uint32_t(ws.bestTri[i]), ws.bestT[i], ws.bestU[i],
-                        ws.bestV[i], h);
-            record(i, h);
+            bvh.fillHit(Ray{ol, inv.linear() * dirs[i]}, tri, ws.bestT[i], ws.bestU[i], ws.bestV[i], meshNormal, h);
+            best[i] = h.t;
+            hits[i].t = h.t;
+            hits[i].point = origin + h.t * dirs[i];
+            hits[i].normal = stageNormal;
+            hits[i].primitiveIndex = h.primitiveIndex;
+            hits[i].objectIndex = static_cast<int>(j);
         }
     }
     for (const RayHit& h : hits) count += h.hit();
@@ -321,16 +336,19 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
     // Cone axis from the target towards the rays' origins.
     Eigen::Vector3d axis = Eigen::Vector3d::Zero();
     for (const Ray& r : rays) axis -= r.direction.normalized();
-    std::vector<char> slow(n, 0);
+    std::vector<char>& slow = ws.slow;
+    slow.assign(n, 0);
     if (axis.norm() < 1e-6) {
         std::fill(slow.begin(), slow.end(), 1);
     } else {
         axis.normalize();
+        const double cos80 = std::cos(80.0 * 3.14159265358979323846 / 180.0);
         for (std::size_t i = 0; i < n; ++i) {
             const double len = rays[i].direction.norm();
             const Eigen::Vector3d end = rays[i].origin + tMax[i] * rays[i].direction;
-            slow[i] = !(-rays[i].direction.dot(axis) > std::cos(80.0 * 3.14159265358979323846 / 180.0) * len) ||
-                      !((end - target).norm() <= 1e-3 + 1e-6 * len * tMax[i]) || !(tMin[i] >= 0.0);
+            const double miss = 1e-3 + 1e-6 * len * tMax[i];  // how far from the target the ray may end
+            slow[i] = !(-rays[i].direction.dot(axis) > cos80 * len) || !((end - target).squaredNorm() <= miss * miss) ||
+                      !(tMin[i] >= 0.0);
         }
     }
     for (std::size_t i = 0; i < n; ++i)
@@ -354,20 +372,27 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         if (ws.live.empty()) continue;
         // Gnomonic coordinates seen from the target: (q - C).(ax, ay) / (q - C).az.
         const std::size_t nLive = ws.live.size();
-        std::vector<Eigen::Vector2d> proj(nLive);
-        std::vector<double> farZ(nLive, 0.0);
+        std::vector<Eigen::Vector2d>& proj = ws.proj;
+        std::vector<double>& farZ = ws.farZ;
+        proj.resize(nLive);
+        farZ.resize(nLive);
         ws.floatRays.resize(nLive);
-        double dev = 0.0;  // how far the rays' lines pass from the target, mm (plus float round-off)
+        // dev: how far the rays' lines pass from the target, mm (plus float round-off), from the
+        // largest |q x d|^2 / |d|^2 and the largest |origin|^2 (one square root each at the end).
+        double dev2 = 0.0, origin2 = 0.0;
         for (std::size_t k = 0; k < nLive; ++k) {
             const std::size_t i = ws.live[k];
             const Ray local{inv * rays[i].origin, inv.linear() * rays[i].direction};
             ws.floatRays[k] = Bvh::toFloat(local);
             const Eigen::Vector3d q = local.origin - cl;
-            farZ[k] = q.dot(az) + std::fabs(tMin[i]) * local.direction.norm();
-            const Eigen::Vector3d du = local.direction.normalized();
-            dev = std::max(dev, (q - q.dot(du) * du).norm() + 1e-6 * (local.origin.norm() + cl.norm()));
-            proj[k] = Eigen::Vector2d(q.dot(ax), q.dot(ay)) / q.dot(az);
+            const double z = q.dot(az);
+            farZ[k] = tMin[i] == 0.0 ? z : z + std::fabs(tMin[i]) * local.direction.norm();
+            dev2 = std::max(dev2, q.cross(local.direction).squaredNorm() / local.direction.squaredNorm());
+            origin2 = std::max(origin2, local.origin.squaredNorm());
+            const double iz = 1.0 / z;
+            proj[k] = Eigen::Vector2d(q.dot(ax) * iz, q.dot(ay) * iz);
         }
+        const double dev = std::sqrt(dev2) + 1e-6 * (std::sqrt(origin2) + cl.norm());
         const Aabb rootBox = bvh.bounds();
         const double mz0 = 1e-5 * ((rootBox.centre() - cl).norm() + rootBox.extent().norm() + cl.norm() + 1.0);
         const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, keep

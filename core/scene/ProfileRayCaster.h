@@ -38,6 +38,9 @@ struct ProfileRayCasterWorkspace {
     std::vector<float> bestT, bestU, bestV;
     std::vector<std::int64_t> bestTri;
     std::vector<std::uint32_t> live;
+    std::vector<char> slow;
+    std::vector<Eigen::Vector2d> proj;
+    std::vector<double> farZ;
 };
 
 /// Closest hit of every ray `origin + t * dirs[i]`, t in (tMin, tMax), stage frame; hits[i]
