@@ -93,11 +93,18 @@ int LaserFanCaster::cast(const StagePose& pose, int rays, std::vector<FanHit>& o
     out.clear();
     if (rays <= 0) return 0;
     const Frame fr = frame(pose);
-    m_dirs.resize(std::size_t(rays));
-    for (int i = 0; i < rays; ++i) {
-        const double a = rayAngleDeg(fr.a0, fr.a1, i, rays) * (3.14159265358979323846 / 180.0);
-        m_dirs[std::size_t(i)] = std::cos(a) * fr.dS + std::sin(a) * fr.lS;
+    // The fan angles do not depend on the pose: their cosines and sines are computed once per
+    // ray count (the same values castPerRay() computes per ray).
+    if (m_cosSin.size() != std::size_t(rays)) {
+        m_cosSin.resize(std::size_t(rays));
+        for (int i = 0; i < rays; ++i) {
+            const double a = rayAngleDeg(fr.a0, fr.a1, i, rays) * (3.14159265358979323846 / 180.0);
+            m_cosSin[std::size_t(i)] = Eigen::Vector2d(std::cos(a), std::sin(a));
+        }
     }
+    m_dirs.resize(std::size_t(rays));
+    for (int i = 0; i < rays; ++i)
+        m_dirs[std::size_t(i)] = m_cosSin[std::size_t(i)].x() * fr.dS + m_cosSin[std::size_t(i)].y() * fr.lS;
     const int hits = castFan(*m_scene, fr.originS, m_dirs, 1e-6, 1e7, m_hits, m_ws);
     m_candidates.clear();
     m_visRays.clear();
