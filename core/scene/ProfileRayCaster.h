@@ -10,11 +10,12 @@
 /// and those rays run the BVH's own float Moeller-Trumbore test (Bvh::testTriangle), keeping the
 /// minimum (t, stored index) per ray: O(crossings + rays) instead of one traversal per ray.
 /// Visibility (occludedTowards): all rays end near one point (the camera centre C). Packets of
-/// 16 consecutive rays are bounded by a frustum with its apex at C (four planes through C from
+/// 8 consecutive rays are bounded by a frustum with its apex at C (four planes through C from
 /// the rays' gnomonic projections, widened by how far the rays pass from C, and a depth plane
-/// behind the farthest ray origin); one BVH query per packet collects the leaves that meet the
-/// frustum, and every candidate triangle is tested against the packet's rays in a branch-free
-/// loop (the same float operations as Bvh::testTriangle, vectorised by the compiler).
+/// behind the farthest ray origin); groups of 32 packets share one BVH traversal (an active-packet
+/// mask; big nodes against the group's frustum), and a leaf's triangles are tested against a
+/// packet's rays in a branch-free loop (the same float operations as Bvh::testTriangle; 8 lanes
+/// in the traversal's AVX2 clone, 4 in the SSE2 one, no FMA in either).
 /// The candidate sets are supersets of the triangles a ray can hit, so the answers are those of
 /// the per-ray BVH traversal (bit-identical points and normals). Analytic shapes are cast per ray.
 
