@@ -6,6 +6,7 @@
 #include "core/io/PlyBodyReader.h"
 #include "core/io/PlyHeader.h"
 #include "core/io/TextCursor.h"
+#include "core/mesh/FaceOrientation.h"
 
 #include <cmath>
 #include <cstring>
@@ -112,11 +113,13 @@ std::string formatMeshPly(const QuadGrid& g, const std::vector<MeshScalar>& extr
             for (const auto& e : extra) s.le(e.values[i]);
         }
     }
+    const FaceWinding winding = faceWinding(g);
     for (int r = 0; r + 1 < g.rows(); ++r)
         for (int c = 0; c + 1 < g.cols(); ++c) {
             if (!cellValid(g, r, c)) continue;
-            const std::int32_t q[4] = {std::int32_t(g.index(r, c)), std::int32_t(g.index(r, c + 1)),
-                                       std::int32_t(g.index(r + 1, c + 1)), std::int32_t(g.index(r + 1, c))};
+            const auto corners = cellQuad(std::uint32_t(g.index(r, c)), std::uint32_t(g.cols()), winding);
+            const std::int32_t q[4] = {std::int32_t(corners[0]), std::int32_t(corners[1]), std::int32_t(corners[2]),
+                                       std::int32_t(corners[3])};
             if (ascii) {
                 s.ch('4');
                 for (auto k : q) {
@@ -211,6 +214,9 @@ MeshPlyData parseMeshPly(std::string_view bytes, const std::string& name) {
         } else if (e.name == "face") {
             r.beginElement(e);
             out.faceCount = std::size_t(e.count);
+            // The faces' winding is kept with the grid, so that writing it again keeps it: a quad
+            // whose second corner is (r, c+1) is Forward, (r+1, c) Reversed (majority of the quads).
+            std::uint64_t forward = 0, reversed = 0;
             for (std::uint64_t row = 0; row < e.count; ++row) {
                 r.beginRow(row);
                 for (const auto& p : e.properties) {
@@ -219,15 +225,24 @@ MeshPlyData parseMeshPly(std::string_view bytes, const std::string& name) {
                         continue;
                     }
                     const std::uint64_t n = r.listCount(p.countType);
+                    double first = 0.0, second = 0.0;
                     for (std::uint64_t j = 0; j < n; ++j) {
                         const double idx = r.scalar(p.type);
                         if (!(idx >= 0.0 && idx < double(ve.count)))
                             r.fail("face index " + std::to_string(idx) + " is outside element vertex [0, " +
                                    std::to_string(ve.count) + ")");
+                        if (j == 0) first = idx;
+                        if (j == 1) second = idx;
+                    }
+                    if (n == 4) {
+                        forward += second - first == 1.0 ? 1 : 0;
+                        reversed += second - first == double(cols) && cols != 1 ? 1 : 0;
                     }
                 }
                 r.endRow();
             }
+            if (forward + reversed > 0)
+                out.grid.setFaceWinding(reversed > forward ? FaceWinding::Reversed : FaceWinding::Forward);
         } else {
             r.skipElement(e);
         }

@@ -11,7 +11,9 @@
 ///     property int gap_id     (gap of an invalid knot inside the scanned region, else -1)
 ///     property float <name>   (optional extra per-knot scalars, e.g. K H k1 k2)
 ///     element face F          (one quad per cell whose 4 knots are valid)
-///     property list uchar int vertex_indices   ((r,c) (r,c+1) (r+1,c+1) (r+1,c))
+///     property list uchar int vertex_indices   ((r,c) (r,c+1) (r+1,c+1) (r+1,c), or
+///                             (r,c) (r+1,c) (r+1,c+1) (r,c+1): wound towards the sensor,
+///                             faceWinding() of core/mesh/FaceOrientation.h)
 ///     end_header
 
 #include "core/io/RawScanPly.h"
@@ -39,7 +41,8 @@ struct MeshPlyData {
     QuadGrid grid;
     /// Extra scalar vertex properties, in file order.
     std::vector<MeshScalar> scalars;
-    /// Number of faces in the file (they are validated, not stored: the grid implies them).
+    /// Number of faces in the file (they are validated, not stored: the grid implies them; the
+    /// grid keeps their winding, QuadGrid::storedFaceWinding(), Auto when the file has no quads).
     std::size_t faceCount = 0;
 
     /// The scalar called name, or nullptr.

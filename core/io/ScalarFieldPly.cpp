@@ -3,6 +3,7 @@
 #include "core/common/Error.h"
 #include "core/io/ByteSink.h"
 #include "core/io/FileBytes.h"
+#include "core/mesh/FaceOrientation.h"
 
 #include <cstdint>
 #include <limits>
@@ -24,10 +25,11 @@ std::string formatScalarFieldPly(const QuadGrid& grid, const std::vector<MeshSca
     for (std::size_t i = 0; i < grid.knotCount(); ++i)
         if (grid.validity()[i] && grid.positions()[i].allFinite()) vertexOf[i] = n++;
     std::vector<std::array<std::uint32_t, 4>> quads;
+    const FaceWinding winding = faceWinding(grid);
     for (int r = 0; r + 1 < grid.rows(); ++r)
         for (int c = 0; c + 1 < grid.cols(); ++c) {
-            const std::array<std::uint32_t, 4> q{vertexOf[grid.index(r, c)], vertexOf[grid.index(r, c + 1)],
-                                                 vertexOf[grid.index(r + 1, c + 1)], vertexOf[grid.index(r + 1, c)]};
+            const auto k = cellQuad(std::uint32_t(grid.index(r, c)), std::uint32_t(grid.cols()), winding);
+            const std::array<std::uint32_t, 4> q{vertexOf[k[0]], vertexOf[k[1]], vertexOf[k[2]], vertexOf[k[3]]};
             if (q[0] != kNone && q[1] != kNone && q[2] != kNone && q[3] != kNone) quads.push_back(q);
         }
     const bool ascii = encoding == PlyEncoding::Ascii;

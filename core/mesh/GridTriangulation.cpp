@@ -1,6 +1,7 @@
 #include "core/mesh/GridTriangulation.h"
 
 #include "core/common/Error.h"
+#include "core/mesh/FaceOrientation.h"
 
 #include <Eigen/Geometry>
 
@@ -24,6 +25,7 @@ void quadFaces(const QuadGrid& grid, std::vector<std::array<std::uint32_t, 4>>& 
     // written per run of fully valid cells (one size change per run, a branch-free inner loop):
     // a scanned surface has few, long runs per row.
     quads.reserve(std::size_t(rows - 1) * std::size_t(cols - 1));
+    const FaceWinding w = faceWinding(grid);
     auto cellValid = [](const std::uint8_t* a, const std::uint8_t* b, int c) {
         return (a[c] & a[c + 1] & b[c] & b[c + 1]) != 0;
     };
@@ -40,9 +42,11 @@ void quadFaces(const QuadGrid& grid, std::vector<std::array<std::uint32_t, 4>>& 
             const std::size_t old = quads.size();
             quads.resize(old + std::size_t(c - c0));
             std::array<std::uint32_t, 4>* q = quads.data() + old;
-            for (int k = c0; k < c; ++k) {
-                const std::uint32_t i = base + std::uint32_t(k);
-                q[k - c0] = {i, i + 1, i + std::uint32_t(cols) + 1, i + std::uint32_t(cols)};
+            const std::uint32_t n = std::uint32_t(cols);
+            if (w == FaceWinding::Reversed) {
+                for (int k = c0; k < c; ++k) q[k - c0] = cellQuad(base + std::uint32_t(k), n, FaceWinding::Reversed);
+            } else {
+                for (int k = c0; k < c; ++k) q[k - c0] = cellQuad(base + std::uint32_t(k), n, FaceWinding::Forward);
             }
         }
     }
@@ -76,8 +80,9 @@ std::vector<std::array<std::uint32_t, 3>> triangulateGrid(const QuadGrid& grid, 
         const double dot = ray.dot(e);
         return !(dot * dot > cosTol2 * ray.squaredNorm() * len2);
     };
+    const FaceWinding w = faceWinding(grid);
     auto addTri = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-        if (edgeOk(a, b) && edgeOk(b, c) && edgeOk(c, a)) tris.push_back({a, b, c});
+        if (edgeOk(a, b) && edgeOk(b, c) && edgeOk(c, a)) tris.push_back(orientTriangle(a, b, c, w));
     };
     for (int r = 0; r + 1 < rows; ++r) {
         view = 0.5 * (grid.rowInfo(r).laserOrigin + grid.rowInfo(r + 1).laserOrigin);

@@ -23,14 +23,15 @@ struct TriangulationParams {
 };
 
 /// Quad faces over cells whose 4 knots are valid; knot indices (row-major) in the order
-/// (r, c), (r, c+1), (r+1, c+1), (r+1, c). O(knots).
+/// (r, c), (r, c+1), (r+1, c+1), (r+1, c), or (r, c), (r+1, c), (r+1, c+1), (r, c+1) when
+/// faceWinding(grid) is Reversed: the normals point towards the sensor (FaceOrientation.h). O(knots).
 std::vector<std::array<std::uint32_t, 4>> quadFaces(const QuadGrid& grid);
 /// Same into `quads` (cleared first; its capacity is reused).
 void quadFaces(const QuadGrid& grid, std::vector<std::array<std::uint32_t, 4>>& quads);
 
 /// Triangles of knot indices: each fully valid cell is split along its shorter diagonal; no
 /// triangle uses an invalid knot or an edge failing the shadowed-edge / length tests. Winding as
-/// quadFaces. O(knots).
+/// quadFaces (towards the sensor, faceWinding(grid)). O(knots).
 std::vector<std::array<std::uint32_t, 3>> triangulateGrid(const QuadGrid& grid,
                                                           const TriangulationParams& params = {});
 

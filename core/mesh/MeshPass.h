@@ -24,8 +24,8 @@ struct MeshResult {
     QuadGrid grid;
     /// Final gap report (closed gaps flagged closed = true).
     std::vector<Gap> gaps;
-    /// Quad faces over cells with 4 valid knots: knot indices (row-major) in the order
-    /// (r, c), (r, c+1), (r+1, c+1), (r+1, c). Empty unless MesherParams::buildQuads.
+    /// Quad faces over cells with 4 valid knots: knot indices (row-major) wound towards the sensor
+    /// (quadFaces, FaceOrientation.h). Empty unless MesherParams::buildQuads.
     std::vector<std::array<std::uint32_t, 4>> quads;
     ColumnLayout layout;
     MesherStats stats;

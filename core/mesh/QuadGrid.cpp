@@ -44,6 +44,7 @@ void QuadGrid::reset(int cols) {
     m_rowInfo.clear();
     m_thetaMinRad = m_thetaStepRad = 0.0;
     m_hasAngles = false;
+    m_winding = FaceWinding::Auto;
 }
 
 void QuadGrid::reserveRows(int rows, bool pretouch) {

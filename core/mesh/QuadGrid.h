@@ -24,6 +24,15 @@ struct GridRowInfo {
     Eigen::Vector3d planeNormal = Eigen::Vector3d::UnitY();
 };
 
+/// How the faces over a grid's cells are wound (see core/mesh/FaceOrientation.h). The corner
+/// order of cell (r, c) is (r, c), (r, c+1), (r+1, c+1), (r+1, c) when Forward and (r, c),
+/// (r+1, c), (r+1, c+1), (r, c+1) when Reversed.
+enum class FaceWinding : std::uint8_t {
+    Auto,      ///< not stored: decided from the rows' viewpoints (faceWinding()) when faces are made
+    Forward,
+    Reversed,
+};
+
 class QuadGrid {
 public:
     QuadGrid() = default;
@@ -94,6 +103,12 @@ public:
 
     std::size_t validCount() const noexcept;
 
+    /// The stored face winding: Auto (the default, and after reset()) lets every face writer
+    /// decide it from the rows' viewpoints (faceWinding() in FaceOrientation.h); QuadMesher::finish()
+    /// stores that decision, readers store the winding of the file's faces.
+    FaceWinding storedFaceWinding() const noexcept { return m_winding; }
+    void setFaceWinding(FaceWinding w) noexcept { m_winding = w; }
+
     /// Raw row-major arrays (size knotCount()).
     const std::vector<Eigen::Vector3f>& positions() const noexcept { return m_pos; }
     std::vector<Eigen::Vector3f>& positions() noexcept { return m_pos; }
@@ -119,6 +134,7 @@ private:
     double m_thetaMinRad = 0.0;
     double m_thetaStepRad = 0.0;
     bool m_hasAngles = false;
+    FaceWinding m_winding = FaceWinding::Auto;
 };
 
 }  // namespace qs

@@ -3,12 +3,14 @@
 #include "core/common/Format.h"
 
 #include "core/common/Error.h"
+#include "core/mesh/FaceOrientation.h"
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -104,6 +106,8 @@ QuadGrid QuadMesher::takeGrid() {
 void QuadMesher::finish() {
     if (m_finished) return;
     m_gaps.finish();
+    // One winding decision per pass, kept with the grid (every face writer then uses it).
+    m_grid.setFaceWinding(decideFaceWinding(m_grid));
     m_finished = true;
 }
 

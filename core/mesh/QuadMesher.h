@@ -80,7 +80,8 @@ public:
     /// BM_StreamingPush2048NoPretouch); a reused grid (QuadGrid&& constructors) avoids both.
     /// Throws InvalidArgument for rows < 0.
     void reserve(int rows, bool pretouch = true);
-    /// End of the scan: open gap components touching the last row become outside. Idempotent.
+    /// End of the scan: open gap components touching the last row become outside, and the grid
+    /// stores its face winding (decideFaceWinding: faces towards the sensor). Idempotent.
     void finish();
     bool finished() const noexcept { return m_finished; }
 

@@ -5,6 +5,7 @@ list(APPEND QS_CORE_SOURCES
   mesh/QuadMesher.cpp
   mesh/GapClosing.cpp
   mesh/LaplacianSmoothing.cpp
+  mesh/FaceOrientation.cpp
   mesh/GridTriangulation.cpp
   mesh/MeshPass.cpp
   mesh/MeshBoundary.cpp

@@ -1,6 +1,7 @@
 #include "ui/common/GridPolyData.h"
 
 #include "core/common/Error.h"
+#include "core/mesh/FaceOrientation.h"
 #include "core/mesh/QuadGrid.h"
 
 #include <vtkCellArray.h>
@@ -34,14 +35,14 @@ void fillPolyData(const QuadGrid& grid, vtkPolyData* out) {
     }
 
     auto quads = vtkSmartPointer<vtkCellArray>::New();
+    const FaceWinding winding = faceWinding(grid);  // towards the sensor, as the file writers
     for (int r = 0; r + 1 < grid.rows(); ++r) {
         for (int c = 0; c + 1 < grid.cols(); ++c) {
             if (!grid.valid(r, c) || !grid.valid(r, c + 1) || !grid.valid(r + 1, c) ||
                 !grid.valid(r + 1, c + 1))
                 continue;
-            const vtkIdType ids[4] = {vtkIdType(grid.index(r, c)), vtkIdType(grid.index(r, c + 1)),
-                                      vtkIdType(grid.index(r + 1, c + 1)),
-                                      vtkIdType(grid.index(r + 1, c))};
+            const auto k = cellQuad(std::uint32_t(grid.index(r, c)), std::uint32_t(grid.cols()), winding);
+            const vtkIdType ids[4] = {vtkIdType(k[0]), vtkIdType(k[1]), vtkIdType(k[2]), vtkIdType(k[3])};
             quads->InsertNextCell(4, ids);
         }
     }

@@ -5,6 +5,7 @@ qs_add_test(test_mesh
     GapTest.cpp
     SmoothingTest.cpp
     TriangulationTest.cpp
+    FaceOrientationTest.cpp
     RealDataTest.cpp
     MesherEquivalenceTest.cpp
   LIBS qs_core)

@@ -4,8 +4,10 @@
 #include "core/mesh/GridTriangulation.h"
 #include "core/mesh/MeshPass.h"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -18,6 +20,7 @@ struct Expected {
     int rows;
     int cols;
     std::size_t valid;
+    bool viewpointIsCamera = true;  ///< the rows' origin is the camera (PCD VIEWPOINT)
 };
 
 std::size_t finiteCells(const ScanPass& pass) {
@@ -67,13 +70,30 @@ void checkOrganized(const Expected& e) {
     for (const auto& t : tris)
         for (const auto k : t) ASSERT_TRUE(r.grid.validity()[k]);
     EXPECT_GT(tris.size(), r.quads.size());  // two per quad, minus shadowed, plus partial cells
+    // Face orientation: the PCD clouds are in the camera frame with the VIEWPOINT as the rows'
+    // origin, and every triangle faces it. The Stanford range grids carry no viewpoint (the rows'
+    // origin is (0, 0, 0), under the bunny): their winding is consistent (one sign of the normal's
+    // z for >= 99.5 % of the triangles), see docs/mesher.md "Face orientation".
+    std::size_t facing = 0, zUp = 0;
+    for (const auto& t : tris) {
+        const Eigen::Vector3d a = r.grid.positions()[t[0]].cast<double>();
+        const Eigen::Vector3d n = (r.grid.positions()[t[1]].cast<double>() - a).cross(r.grid.positions()[t[2]].cast<double>() - a);
+        const Eigen::Vector3d view = r.grid.rowInfo(int(t[0] / std::uint32_t(e.cols))).laserOrigin;
+        facing += n.dot(view - a) > 0.0 ? 1 : 0;
+        zUp += n.z() > 0.0 ? 1 : 0;
+    }
+    if (e.viewpointIsCamera) {
+        EXPECT_EQ(facing, tris.size());
+    } else {
+        EXPECT_GE(double(std::max(zUp, tris.size() - zUp)), 0.995 * double(tris.size()));
+    }
 }
 
 }  // namespace
 
-TEST(RealData, StanfordBunny000) { checkOrganized({"organized/stanford_bunny/bun000.ply", 400, 512, 40256}); }
-TEST(RealData, StanfordBunny045) { checkOrganized({"organized/stanford_bunny/bun045.ply", 400, 512, 40097}); }
-TEST(RealData, StanfordBunny090) { checkOrganized({"organized/stanford_bunny/bun090.ply", 400, 512, 30379}); }
+TEST(RealData, StanfordBunny000) { checkOrganized({"organized/stanford_bunny/bun000.ply", 400, 512, 40256, false}); }
+TEST(RealData, StanfordBunny045) { checkOrganized({"organized/stanford_bunny/bun045.ply", 400, 512, 40097, false}); }
+TEST(RealData, StanfordBunny090) { checkOrganized({"organized/stanford_bunny/bun090.ply", 400, 512, 30379, false}); }
 TEST(RealData, PclTableSceneMug) {
     checkOrganized({"organized/pcl/table_scene_mug_stereo_textured.pcd", 480, 640, 209280});
 }
