@@ -27,10 +27,21 @@ void QuadGrid::resizeRows(int rows) {
     if (n > old) std::memset(static_cast<void*>(m_pos.data() + old), 0, (n - old) * sizeof(Eigen::Vector3f));
     m_weight.resize(n, 0.0f);
     m_valid.resize(n, 0);
-    const std::size_t oldIds = m_gapId.size();
-    m_gapId.resize(n);
-    if (n > oldIds) std::memset(m_gapId.data() + oldIds, 0xff, (n - oldIds) * sizeof(std::int32_t));  // -1
+    m_gapId.resize(n, -1);
     m_rowInfo.resize(std::size_t(rows));
+}
+
+int QuadGrid::appendRowPositionsUnset() {
+    const int row = m_rows;
+    ++m_rows;
+    const std::size_t n = knotCount();
+    // Eigen's default constructor leaves the coordinates uninitialised: no pass over the row.
+    m_pos.resize(n);
+    m_weight.resize(n, 0.0f);
+    m_valid.resize(n, 0);
+    m_gapId.resize(n, -1);
+    m_rowInfo.emplace_back();
+    return row;
 }
 
 void QuadGrid::reset(int cols) {

@@ -54,6 +54,10 @@ public:
 
     /// Appends or removes rows at the end; new knots are invalid. Throws for a negative count.
     void resizeRows(int rows);
+    /// Appends one row of invalid knots whose positions are NOT set (weights, validity and gap
+    /// ids are, as in resizeRows), and returns its index. For a writer that sets every position
+    /// of the new row itself (QuadMesher::push: each position written once, not zeroed first).
+    int appendRowPositionsUnset();
     /// Empties the grid (0 rows, `cols` columns, no column angles) but keeps the allocated and
     /// already touched storage, so that refilling it (QuadMesher adopting this grid, meshPass
     /// with a reused MeshResult) neither allocates nor page-faults. Throws for cols < 0.

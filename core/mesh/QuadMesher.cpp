@@ -74,6 +74,17 @@ QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout, Q
         // column, far above the rounding of float points (~1e-7 relative), so that the end
         // columns of a range equal to the data's or the fan's limits are not lost to rounding.
         m_endTolTan = cols > 1 ? 1e-3 * (m_tan.back() - m_tan.front()) / double(cols - 1) : 1e-9;
+        // The fast path's walk compares against tan - tol (increasing theta) or tan + tol
+        // (decreasing), with an infinite sentinel past the last column in walking direction, so
+        // that its inner loop needs no bounds test (a > 0 there: a * inf never passes).
+        m_tanLo.resize(std::size_t(cols) + 1);
+        m_tanHi.resize(std::size_t(cols) + 1);
+        for (int c = 0; c < cols; ++c) {
+            m_tanLo[std::size_t(c)] = m_tan[std::size_t(c)] - m_endTolTan;
+            m_tanHi[std::size_t(c) + 1] = m_tan[std::size_t(c)] + m_endTolTan;
+        }
+        m_tanLo[std::size_t(cols)] = std::numeric_limits<double>::infinity();
+        m_tanHi[0] = -std::numeric_limits<double>::infinity();
     }
     m_samples.reserve(kSpacingSamples);
     // Scratch for lines of up to `cols` points (the default column count is the sensor's points
@@ -158,8 +169,9 @@ ChangedRegion QuadMesher::push(const Scanline& line) {
                               std::to_string(line.quality.size()) + " quality values for " +
                               std::to_string(line.points.size()) + " points");
 
-    const int row = m_grid.rows();
-    m_grid.resizeRows(row + 1);
+    // Every path below writes each position of the row exactly once (no zeroing pass first):
+    // the single-run fast path every column, the others after zeroing the row themselves.
+    const int row = m_grid.appendRowPositionsUnset();
     GridRowInfo info;
     info.lineId = line.id;
     info.timestampS = line.timestampS;
@@ -267,40 +279,40 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     double* A = m_a.data();
     double* B = m_b.data();
     std::size_t skipped = 0;
-    // Signs of theta_i - theta_{i-1} (cross products as in pass 2): a line with one strictly
-    // monotonic run and no skipped point takes the fast path below.
-    std::size_t rising = 0, falling = 0;
-    double aPrev = 1.0, bPrev = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         const double vx = double(pts[i].x()) - ox, vy = double(pts[i].y()) - oy, vz = double(pts[i].z()) - oz;
         const double a = vx * dx + vy * dy + vz * dz;
         const double b = vx * ux + vy * uy + vz * uz;
         // NaN fails both tests; points behind the laser have no theta in (-90, 90) deg.
-        const bool ok = a > 0.0 && std::abs(b) <= std::numeric_limits<double>::max();
-        const double ac = ok ? a : -1.0, bc = ok ? b : 0.0;
-        A[i] = ac;
-        B[i] = bc;
+        const bool ok = (a > 0.0) & (std::abs(b) <= std::numeric_limits<double>::max());
+        A[i] = ok ? a : -1.0;
+        B[i] = ok ? b : 0.0;
         skipped += ok ? 0 : 1;
-        const double cross = aPrev * bc - bPrev * ac;
-        rising += cross > 0.0 ? 1 : 0;
-        falling += cross < 0.0 ? 1 : 0;
-        aPrev = ac;
-        bPrev = bc;
     }
     // After pass 1 the line is in cache: the spacing samples cost no memory traffic.
     const double maxGap2 = maxGapSquared(line);
-    // i = 0 compared against (1, 0) counts once in one of the two: discount it.
-    const std::size_t segs = n > 0 ? n - 1 : 0;
     if (skipped == 0 && n >= 2) {
-        const double cross0 = 1.0 * B[0] - 0.0 * A[0];
-        const std::size_t r = rising - (cross0 > 0.0 ? 1 : 0), f = falling - (cross0 < 0.0 ? 1 : 0);
-        if (r == segs || f == segs) {
-            projectSingleRun(line, row, maxGap2, r == segs ? 1 : -1);
+        // Signs of theta_i - theta_{i-1} (cross products as in pass 2): a line with one strictly
+        // monotonic run (all of one sign) and no skipped point takes the fast path. The sign of
+        // the first segment says which to test; the loop stops at the first other sign.
+        const double cross1 = A[0] * B[1] - B[0] * A[1];
+        const int dir = cross1 > 0.0 ? 1 : cross1 < 0.0 ? -1 : 0;
+        std::size_t i = 2;
+        if (dir > 0) {
+            while (i < n && A[i - 1] * B[i] - B[i - 1] * A[i] > 0.0) ++i;
+        } else if (dir < 0) {
+            while (i < n && A[i - 1] * B[i] - B[i - 1] * A[i] < 0.0) ++i;
+        }
+        if (dir != 0 && i == n) {
+            projectSingleRun(line, row, maxGap2, dir);
             m_stats.runs += 1;
             return;
         }
     }
 
+    // The general walk writes only the knots it reaches (and the z-buffer reads them): zero the
+    // row's positions first (invalid knots hold 0, as in the fast path).
+    std::memset(static_cast<void*>(pos), 0, std::size_t(cols) * sizeof(Eigen::Vector3f));
     // Pass 2: walk the columns along the line. ip = previous point, is = start of the last
     // segment. All state is in plain locals (no lambda captures) so that it stays in registers.
     KnotSink sink{pos, wgt, val, pts, A, B, hasQ ? quality : nullptr, ox, oy, oz, false, 0};
@@ -397,6 +409,11 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
 
     int kLo = 0, kHi = -1;  // visited columns [kLo, kHi]
     const double t0 = B[0] / A[0];
+    // tan -/+ tol with an infinite sentinel beyond the last column (see the constructor): the
+    // same comparisons as a * (tk[k] - tol) <= b and a * (tk[k] + tol) >= b, bit for bit,
+    // without a bounds test (every a > 0 on this path).
+    const double* lo = m_tanLo.data();
+    const double* hi = m_tanHi.data() + 1;  // hi[-1] = -inf
     if (dir > 0) {
         int k = int(std::lower_bound(tk, tk + cols, t0 - tol) - tk);
         kLo = k;
@@ -406,7 +423,7 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
             const bool bridge = double(ex) * ex + double(ey) * ey + double(ez) * ez <= maxGap2;
             const std::int32_t owner = bridge ? std::int32_t(i) : 0;
             const double a = A[i], b = B[i];
-            for (; k < cols && a * (tk[k] - tol) <= b; ++k) seg[k] = owner;
+            for (; a * lo[k] <= b; ++k) seg[k] = owner;
         }
         kHi = k - 1;
     } else {
@@ -418,19 +435,28 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
             const bool bridge = double(ex) * ex + double(ey) * ey + double(ez) * ez <= maxGap2;
             const std::int32_t owner = bridge ? std::int32_t(i) : 0;
             const double a = A[i], b = B[i];
-            for (; k >= 0 && a * (tk[k] + tol) >= b; --k) seg[k] = owner;
+            for (; a * hi[k] >= b; --k) seg[k] = owner;
         }
         kLo = k + 1;
     }
 
     const bool hasQ = !line.quality.empty();
-    KnotSink sink{m_grid.positions().data() + base, m_grid.weights().data() + base,
-                  m_grid.validity().data() + base, pts, A, B, hasQ ? line.quality.data() : nullptr,
-                  line.laserOrigin.x(), line.laserOrigin.y(), line.laserOrigin.z(), false, 0};
+    Eigen::Vector3f* pos = m_grid.positions().data() + base;
+    KnotSink sink{pos, m_grid.weights().data() + base, m_grid.validity().data() + base, pts, A, B,
+                  hasQ ? line.quality.data() : nullptr, line.laserOrigin.x(), line.laserOrigin.y(),
+                  line.laserOrigin.z(), false, 0};
+    // Every position of the row is written here, once (the row was appended without zeroing
+    // them): 0 outside the run's columns and for unbridged columns.
+    kLo = std::max(kLo, 0);
+    kHi = std::min(kHi, cols - 1);
+    const Eigen::Vector3f zero = Eigen::Vector3f::Zero();
+    for (int k = 0; k < kLo; ++k) pos[k] = zero;
     for (int k = kLo; k <= kHi; ++k) {
         const std::int32_t i = seg[k];
         if (i > 0) sink.emit(std::size_t(i - 1), std::size_t(i), k, tk[k]);
+        else pos[k] = zero;
     }
+    for (int k = std::max(kHi + 1, kLo); k < cols; ++k) pos[k] = zero;
 }
 
 void QuadMesher::mapOrganized(const Scanline& line, int row) {
@@ -439,6 +465,9 @@ void QuadMesher::mapOrganized(const Scanline& line, int row) {
     const bool hasQ = !line.quality.empty();
     const Eigen::Vector3f* pts = line.points.data();
     std::size_t skipped = 0;
+    // Invalid knots hold position 0 (the row was appended without zeroing its positions).
+    std::memset(static_cast<void*>(m_grid.positions().data() + m_grid.index(row, 0)), 0,
+                std::size_t(cols) * sizeof(Eigen::Vector3f));
     if (cols == gridCols) {
         for (int c = 0; c < cols; ++c) {
             if (finite3(pts[c])) m_grid.setKnot(row, c, pts[c], hasQ ? line.quality[std::size_t(c)] : 1.0f);

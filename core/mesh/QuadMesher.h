@@ -112,6 +112,8 @@ private:
     std::vector<double> m_tan;
     /// End tolerance of a run, in tan(theta) (1/1000 of a column).
     double m_endTolTan = 0.0;
+    /// tan(theta_c) - tol for c < cols, then +inf; and -inf, then tan(theta_c) + tol (index c + 1).
+    std::vector<double> m_tanLo, m_tanHi;
     /// Scratch: sampled segment lengths for the median spacing.
     std::vector<double> m_samples;
     /// Scratch: plane coordinates of the points of the line being pushed.
