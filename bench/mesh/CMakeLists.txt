@@ -10,3 +10,8 @@ if(PCL_FOUND)
 else()
   message(STATUS "bench_mesh: PCL not found, OrganizedFastMesh comparison skipped")
 endif()
+
+# Not a benchmark (scripts/bench.sh runs bench_*): the streaming push in a plain loop, for
+# valgrind instruction counts per push (see PushProbe.cpp).
+add_executable(mesh_push_probe PushProbe.cpp)
+target_link_libraries(mesh_push_probe PRIVATE qs_core qs_warnings)

@@ -18,6 +18,7 @@
 //   BM_PclOrganizedFastMesh pcl::OrganizedFastMesh QUAD_MESH on the same cloud (if PCL found)
 //   BM_PclVsOurs            both in the same run; counter pcl_over_ours = pcl_time / our_time
 #include "bench/mesh/PclCompare.h"
+#include "bench/mesh/StreamingScene.h"
 #include "core/mesh/GridTriangulation.h"
 #include "core/mesh/MeshPass.h"
 #include "core/mesh/QuadMesher.h"
@@ -44,6 +45,12 @@
 #include <cmath>
 #include <limits>
 #include <vector>
+
+// GCC 12 flags free() in the replaced operator delete as mismatched with operator new once both
+// are inlined into vector code (a false positive: this operator new allocates with malloc).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 
 /// Counts operator new calls (the streaming benchmarks report pushes that allocate).
 std::atomic<std::uint64_t> g_allocs{0};
@@ -207,30 +214,9 @@ private:
 };
 
 /// A long stream (2400 lines of 2048 points, 240 mm of the free-form part) with planted holes
-/// and random dropouts, so that gaps complete all along the stream.
+/// and random dropouts, so that gaps complete all along the stream (StreamingScene.h).
 const qs::ScanPass& freeform2048Long() {
-    static const qs::ScanPass pass = [] {
-        qs::SimSensorParams s;
-        s.laserOriginMm = {0.0, 0.0, 300.0};
-        s.fanMinDeg = -20.0;
-        s.fanMaxDeg = 20.0;
-        s.pointsPerLine = 2048;
-        s.noiseSigmaMm = 0.01;
-        s.dropoutProbability = 0.002;
-        qs::SimScanParams p;
-        p.lines = 2400;
-        p.stepMm = {0.0, 0.1, 0.0};
-        p.startOffsetMm = {0.0, -120.0, 0.0};
-        for (int i = 0; i < 24; ++i) {
-            qs::PlantedHole h;
-            h.centerMm = {-60.0 + 5.0 * double(i), -115.0 + 10.0 * double(i), 0.0};
-            h.normal = Eigen::Vector3d::UnitZ();
-            h.radiusMm = 0.5 + 0.25 * double(i % 8);
-            h.centerMm.z() = qs::SyntheticSurface::castingPart().heightAt(h.centerMm.x(), h.centerMm.y());
-            p.holes.push_back(h);
-        }
-        return qs::simulateScan(qs::SyntheticSurface::castingPart(), s, p);
-    }();
+    static const qs::ScanPass pass = qs::bench::makeStreamingScene();
     return pass;
 }
 

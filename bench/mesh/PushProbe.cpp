@@ -1,0 +1,72 @@
+// mesh_push_probe: the streaming push of BM_StreamingPush2048 (StreamingScene.h, pre-touched
+// grid) in a plain loop, for instruction counts per push under valgrind, which are repeatable on
+// a shared machine where timings are not:
+//   mesh_push_probe --cache /tmp/stream.qscan          (first run simulates and writes the cache)
+//   valgrind --tool=callgrind --toggle-collect='qs::QuadMesher::push(*'
+//            build/bench/mesh/mesh_push_probe --cache /tmp/stream.qscan
+// Instructions per push = the collected Ir / the printed push count. The cache keeps the
+// simulation (slow under valgrind) out of the run; without --cache the stream is simulated.
+#include "bench/mesh/StreamingScene.h"
+#include "core/io/QscanReader.h"
+#include "core/io/QscanWriter.h"
+#include "core/mesh/QuadMesher.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <sys/stat.h>
+
+int main(int argc, char** argv) {
+    try {
+        std::string cache;
+        int streams = 1;
+        int lines = 0;  // 0 = all
+        for (int i = 1; i < argc; ++i) {
+            if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cache = argv[++i];
+            else if (!std::strcmp(argv[i], "--streams") && i + 1 < argc) streams = std::atoi(argv[++i]);
+            else if (!std::strcmp(argv[i], "--lines") && i + 1 < argc) lines = std::atoi(argv[++i]);
+            else {
+                std::fprintf(stderr, "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N]\n");
+                return 2;
+            }
+        }
+        qs::ScanPass pass;
+        struct stat st{};
+        if (!cache.empty() && stat(cache.c_str(), &st) == 0) {
+            qs::QscanReadResult r = qs::readQscan(cache);
+            if (r.passes.size() != 1) throw std::runtime_error(cache + ": expected one pass");
+            pass = std::move(r.passes.front());
+        } else {
+            pass = qs::bench::makeStreamingScene();
+            if (!cache.empty()) {
+                qs::QscanWriter w(cache);
+                w.writePass(pass);
+                w.close();
+            }
+        }
+        if (lines > 0 && std::size_t(lines) < pass.lines.size()) pass.lines.resize(std::size_t(lines));
+        qs::MesherParams params;
+        params.cols = 2048;
+        params.reserveRows = int(pass.lines.size());
+        std::size_t pushes = 0, gaps = 0;
+        for (int s = 0; s < streams; ++s) {
+            qs::QuadMesher mesher(params, pass.sensor);
+            for (const auto& line : pass.lines) {
+                const qs::ChangedRegion ch = mesher.push(line);
+                gaps += std::size_t(ch.gapsCompleted);
+                ++pushes;
+            }
+            mesher.finish();
+            std::printf("stream %d: %d rows, %zu valid knots, %zu gaps\n", s, mesher.grid().rows(),
+                        mesher.grid().validCount(), mesher.gaps().size());
+        }
+        std::printf("pushes %zu gaps_completed %zu\n", pushes, gaps);
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "mesh_push_probe: %s\n", e.what());
+        return 1;
+    }
+}
