@@ -4,13 +4,17 @@
 //   mesh_push_probe --cache /tmp/stream.qscan          (first run simulates and writes the cache)
 //   valgrind --tool=callgrind --toggle-collect='qs::QuadMesher::push(*'
 //            build/bench/mesh/mesh_push_probe --cache /tmp/stream.qscan
-// Instructions per push = the collected Ir / the printed push count. The cache keeps the
-// simulation (slow under valgrind) out of the run; without --cache the stream is simulated.
+// Instructions per push = the collected Ir / the printed push count. It also prints thread-CPU
+// and wall p50/p99/p99.9 per push (us), for A/B runs alternating two builds (--streams N).
+// The cache keeps the simulation (slow under valgrind) out of the run; without --cache the
+// stream is simulated. --lines N pushes only the first N lines (a quicker callgrind run).
 #include "bench/mesh/StreamingScene.h"
 #include "core/io/QscanReader.h"
 #include "core/io/QscanWriter.h"
 #include "core/mesh/QuadMesher.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -18,6 +22,24 @@
 #include <stdexcept>
 #include <string>
 #include <sys/stat.h>
+#include <time.h>
+#include <vector>
+
+namespace {
+
+double threadCpuUs() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return 1e6 * double(ts.tv_sec) + 1e-3 * double(ts.tv_nsec);
+}
+
+double pct(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     try {
@@ -52,10 +74,19 @@ int main(int argc, char** argv) {
         params.cols = 2048;
         params.reserveRows = int(pass.lines.size());
         std::size_t pushes = 0, gaps = 0;
+        std::vector<double> cpu, wall;  // per push, us (timing outside the push)
+        cpu.reserve(pass.lines.size() * std::size_t(std::max(streams, 1)));
+        wall.reserve(cpu.capacity());
         for (int s = 0; s < streams; ++s) {
             qs::QuadMesher mesher(params, pass.sensor);
             for (const auto& line : pass.lines) {
+                const auto w0 = std::chrono::steady_clock::now();
+                const double c0 = threadCpuUs();
                 const qs::ChangedRegion ch = mesher.push(line);
+                const double c1 = threadCpuUs();
+                const auto w1 = std::chrono::steady_clock::now();
+                cpu.push_back(c1 - c0);
+                wall.push_back(std::chrono::duration<double, std::micro>(w1 - w0).count());
                 gaps += std::size_t(ch.gapsCompleted);
                 ++pushes;
             }
@@ -64,6 +95,8 @@ int main(int argc, char** argv) {
                         mesher.grid().validCount(), mesher.gaps().size());
         }
         std::printf("pushes %zu gaps_completed %zu\n", pushes, gaps);
+        std::printf("cpu_us p50 %.2f p99 %.2f p999 %.2f  wall_us p50 %.2f p99 %.2f p999 %.2f\n", pct(cpu, 0.5),
+                    pct(cpu, 0.99), pct(cpu, 0.999), pct(wall, 0.5), pct(wall, 0.99), pct(wall, 0.999));
         return 0;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "mesh_push_probe: %s\n", e.what());
