@@ -7,8 +7,8 @@
 /// dialog, e.g. in command-line mode; it shows them named <name>), the knot weight as
 /// `scalar_weight`, and one quad per cell with 4 valid knots as `property list uchar int
 /// vertex_indices`, wound towards the sensor like every face writer (faceWinding(),
-/// core/mesh/FaceOrientation.h). Unlike the mesh PLY (MeshPly.h) it does not keep the grid structure, so QuadScan
-/// reads it back as a generic PLY mesh.
+/// core/mesh/FaceOrientation.h). Unlike the mesh PLY (MeshPly.h) it does not keep the grid
+/// structure, so QuadScan reads it back as a generic PLY mesh.
 
 #include "core/io/MeshPly.h"
 #include "core/io/RawScanPly.h"

@@ -13,10 +13,11 @@
 /// The rule (decideFaceWinding): a majority vote of sign(normal . (view - p)) over up to about
 /// 1000 valid cells sampled evenly over the grid (all valid cells when the sample holds fewer
 /// than 16), with view = the mean laser origin of the cell's two rows (GridRowInfo::laserOrigin).
-/// Grids without laser origins use what their rows hold: organized range grids (Stanford range
-/// grid PLY, organized PCD) are in the sensor frame with the viewpoint as the rows' origin
-/// (PCD: its VIEWPOINT translation, else (0, 0, 0)), so their faces point towards the range
-/// camera. A tie or a grid without valid cells keeps the grid order (Forward).
+/// Grids without laser origins use what their rows hold: organized range grids are in the
+/// sensor frame with the viewpoint as the rows' origin (organized PCD: its VIEWPOINT translation,
+/// the camera centre, so their faces point towards the camera; the Stanford range-grid PLY has
+/// no viewpoint and its rows hold (0, 0, 0), which is not the scanner: see docs/mesher.md).
+/// A tie or a grid without valid cells keeps the grid order (Forward).
 
 #include "core/mesh/QuadGrid.h"
 
