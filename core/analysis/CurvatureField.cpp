@@ -4,13 +4,19 @@
 #include "core/nurbs/GridEvaluator.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <thread>
 
 namespace qs {
 
 namespace {
+
+/// Samples between two polls of the cancel flag (some 30 ms of evaluation on one core; each
+/// block restarts the evaluator's pole-row cache, about 1 % extra work at this size).
+constexpr std::size_t kPollSamples = 262144;
 
 /// Sizes v to n elements. Storage that already holds n elements is kept as it is; otherwise a
 /// large array is reserved first and advised for huge pages before resize() touches it.
@@ -98,18 +104,40 @@ void surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<doubl
     threads = std::max(1, std::min(threads, f.rows));
     const CurvatureOptions opt = params.options;
     // Every sample is written (invalid ones as zeros), so reshape() needs not clear the arrays.
-    auto work = [&](int begin, int end) {
-        ev.forEach(
-            [&](int iu, int iv, const SurfaceDerivatives& d) { f.set(f.index(iu, iv), curvatureFromDerivatives(d, opt)); },
-            begin, end);
+    // Cancel is polled (and progress reported) once per block of about kPollSamples samples; the
+    // evaluator's per-call set-up (the v basis contractions of one span row) is small against it.
+    const int block = std::max(1, int(kPollSamples / std::max<std::size_t>(1, vs.size())));
+    std::atomic<bool> stop{false};
+    std::atomic<int> rowsDone{0};
+    auto work = [&](int begin, int end, bool reporter) {
+        for (int b = begin; b < end; b += block) {
+            if (reporter && b > begin)
+                reportProgress(progress, double(rowsDone.load(std::memory_order_relaxed)) / double(f.rows), "curvature");
+            if (stop.load(std::memory_order_relaxed)) return;
+            if (isCancelled(progress)) {
+                stop = true;
+                return;
+            }
+            const int e = std::min(end, b + block);
+            ev.forEach(
+                [&](int iu, int iv, const SurfaceDerivatives& d) { f.set(f.index(iu, iv), curvatureFromDerivatives(d, opt)); },
+                b, e);
+            rowsDone.fetch_add(e - b, std::memory_order_relaxed);
+        }
     };
     reportProgress(progress, 0.0, "curvature");
     if (threads == 1) {
-        work(0, f.rows);
+        work(0, f.rows, true);
     } else {
         std::vector<std::thread> pool;
-        for (int t = 0; t < threads; ++t) pool.emplace_back(work, f.rows * t / threads, f.rows * (t + 1) / threads);
+        for (int t = 0; t < threads; ++t) pool.emplace_back(work, f.rows * t / threads, f.rows * (t + 1) / threads, t == 0);
         for (auto& th : pool) th.join();
+    }
+    if (stop) {
+        const int total = f.rows;
+        f = CurvatureField();  // no partial field
+        throw OperationCancelled("surface curvature: cancelled after " + std::to_string(rowsDone.load()) + " of " +
+                                 std::to_string(total) + " rows");
     }
     reportProgress(progress, 1.0, "curvature");
 }

@@ -62,6 +62,10 @@ struct SurfaceCurvatureParams {
 
 /// Curvature at every (us[i], vs[j]) (GridEvaluator batch). Samples where the surface is
 /// undefined or singular are invalid. Throws like GridEvaluator for parameters out of the domain.
+/// Cancel: `progress` is polled (and given the fraction of rows done) once per block of about
+/// 256 k samples per thread; when it asks to stop, the evaluation ends there and throws
+/// qs::OperationCancelled (ProgressSink.h), with no partial field (`out` is left empty, 0 x 0).
+/// The same holds for surfaceCurvatureAtKnots.
 CurvatureField surfaceCurvatureOnGrid(const NurbsSurface& surface, const std::vector<double>& us,
                                       const std::vector<double>& vs, const SurfaceCurvatureParams& params = {},
                                       ProgressSink* progress = nullptr);

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <thread>
@@ -12,6 +13,9 @@
 namespace qs {
 
 namespace {
+
+/// Knots between two polls of the cancel flag (about 25 ms of fitting on one core).
+constexpr std::size_t kPollKnots = 65536;
 
 /// Grid tangent along rows (dr = 1) or columns (dc = 1): central difference when both
 /// neighbours are valid, else one-sided.
@@ -159,20 +163,40 @@ void meshCurvature(const QuadGrid& grid, const MeshCurvatureParams& params, Curv
     int threads = params.threads > 0 ? params.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     threads = std::max(1, std::min(threads, std::max(1, grid.rows())));
     // Every sample is written (invalid ones as zeros), so reshape() needs not clear the arrays.
-    auto work = [&](int begin, int end) {
+    // Cancel is polled (and progress reported) once per block of about kPollKnots knots.
+    const int block = std::max(1, int(kPollKnots / std::size_t(std::max(1, grid.cols()))));
+    std::atomic<bool> stop{false};
+    std::atomic<int> rowsDone{0};
+    auto work = [&](int begin, int end, bool reporter) {
         const CurvatureSample none;
-        for (int r = begin; r < end; ++r)
-            for (int c = 0; c < grid.cols(); ++c)
-                f.set(f.index(r, c), grid.valid(r, c) ? knotCurvature(grid, r, c, params) : none);
+        for (int b = begin; b < end; b += block) {
+            if (reporter && b > begin)
+                reportProgress(progress, double(rowsDone.load(std::memory_order_relaxed)) / double(grid.rows()), "mesh curvature");
+            if (stop.load(std::memory_order_relaxed)) return;
+            if (isCancelled(progress)) {
+                stop = true;
+                return;
+            }
+            const int e = std::min(end, b + block);
+            for (int r = b; r < e; ++r)
+                for (int c = 0; c < grid.cols(); ++c)
+                    f.set(f.index(r, c), grid.valid(r, c) ? knotCurvature(grid, r, c, params) : none);
+            rowsDone.fetch_add(e - b, std::memory_order_relaxed);
+        }
     };
     reportProgress(progress, 0.0, "mesh curvature");
     if (threads == 1) {
-        work(0, grid.rows());
+        work(0, grid.rows(), true);
     } else {
         std::vector<std::thread> pool;
         for (int t = 0; t < threads; ++t)
-            pool.emplace_back(work, grid.rows() * t / threads, grid.rows() * (t + 1) / threads);
+            pool.emplace_back(work, grid.rows() * t / threads, grid.rows() * (t + 1) / threads, t == 0);
         for (auto& th : pool) th.join();
+    }
+    if (stop) {
+        f = CurvatureField();  // no partial field
+        throw OperationCancelled("mesh curvature: cancelled after " + std::to_string(rowsDone.load()) + " of " +
+                                 std::to_string(grid.rows()) + " rows");
     }
     reportProgress(progress, 1.0, "mesh curvature");
 }

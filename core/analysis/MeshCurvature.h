@@ -23,6 +23,10 @@ struct MeshCurvatureParams {
 
 /// Invalid samples: invalid knots, too few neighbours, degenerate neighbourhoods (collinear).
 /// Throws qs::InvalidArgument for radius < 1 or minNeighbours < 6.
+/// Cancel: `progress` is polled (and given the fraction of rows done) once per block of about
+/// 64 k knots per thread (about 25 ms); when it asks to stop, the computation ends at that block
+/// and throws qs::OperationCancelled (ProgressSink.h); no partial field is returned (the `out`
+/// overload leaves `out` empty, 0 x 0).
 /// Implementation: per knot the 15 distinct window moments of (x^2, xy, y^2, x, y, 1) and the 6 of
 /// z times them are summed in the local frame in one pass, and the 6 x 6 normal equations are solved
 /// by an unpivoted LDL^T (a window is rejected as degenerate when a pivot is <= 1e-10 times the

@@ -3,6 +3,8 @@
 /// Progress report and cancellation for long-running algorithms. Owned by the core,
 /// implemented by the CLI (progress bar on stderr) and by the GUI (progress dialog).
 
+#include "core/common/Error.h"
+
 #include <atomic>
 #include <string>
 
@@ -34,5 +36,18 @@ inline void reportProgress(ProgressSink* sink, double fraction, const std::strin
     if (sink) sink->progress(fraction, stage);
 }
 inline bool isCancelled(const ProgressSink* sink) { return sink && sink->cancelled(); }
+
+/// Thrown by an algorithm that polled a raised cancel flag and has no complete result to return
+/// (documented per algorithm). Callers that offer cancel catch it before std::exception and treat
+/// it as "cancelled", not as a failure; nothing partial is returned.
+class OperationCancelled : public Error {
+public:
+    explicit OperationCancelled(const std::string& message) : Error(message) {}
+};
+
+/// Throws OperationCancelled("<what>: cancelled") when the sink asks to stop (null sink: never).
+inline void throwIfCancelled(const ProgressSink* sink, const char* what) {
+    if (isCancelled(sink)) throw OperationCancelled(std::string(what) + ": cancelled");
+}
 
 }  // namespace qs

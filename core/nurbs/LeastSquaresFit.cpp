@@ -8,8 +8,9 @@
 #include <Eigen/SparseCore>
 
 #include <algorithm>
-#include <optional>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <string>
 
 namespace qs {
@@ -93,7 +94,10 @@ struct StencilSystem {
 /// the shorter side inner, so the bandwidth is p * inner + q). Row l stores columns l - b .. l.
 class TileFactor {
 public:
-    TileFactor(const StencilSystem& s, int i0, int i1, int j0, int j1) : m_i0(i0), m_i1(i1), m_j0(j0), m_j1(j1) {
+    /// Polls `cancel` every kPollRows factor rows; a raised flag stops the factorisation
+    /// (cancelled() true, ok() false).
+    TileFactor(const StencilSystem& s, int i0, int i1, int j0, int j1, const ProgressSink* cancel)
+        : m_i0(i0), m_i1(i1), m_j0(j0), m_j1(j1) {
         m_innerJ = (j1 - j0) <= (i1 - i0);
         const int ti = i1 - i0, tj = j1 - j0;
         m_inner = m_innerJ ? tj : ti;
@@ -114,7 +118,14 @@ public:
             }
         // Left-looking band Cholesky: L(i,j) = (A(i,j) - sum_k L(i,k) L(j,k)) / L(j,j).
         const int b = m_b, w = b + 1;
+        // Rows between two cancel polls: about 64 M multiply-adds at the widest band.
+        const int pollRows = std::max(16, int(64000000 / (std::int64_t(w) * std::int64_t(w))));
         for (int i = 0; i < m_n; ++i) {
+            if (i % pollRows == 0 && isCancelled(cancel)) {
+                m_cancelled = true;
+                m_ok = false;
+                return;
+            }
             double* li = &m_l[std::size_t(i) * std::size_t(w)];
             const int jStart = std::max(0, i - b);
             for (int j = jStart; j <= i; ++j) {
@@ -139,6 +150,7 @@ public:
         }
     }
     bool ok() const noexcept { return m_ok; }
+    bool cancelled() const noexcept { return m_cancelled; }
     int local(int I, int J) const noexcept {
         return m_innerJ ? (I - m_i0) * (m_j1 - m_j0) + (J - m_j0) : (J - m_j0) * (m_i1 - m_i0) + (I - m_i0);
     }
@@ -172,20 +184,24 @@ private:
     bool m_innerJ = true;
     int m_inner = 0, m_n = 0, m_b = 0;
     bool m_ok = true;
+    bool m_cancelled = false;
     std::vector<double> m_l;
 };
 
 /// Block Gauss-Seidel over tiles of the control net, each tile solved exactly by its band
 /// Cholesky factor: the surface stays ONE B-spline (C^(p-1) across tile borders); the tiles only
-/// split the linear algebra. Returns the number of sweeps; throws on a singular tile.
+/// split the linear algebra. Returns the number of sweeps; throws on a singular tile, and
+/// OperationCancelled when `cancel` asks to stop (polled during each factorisation and per tile
+/// of every sweep).
 int solveTiled(const StencilSystem& s, const std::vector<Eigen::Vector3d>& rhs, std::vector<Eigen::Vector3d>& x,
-               int tileSize, double tolMm, int maxSweeps, const std::string& singular) {
+               int tileSize, double tolMm, int maxSweeps, const std::string& singular, const ProgressSink* cancel) {
     std::vector<TileFactor> tiles;
     const int ntI = std::max(1, (s.nu + tileSize - 1) / tileSize), ntJ = std::max(1, (s.nv + tileSize - 1) / tileSize);
     tiles.reserve(std::size_t(ntI * ntJ));
     for (int a = 0; a < ntI; ++a)
         for (int b = 0; b < ntJ; ++b) {
-            tiles.emplace_back(s, s.nu * a / ntI, s.nu * (a + 1) / ntI, s.nv * b / ntJ, s.nv * (b + 1) / ntJ);
+            tiles.emplace_back(s, s.nu * a / ntI, s.nu * (a + 1) / ntI, s.nv * b / ntJ, s.nv * (b + 1) / ntJ, cancel);
+            if (tiles.back().cancelled()) throw OperationCancelled("least-squares fit: cancelled while factoring");
             if (!tiles.back().ok()) throw InvalidArgument(singular);
         }
     Eigen::MatrixX3d y;
@@ -194,6 +210,7 @@ int solveTiled(const StencilSystem& s, const std::vector<Eigen::Vector3d>& rhs, 
     for (; sweep < sweepsCap; ++sweep) {
         double maxChange = 0.0;
         for (const TileFactor& t : tiles) {
+            throwIfCancelled(cancel, "least-squares fit");
             y.resize(t.size(), 3);
             for (int I = t.i0(); I < t.i1(); ++I)
                 for (int J = t.j0(); J < t.j1(); ++J) {
@@ -232,8 +249,10 @@ struct SingleFit {
     int iterations = 0;
 };
 
+/// One fit with a ctrlU x ctrlV net. Throws OperationCancelled when `cancel` asks to stop (polled
+/// per block of about 64 k knots of the assembly and inside the tiled solver).
 SingleFit solveOnce(const QuadGrid& grid, const GridParameters& gp, const std::vector<float>& w, int ctrlU, int ctrlV,
-                    const LsqFitParams& prm) {
+                    const LsqFitParams& prm, const ProgressSink* cancel) {
     const int rows = grid.rows(), cols = grid.cols();
     const int p = prm.degreeU, q = prm.degreeV, p1 = p + 1, q1 = q + 1;
     const KnotVector ku = KnotVector::approximation(p, ctrlU, gp.rowParams);
@@ -252,7 +271,9 @@ SingleFit solveOnce(const QuadGrid& grid, const GridParameters& gp, const std::v
     std::vector<double> bs(static_cast<std::size_t>(nv));
     const auto& pos = grid.positions();
     double wSum = 0.0;
+    const int pollRows = std::max(1, 65536 / std::max(1, cols));
     for (int r = 0; r < rows; ++r) {
+        if (r % pollRows == 0) throwIfCancelled(cancel, "least-squares fit");
         std::fill(B.begin(), B.end(), 0.0);
         std::fill(b.begin(), b.end(), Eigen::Vector3d::Zero());
         std::fill(bs.begin(), bs.end(), 0.0);
@@ -344,7 +365,7 @@ SingleFit solveOnce(const QuadGrid& grid, const GridParameters& gp, const std::v
         sys.nu = nu, sys.nv = nv, sys.p = p, sys.q = q;
         sys.band = std::move(band);
         const double tol = prm.solverToleranceMm > 0 ? prm.solverToleranceMm : 1e-8 * std::max(Lu, Lv);
-        out.iterations = solveTiled(sys, rhs, x0, std::max(prm.tileSize, 2 * std::max(p, q) + 2), tol, prm.maxSweeps, noData);
+        out.iterations = solveTiled(sys, rhs, x0, std::max(prm.tileSize, 2 * std::max(p, q) + 2), tol, prm.maxSweeps, noData, cancel);
         const int ti = (nu + prm.tileSize - 1) / prm.tileSize, tj = (nv + prm.tileSize - 1) / prm.tileSize;
         out.solver = "tiled band Cholesky (" + std::to_string(std::max(1, ti) * std::max(1, tj)) + " tile(s), " +
                      std::to_string(out.iterations) + " sweep(s)" +
@@ -486,7 +507,15 @@ SurfaceFit fitLeastSquares(const QuadGrid& grid, const LsqFitParams& params, Pro
     std::string solver;
     for (int round = 0;; ++round) {
         reportProgress(progress, std::min(0.95, round / double(params.maxRefinements + 1)), "least-squares fit");
-        SingleFit once = solveOnce(grid, gp, w, ctrlU, ctrlV, params);
+        std::optional<SingleFit> attempt;
+        try {
+            attempt = solveOnce(grid, gp, w, ctrlU, ctrlV, params, progress);
+        } catch (const OperationCancelled&) {
+            if (round == 0) throw;  // no complete fit to return
+            fit.stop = FitStop::Cancelled;  // the previous round's fit stays
+            break;
+        }
+        SingleFit& once = *attempt;
         fit.surface = std::move(once.surface);
         solver = once.solver;
         fit.refinements = round;

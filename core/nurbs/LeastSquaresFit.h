@@ -60,6 +60,13 @@ struct LsqFitParams {
     int cgMaxIterations = 5000;
 };
 
+/// Cancel (`progress`): polled between refinement rounds and, with the default TiledCholesky
+/// solver, inside a round (per block of about 64 k knots of the assembly, every few tens of ms
+/// of a tile factorisation, per tile of every sweep), so a raised flag takes effect within about
+/// 100 ms. Cancelled after a complete round: the last complete fit is returned with stop =
+/// FitStop::Cancelled. Cancelled during the first round (no complete fit yet): throws
+/// qs::OperationCancelled (ProgressSink.h). The Eigen solvers (SparseLdlt, ConjugateGradient)
+/// are not interrupted inside their solve.
 /// Throws qs::InvalidArgument for bad parameters (degree < 1, ctrl <= degree or > grid size,
 /// negative smoothing, growth <= 1), a grid smaller than (degree + 1)^2 or with fewer valid knots
 /// than poles, and when the normal equations are singular (smoothing 0 with control points that

@@ -49,24 +49,31 @@ std::shared_ptr<const CurvatureModel> CurvatureModel::compute(QuadGrid grid, con
     if (grid.validCount() == 0) throw InvalidArgument("curvature: the mesh has no valid knot");
     std::shared_ptr<CurvatureModel> m(new CurvatureModel);
     m->m_grid = std::move(grid);
-    m->m_meshField = meshCurvature(m->m_grid, params.mesh, progress);
-    if (isCancelled(progress)) {
+    // A cancelled model holds no result (no partial field, no surface): cancelled() is true.
+    auto cancelled = [&m] {
+        m->m_meshField = CurvatureField();
+        m->m_surfaceField = CurvatureField();
+        m->m_fit.reset();
+        m->m_projector.reset();
         m->m_cancelled = true;
         m->m_surfaceMessage = "cancelled";
         return m;
+    };
+    try {
+        meshCurvature(m->m_grid, params.mesh, m->m_meshField, progress);
+    } catch (const OperationCancelled&) {
+        return cancelled();
     }
+    if (isCancelled(progress)) return cancelled();
     if (params.fitSurface) {
         try {
             m->m_fit = std::make_unique<SurfaceFit>(fitLeastSquares(m->m_grid, params.fit, progress));
-            if (m->m_fit->stop == FitStop::Cancelled || isCancelled(progress)) {
-                m->m_fit.reset();
-                m->m_cancelled = true;
-                m->m_surfaceMessage = "cancelled";
-                return m;
-            }
-            m->m_surfaceField = surfaceCurvatureAtKnots(*m->m_fit);
+            if (m->m_fit->stop == FitStop::Cancelled || isCancelled(progress)) return cancelled();
+            surfaceCurvatureAtKnots(*m->m_fit, {}, false, m->m_surfaceField, progress);
             m->m_projector = std::make_unique<SurfaceProjector>(m->m_fit->surface);
             m->m_surfaceMessage = m->m_fit->message;
+        } catch (const OperationCancelled&) {
+            return cancelled();
         } catch (const std::exception& e) {
             m->m_fit.reset();
             m->m_projector.reset();

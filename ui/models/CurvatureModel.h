@@ -69,8 +69,11 @@ public:
 
     /// Computes everything for `grid` (a copy is kept). Throws InvalidArgument when the grid has
     /// no valid knot; a failed surface fit leaves hasSurface() false and says why in surfaceMessage().
-    /// Cancel (progress->cancelled()) is polled between the stages and by the fit between its
-    /// refinement rounds; a cancelled model has cancelled() true and no surface.
+    /// Cancel (progress->cancelled()) takes effect within about 100 ms in every stage: the mesh
+    /// curvature, the fit (inside a round too) and the surface curvature poll it per row block
+    /// (they throw qs::OperationCancelled, caught here). A cancelled model has cancelled() true,
+    /// surfaceMessage() "cancelled" and no result at all (empty fields, no surface), so nothing
+    /// partial can be shown.
     static std::shared_ptr<const CurvatureModel> compute(QuadGrid grid, const Params& params,
                                                          ProgressSink* progress = nullptr);
     ~CurvatureModel();

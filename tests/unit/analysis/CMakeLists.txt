@@ -3,6 +3,7 @@ qs_add_test(test_analysis
     CurvatureTest.cpp
     CurvatureEquivalenceTest.cpp
     MeshCurvatureTest.cpp
+    CancelTest.cpp
     SurfaceProjectorTest.cpp
     SegmentationTest.cpp
     SimulatedScanTest.cpp

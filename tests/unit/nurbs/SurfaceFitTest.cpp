@@ -4,6 +4,7 @@
 #include "core/nurbs/LeastSquaresFit.h"
 
 #include "core/common/Error.h"
+#include "core/common/ProgressSink.h"
 
 #include <gtest/gtest.h>
 
@@ -166,6 +167,63 @@ TEST(LeastSquaresFit, BadParametersGiveClearErrors) {
     QuadGrid empty(10, 10);
     EXPECT_THROW(fitLeastSquares(empty), InvalidArgument);
     EXPECT_THROW(approximateControlNet(empty), InvalidArgument);
+}
+
+/// Raises its cancel flag at the `cancelAt`-th poll of cancelled() or progress call (1-based,
+/// 0 = never) and counts both.
+class CountingSink : public ProgressSink {
+public:
+    CountingSink(int cancelAtPoll, int cancelAtProgress) : m_atPoll(cancelAtPoll), m_atProgress(cancelAtProgress) {}
+    void progress(double, const std::string&) override {
+        if (++m_progress == m_atProgress) m_cancel = true;
+    }
+    bool cancelled() const override {
+        if (++m_polls == m_atPoll) m_cancel = true;
+        return m_cancel;
+    }
+    int polls() const { return m_polls; }
+
+private:
+    int m_atPoll, m_atProgress;
+    int m_progress = 0;
+    mutable int m_polls = 0;
+    mutable bool m_cancel = false;
+};
+
+QuadGrid largeWavySheet() {
+    return heightGrid(600, 600, 0.2, 0.2, [](double x, double y) { return std::sin(x / 7.0) * std::cos(y / 5.0); });
+}
+
+TEST(LeastSquaresFitCancel, InsideTheFirstRoundItThrowsAtThePollThatSawTheFlag) {
+    const QuadGrid g = largeWavySheet();  // automatic 100 x 100 net: one tile, about 0.5 s of factoring
+    // Poll 3: in the assembly of the normal equations (a poll per 109 rows of 600).
+    CountingSink assembly(3, 0);
+    EXPECT_THROW(fitLeastSquares(g, {}, &assembly), OperationCancelled);
+    EXPECT_EQ(assembly.polls(), 3);
+    // Poll 9: inside the band Cholesky factorisation of the tile (6 assembly polls before it).
+    CountingSink factor(9, 0);
+    try {
+        fitLeastSquares(g, {}, &factor);
+        FAIL() << "not cancelled";
+    } catch (const OperationCancelled& e) {
+        EXPECT_NE(std::string(e.what()).find("factoring"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(factor.polls(), 9);
+}
+
+TEST(LeastSquaresFitCancel, AfterAFullRoundTheLastCompleteFitIsReturned) {
+    const QuadGrid g = heightGrid(80, 80, 0.5, 0.5, [](double x, double y) { return 2.0 * std::sin(x / 3.0) * std::cos(y / 4.0); });
+    LsqFitParams p;
+    p.ctrlU = p.ctrlV = 6;
+    p.toleranceMm = 1e-6;  // several refinement rounds
+    CountingSink sink(0, 2);  // progress call 2 starts round 1: cancel inside it
+    const SurfaceFit fit = fitLeastSquares(g, p, &sink);
+    EXPECT_EQ(fit.stop, FitStop::Cancelled) << fit.message;
+    EXPECT_EQ(fit.refinements, 0);
+    EXPECT_EQ(fit.surface.poleCountU(), 6);
+    EXPECT_EQ(fit.surface.poleCountV(), 6);
+    EXPECT_TRUE(std::isfinite(fit.maxDevMm));
+    EXPECT_NE(fit.message.find("stop: cancelled"), std::string::npos) << fit.message;
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include "UiTestSupport.h"
 
 #include "core/common/Error.h"
+#include "core/common/ProgressSink.h"
+#include "ui/models/CurvatureModel.h"
 #include "ui/views/CurvatureInspector.h"
 #include "ui/views/CurvatureView.h"
 #include "ui/widgets/HistogramWidget.h"
@@ -11,7 +13,9 @@
 #include <QFile>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <string>
 
 namespace qs {
 namespace {
@@ -99,6 +103,41 @@ TEST(CurvatureModel, MeshSourceOnSphereAndCsvOfNoProbe) {
         << "k1 " << p.k1 << " k2 " << p.k2 << " at " << p.pointMm.transpose() << " n " << p.normal.transpose();
     EXPECT_EQ(ui::probesToCsv({}), "index,source,x,y,z,nx,ny,nz,K,H,k1,k2,distance_mm,u,v\n");
     EXPECT_THROW(ui::CurvatureModel::compute(QuadGrid(3, 3), params), InvalidArgument);
+}
+
+// Cancel raised in any stage (mesh curvature, fit, surface curvature: each polls per row block)
+// gives a cancelled model with nothing partial in it; a later computation is complete.
+TEST(CurvatureModel, CancelInEveryStageGivesACancelledModelWithoutResults) {
+    // Raises the flag at the first progress report of `stage` and counts the reports after it.
+    struct StageSink : ProgressSink {
+        std::string stage;
+        std::atomic<bool> flag{false};
+        std::atomic<int> after{0};
+        void progress(double, const std::string& s) override {
+            if (flag) ++after;
+            if (s == stage) flag = true;
+        }
+        bool cancelled() const override { return flag; }
+    };
+    for (const char* stage : {"mesh curvature", "least-squares fit", "curvature"}) {
+        StageSink sink;
+        sink.stage = stage;
+        const auto model = ui::CurvatureModel::compute(sphereCap(), {}, &sink);
+        ASSERT_TRUE(sink.flag) << stage;
+        EXPECT_TRUE(model->cancelled()) << stage;
+        EXPECT_EQ(model->surfaceMessage(), "cancelled") << stage;
+        EXPECT_FALSE(model->hasSurface()) << stage;
+        EXPECT_EQ(model->field(ui::CurvatureSource::Mesh).size(), 0u) << stage;
+        EXPECT_EQ(model->field(ui::CurvatureSource::Surface).size(), 0u) << stage;
+        EXPECT_TRUE(model->values(ui::CurvatureQuantity::Gaussian, ui::CurvatureSource::Mesh).empty()) << stage;
+        EXPECT_FALSE(model->probe(Eigen::Vector3d(0, 0, kR)).valid) << stage;
+        EXPECT_EQ(sink.after.load(), 0) << stage << ": the stage went on after the cancel";
+    }
+    CancelFlag never;
+    const auto model = ui::CurvatureModel::compute(sphereCap(), {}, &never);
+    EXPECT_FALSE(model->cancelled());
+    EXPECT_TRUE(model->hasSurface()) << model->surfaceMessage();
+    EXPECT_EQ(model->field(ui::CurvatureSource::Surface).size(), model->grid().knotCount());
 }
 
 }  // namespace
