@@ -4,6 +4,7 @@
 //    updates are rendered untimed so the level of detail is the GUI's),
 //  - one streaming frame (update + render with the streaming level of detail, GPU finished),
 //  - one idle frame of the finished mesh (idle level of detail, bands in view),
+//  - live curvature while streaming in real time (lag behind the scan front, worker CPU per s),
 //  - the live-curvature worker's throughput on the streamed rows.
 // Counters: median_ms / p99_ms of the wall time per iteration, cpu_ms (process CPU time per
 // iteration, including the llvmpipe rasteriser threads), knots drawn, bands uploaded per frame.
@@ -23,6 +24,7 @@
 #include <ctime>
 #include <memory>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -90,7 +92,9 @@ std::unique_ptr<qs::ui::PreviewView> makeView() {
 void report(benchmark::State& state, const std::vector<double>& ms, const std::vector<double>& cpu) {
     state.counters["median_ms"] = percentile(ms, 0.5);
     state.counters["p99_ms"] = percentile(ms, 0.99);
+    state.counters["max_ms"] = percentile(ms, 1.0);
     state.counters["cpu_median_ms"] = percentile(cpu, 0.5);
+    state.counters["cpu_p99_ms"] = percentile(cpu, 0.99);
 }
 
 void streamLoop(benchmark::State& state, bool render) {
@@ -157,8 +161,60 @@ void BM_PreviewIdleFrame(benchmark::State& state) {
     state.counters["knots_drawn"] = double(view->frameStats().drawnKnots);
 }
 
-// Live curvature of one snapshot's rows (67 changed rows + 2 x 2 rows of window border + 2 x 2
-// rows of context, 2000 columns) on the worker thread.
+// Live curvature while streaming in real time, as in the GUI: one snapshot of 67 rows every 1/30 s
+// (2000 lines/s) into the 2000 x 2000 mesh coloured by K; between snapshots the event loop runs
+// (the worker's results arrive over queued calls, the view renders on its own frame timer). One
+// iteration = one snapshot interval. Counters: the live-curvature lag in rows behind the scan
+// front (PreviewMeshLayer::curvatureLagRows: mesh rows minus the lowest drawn row whose K is not
+// current) at every rendered frame and just before each next snapshot, the frames' render time
+// (renderNow: LOD, band rebuilds, render), the worker's CPU per second and the lines per second
+// achieved (a loaded machine renders slower than the snapshots come: fewer than 2000).
+void BM_PreviewStreamingCurvature(benchmark::State& state) {
+    auto view = makeView();
+    view->setColorMode(qs::ui::PreviewColorMode::Gaussian);
+    std::vector<double> lagFrame, lagBefore, renderMs;
+    QObject::connect(view.get(), &qs::ui::PreviewView::frameRendered, [&](double ms) {
+        renderMs.push_back(ms);
+        lagFrame.push_back(double(view->frameStats().curvatureLagRows));
+    });
+    std::size_t next = 0;
+    double rowsStreamed = 0;
+    const auto period = std::chrono::microseconds(33333);
+    const auto start = std::chrono::steady_clock::now();
+    auto tick = start;
+    const auto stats0 = view->liveCurvatureStats();
+    for (auto _ : state) {
+        if (next == stream().snapshots.size()) {
+            view->clear();
+            next = 0;
+        }
+        view->applySnapshot(stream().snapshots[next++]);
+        rowsStreamed += double(stream().snapshots[next - 1].meshes[0].rowCount);
+        tick += period;
+        do {
+            QApplication::processEvents(QEventLoop::AllEvents, 2);
+            if (std::chrono::steady_clock::now() < tick) std::this_thread::sleep_for(std::chrono::microseconds(300));
+        } while (std::chrono::steady_clock::now() < tick);
+        tick = std::max(tick, std::chrono::steady_clock::now() - period / 2);  // no catching up after an overrun
+        lagBefore.push_back(double(view->liveCurvatureStats().lagRows));
+    }
+    const double wallS = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto stats = view->liveCurvatureStats();
+    state.counters["render_median_ms"] = percentile(renderMs, 0.5);
+    state.counters["render_p99_ms"] = percentile(renderMs, 0.99);
+    state.counters["frames"] = double(renderMs.size());
+    state.counters["lag_frame_median"] = percentile(lagFrame, 0.5);
+    state.counters["lag_frame_p99"] = percentile(lagFrame, 0.99);
+    state.counters["lag_before_next_median"] = percentile(lagBefore, 0.5);
+    state.counters["lag_before_next_max"] = percentile(lagBefore, 1.0);
+    state.counters["lines_per_s"] = rowsStreamed / wallS;
+    state.counters["worker_cpu_ms_per_s"] = (stats.workerCpuMs - stats0.workerCpuMs) / wallS;
+    state.counters["knots_fitted_per_s"] = double(stats.knotsFitted - stats0.knotsFitted) / wallS;
+    state.counters["knots_drawn"] = double(view->frameStats().drawnKnots);
+}
+
+// Live curvature of one snapshot's rows at full resolution (67 changed rows + 2 x 2 rows of
+// window border, 2000 columns, every column: stride 1) on the worker thread: the fit's throughput.
 void BM_PreviewCurvatureJob(benchmark::State& state) {
     std::mutex m;
     std::condition_variable cv;
@@ -170,12 +226,15 @@ void BM_PreviewCurvatureJob(benchmark::State& state) {
     });
     const auto& u = stream().snapshots[5].meshes[0];
     qs::ui::CurvatureJob job;
-    job.firstRow = 0;
-    job.rowLo = 4;
-    job.rowHi = job.rowLo + kRowsPerSnapshot + 3;
-    job.rows = qs::QuadGrid(job.rowHi + 5, kCols);
-    for (int r = 0; r < job.rows.rows(); ++r)
-        for (int c = 0; c < kCols; ++c) job.rows.setKnot(r, c, u.positions[std::size_t(r % u.rowCount) * kCols + std::size_t(c)] + Eigen::Vector3f(0, 0.05f * float(r / u.rowCount) * 67.0f, 0));
+    job.cols = kCols;
+    qs::ui::CurvatureSegment seg;
+    seg.firstRow = 0;
+    const int rowLo = 4, rowHi = rowLo + kRowsPerSnapshot + 3;
+    seg.rows = qs::QuadGrid(rowHi + 5, kCols);
+    for (int r = 0; r < seg.rows.rows(); ++r)
+        for (int c = 0; c < kCols; ++c) seg.rows.setKnot(r, c, u.positions[std::size_t(r % u.rowCount) * kCols + std::size_t(c)] + Eigen::Vector3f(0, 0.05f * float(r / u.rowCount) * 67.0f, 0));
+    for (int r = rowLo; r <= rowHi; ++r) seg.targets.push_back({r, 1, 0});
+    job.segments.push_back(std::move(seg));
     std::vector<double> ms;
     for (auto _ : state) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -188,13 +247,14 @@ void BM_PreviewCurvatureJob(benchmark::State& state) {
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
     state.counters["median_ms"] = percentile(ms, 0.5);
-    state.counters["rows"] = job.rowHi - job.rowLo + 1;
+    state.counters["rows"] = rowHi - rowLo + 1;
     state.counters["knots_per_s"] = double(worker.knotsFitted()) / (worker.busyMs() * 1e-3);
     state.counters["knots_per_cpu_s"] = double(worker.knotsFitted()) / (worker.cpuMs() * 1e-3);
 }
 
 BENCHMARK(BM_PreviewIncrementalUpdate)->Unit(benchmark::kMillisecond)->Iterations(300);
 BENCHMARK(BM_PreviewStreamingFrame)->Unit(benchmark::kMillisecond)->Iterations(300);
+BENCHMARK(BM_PreviewStreamingCurvature)->Unit(benchmark::kMillisecond)->Iterations(150);
 BENCHMARK(BM_PreviewIdleFrame)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_PreviewCurvatureJob)->Unit(benchmark::kMillisecond)->Iterations(10);
 

@@ -15,12 +15,20 @@ std::int64_t threadCpuNs() {
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return std::int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
 }
+
+bool powerOfTwo(int s) { return s >= 1 && (s & (s - 1)) == 0; }
 }  // namespace
+
+int sampleColumnCount(int cols, int stride) noexcept {
+    if (cols <= 0 || stride < 1) return 0;
+    return (cols - 2 + stride) / stride + 1;  // ceil((cols - 1) / stride) multiples, then cols - 1
+}
 
 PreviewCurvatureWorker::PreviewCurvatureWorker(Deliver deliver, MeshCurvatureParams params)
     : m_deliver(std::move(deliver)), m_params(params) {
     if (!m_deliver) throw InvalidArgument("preview curvature worker: no result callback");
     m_params.threads = 1;  // the other core renders (llvmpipe) and meshes
+    meshCurvatureAt(QuadGrid(1, 1), 0, 0, m_params);  // throws for bad parameters, here rather than on the thread
     m_thread = std::thread([this] { run(); });
 }
 
@@ -31,40 +39,52 @@ PreviewCurvatureWorker::~PreviewCurvatureWorker() {
 }
 
 bool PreviewCurvatureWorker::submit(CurvatureJob job) {
-    const int last = job.firstRow + job.rows.rows() - 1;
-    if (job.rowLo < job.firstRow || job.rowHi > last || job.rowHi < job.rowLo)
-        throw InvalidArgument("preview curvature worker: mesh " + std::to_string(job.meshId) + " rows " +
-                              std::to_string(job.rowLo) + ".." + std::to_string(job.rowHi) +
-                              " are not inside the job's rows " + std::to_string(job.firstRow) + ".." +
-                              std::to_string(last));
+    for (const CurvatureSegment& s : job.segments) {
+        const int last = s.firstRow + s.rows.rows() - 1;
+        if (s.rows.cols() != job.cols)
+            throw InvalidArgument("preview curvature worker: mesh " + std::to_string(job.meshId) + " segment at row " +
+                                  std::to_string(s.firstRow) + " has " + std::to_string(s.rows.cols()) +
+                                  " columns, the job " + std::to_string(job.cols));
+        for (const CurvatureTarget& t : s.targets)
+            if (t.row < s.firstRow || t.row > last || !powerOfTwo(t.stride))
+                throw InvalidArgument("preview curvature worker: mesh " + std::to_string(job.meshId) + " target row " +
+                                      std::to_string(t.row) + " (stride " + std::to_string(t.stride) +
+                                      ") is not inside its segment's rows " + std::to_string(s.firstRow) + ".." +
+                                      std::to_string(last) + " or the stride is not a power of two");
+    }
     return m_jobs.tryPush(std::move(job));
 }
 
 void PreviewCurvatureWorker::run() {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
     while (auto job = m_jobs.pop()) {
         if (m_cancel.cancelled()) break;
         const auto t0 = std::chrono::steady_clock::now();
         const std::int64_t cpu0 = threadCpuNs();
-        const CurvatureField f = meshCurvature(job->rows, m_params, &m_cancel);
-        if (m_cancel.cancelled()) break;
         CurvatureRows out;
         out.meshId = job->meshId;
         out.generation = job->generation;
-        out.rowLo = job->rowLo;
-        out.rowHi = job->rowHi;
-        out.cols = job->rows.cols();
-        const std::size_t n = std::size_t(job->rowHi - job->rowLo + 1) * std::size_t(out.cols);
-        out.gaussian.resize(n);
-        out.mean.resize(n);
-        const float nan = std::numeric_limits<float>::quiet_NaN();
-        const std::size_t base = f.index(job->rowLo - job->firstRow, 0);
-        for (std::size_t i = 0; i < n; ++i) {
-            const bool ok = f.valid[base + i] != 0;
-            out.gaussian[i] = ok ? f.gaussian[base + i] : nan;
-            out.mean[i] = ok ? f.mean[base + i] : nan;
+        out.cols = job->cols;
+        std::size_t knots = 0;
+        for (const CurvatureSegment& s : job->segments)
+            for (const CurvatureTarget& t : s.targets) knots += std::size_t(sampleColumnCount(job->cols, t.stride));
+        out.gaussian.reserve(knots);
+        out.mean.reserve(knots);
+        for (const CurvatureSegment& s : job->segments) {
+            for (const CurvatureTarget& t : s.targets) {
+                if (m_cancel.cancelled()) return;
+                const int n = sampleColumnCount(job->cols, t.stride), r = t.row - s.firstRow;
+                for (int j = 0; j < n; ++j) {
+                    // The same fit and float conversion as meshCurvature's field (CurvatureField::set).
+                    const CurvatureSample c = meshCurvatureAt(s.rows, r, sampleColumn(j, job->cols, t.stride), m_params);
+                    out.gaussian.push_back(c.valid ? float(c.gaussian) : nan);
+                    out.mean.push_back(c.valid ? float(c.mean) : nan);
+                }
+                out.targets.push_back(t);
+            }
         }
-        m_knotsFitted += job->rows.knotCount();
-        m_rowsComputed += std::size_t(job->rowHi - job->rowLo + 1);
+        m_knotsFitted += knots;
+        m_rowsComputed += out.targets.size();
         m_cpuNs += threadCpuNs() - cpu0;
         m_busyNs += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
         m_deliver(std::move(out));

@@ -3,7 +3,8 @@
 /// The level-of-detail rule of the live preview. A knot drawn smaller than a pixel adds triangles
 /// nobody can see, and on software OpenGL (llvmpipe) every triangle costs set-up time, so the
 /// preview draws at most `knotsPerPixel` knots per pixel of the view:
-///   idle (no snapshot for PreviewLodParams::idleAfterMs, or the meshes are finished): one knot
+///   idle (no snapshot for PreviewLodParams::idleAfterMs, finished meshes too: the frame of the
+///   last scanline keeps the streaming detail, so no streaming frame pays for the refinement): one knot
 ///   per pixel, counted over the row bands in view only (1280 x 1024: 1.31 M knots, e.g. a
 ///   2000 x 2000-knot mesh filling the view is drawn at stride 2, 1000 x 1000 knots);
 ///   streaming: one knot per 8 x 8 pixels (1280 x 1024: 20 k knots, the 2000 x 2000 mesh at

@@ -19,6 +19,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <string>
@@ -100,11 +101,43 @@ struct PreviewMeshLayer::Impl {
     int stride = 1;  // streaming stride: new bands and every band's target
     PreviewColorMode mode = PreviewColorMode::Pass;
     CurvatureColorScale scale{-0.05, 0.05};
-    // Live curvature, per knot (NaN: undefined or not computed yet).
+    // Live curvature, per knot (NaN: undefined or not computed yet). Computed only at the knots
+    // the bands draw at their target stride (see neededRows).
     std::vector<float> gaussian, mean;
-    int staleLo = 0, staleHi = -1;  // rows whose values are out of date
+    std::vector<std::uint8_t> curvHave;    // per row: column stride its values are current at (0: stale)
+    std::vector<std::uint32_t> curvEpoch;  // per row: bumped when the row's values become stale
+    std::vector<std::uint8_t> needBuf;
     bool jobOut = false;
-    std::size_t rowsComputed = 0;
+    std::size_t rowsComputed = 0, knotsComputed = 0;
+
+    void growRows(int rows) {
+        curvHave.resize(std::size_t(rows), 0);
+        curvEpoch.resize(std::size_t(rows), 0);
+    }
+    void markCurvatureStale(int lo, int hi) {
+        for (int r = std::max(0, lo); r <= hi && r < int(curvHave.size()); ++r) {
+            curvHave[std::size_t(r)] = 0;
+            ++curvEpoch[std::size_t(r)];
+        }
+    }
+    // need[r]: the finest target stride of the bands that draw row r (0: no band draws it). A band
+    // draws every stride-th row of its kChunkRows + 1 and its last one (rebuildChunk).
+    const std::vector<std::uint8_t>& neededRows(int gridRows) {
+        needBuf.assign(std::size_t(std::max(0, gridRows)), 0);
+        auto need = [&](int r, int t) {
+            std::uint8_t& n = needBuf[std::size_t(r)];
+            n = n == 0 ? std::uint8_t(t) : std::min(n, std::uint8_t(t));
+        };
+        for (std::size_t k = 0; k < chunks.size(); ++k) {
+            const int first = int(k) * kChunkRows, rows = std::min(kChunkRows + 1, gridRows - first);
+            if (rows <= 0) break;
+            const int t = chunks[k]->target;
+            for (int r = 0; r < rows - 1; r += t) need(first + r, t);
+            need(first + rows - 1, t);
+        }
+        return needBuf;
+    }
+    bool rowStale(std::size_t r, std::uint8_t need) const { return need != 0 && (curvHave[r] == 0 || curvHave[r] > need); }
 
     Chunk& chunk(std::size_t k) {
         while (chunks.size() <= k) {
@@ -327,6 +360,7 @@ void PreviewMeshLayer::apply(const MeshRowsUpdate& u) {
             m_grid.reserveRows(d.reservedRows, false);
         }
         m_grid.resizeRows(u.rows);
+        d.growRows(u.rows);
         if (!d.mean.empty() || isCurvatureMode(d.mode)) {
             d.mean.resize(m_grid.knotCount(), std::numeric_limits<float>::quiet_NaN());
             d.gaussian.resize(m_grid.knotCount(), std::numeric_limits<float>::quiet_NaN());
@@ -380,13 +414,9 @@ void PreviewMeshLayer::apply(const MeshRowsUpdate& u) {
             d.rebuildChunk(m_grid, k, d.chunk(std::size_t(k)).target);
             ++m_lastChunksRebuilt;
         }
-        if (!d.mean.empty() && isCurvatureMode(d.mode)) {
-            // Values change where the fit window reaches a changed row.
-            const int radius = MeshCurvatureParams{}.radius;
-            const int a = std::max(0, lo - radius), b = std::min(m_grid.rows() - 1, hi + radius);
-            d.staleLo = d.staleLo > d.staleHi ? a : std::min(d.staleLo, a);
-            d.staleHi = std::max(d.staleHi, b);
-        }
+        // Values change where the fit window reaches a changed row.
+        const int radius = MeshCurvatureParams{}.radius;
+        d.markCurvatureStale(lo - radius, std::min(m_grid.rows() - 1, hi + radius));
     }
     m_finished = u.finished;
     if (u.gaps.size() != m_gaps.size() || u.finished) {
@@ -445,13 +475,15 @@ int PreviewMeshLayer::streamingStride() const noexcept { return m_impl->stride; 
 int PreviewMeshLayer::refine(int maxChunks) {
     Impl& d = *m_impl;
     if (!d.haveReference) return 0;
-    // Stale colours (new curvature values: a few bands per result) are redrawn at once; stride
-    // changes (up to every band) at most maxChunks per call.
+    // Stale colours (new curvature values: a few bands per result) are redrawn at once; changes
+    // to a finer stride (up to every band) at most maxChunks per call.
     int done = 0, strideChanges = 0;
+    // Coarsening is not limited: a coarser band is cheap to rebuild and to draw (the frame after
+    // an idle period would otherwise draw the fine bands until they all came back).
     for (int k = 0; k < chunkCount(); ++k) {
         Chunk& c = *d.chunks[std::size_t(k)];
         if (k * kChunkRows >= m_grid.rows() || (c.stride == c.target && !c.stale)) continue;
-        if (c.stride != c.target) {
+        if (c.stride != c.target && (c.stride == 0 || c.target < c.stride)) {
             if (strideChanges == maxChunks) continue;
             ++strideChanges;
         }
@@ -481,8 +513,8 @@ void PreviewMeshLayer::setColorMode(PreviewColorMode mode, const CurvatureColorS
             d.mean.reserve(std::size_t(d.reservedRows) * std::size_t(m_grid.cols()));
             d.gaussian.reserve(d.mean.capacity());
         }
-        d.staleLo = 0;
-        d.staleHi = m_grid.rows() - 1;
+        d.growRows(m_grid.rows());
+        d.markCurvatureStale(0, m_grid.rows() - 1);
     }
     for (auto& c : d.chunks) {
         c->stale = true;
@@ -494,50 +526,98 @@ PreviewColorMode PreviewMeshLayer::colorMode() const noexcept { return m_impl->m
 
 std::optional<CurvatureJob> PreviewMeshLayer::takeCurvatureJob(std::uint64_t generation) {
     Impl& d = *m_impl;
-    if (!isCurvatureMode(d.mode) || d.jobOut || d.staleLo > d.staleHi || m_grid.rows() == 0) return std::nullopt;
+    const int gridRows = m_grid.rows(), cols = m_grid.cols();
+    if (!isCurvatureMode(d.mode) || d.jobOut || gridRows == 0 || d.mean.size() != m_grid.knotCount()) return std::nullopt;
+    const std::vector<std::uint8_t>& need = d.neededRows(gridRows);
+    // The stale drawn rows, nearest the scan front (the last rows) first, up to kMaxJobKnots knots.
+    std::vector<CurvatureTarget> targets;
+    std::size_t knots = 0;
+    for (int r = gridRows - 1; r >= 0 && knots < kMaxJobKnots; --r) {
+        const std::uint8_t t = need[std::size_t(r)];
+        if (!d.rowStale(std::size_t(r), t)) continue;
+        targets.push_back({r, int(t), d.curvEpoch[std::size_t(r)]});
+        knots += std::size_t(sampleColumnCount(cols, t));
+    }
+    if (targets.empty()) return std::nullopt;
+    std::reverse(targets.begin(), targets.end());
+    // Segments: each target row +- the fit radius (clipped to the mesh), overlapping ones merged.
     const int radius = MeshCurvatureParams{}.radius;
     CurvatureJob job;
     job.meshId = m_meshId;
     job.generation = generation;
-    job.rowLo = std::max(0, d.staleLo);
-    job.rowHi = std::min(d.staleHi, m_grid.rows() - 1);
-    job.firstRow = std::max(0, job.rowLo - radius);
-    const int lastRow = std::min(m_grid.rows() - 1, job.rowHi + radius);
-    job.rows = QuadGrid(lastRow - job.firstRow + 1, m_grid.cols());
-    const std::size_t base = m_grid.index(job.firstRow, 0), n = job.rows.knotCount();
-    std::copy_n(m_grid.positions().begin() + std::ptrdiff_t(base), n, job.rows.positions().begin());
-    std::copy_n(m_grid.weights().begin() + std::ptrdiff_t(base), n, job.rows.weights().begin());
-    std::copy_n(m_grid.validity().begin() + std::ptrdiff_t(base), n, job.rows.validity().begin());
-    d.staleLo = 0;
-    d.staleHi = -1;
+    job.cols = cols;
+    int segLo = 0, segHi = -1;
+    std::vector<CurvatureTarget> segTargets;
+    auto flush = [&] {
+        if (segTargets.empty()) return;
+        CurvatureSegment seg;
+        seg.firstRow = segLo;
+        seg.rows = QuadGrid(segHi - segLo + 1, cols);
+        const std::size_t base = m_grid.index(segLo, 0), n = seg.rows.knotCount();
+        std::copy_n(m_grid.positions().begin() + std::ptrdiff_t(base), n, seg.rows.positions().begin());
+        std::copy_n(m_grid.weights().begin() + std::ptrdiff_t(base), n, seg.rows.weights().begin());
+        std::copy_n(m_grid.validity().begin() + std::ptrdiff_t(base), n, seg.rows.validity().begin());
+        seg.targets = std::move(segTargets);
+        segTargets.clear();
+        job.segments.push_back(std::move(seg));
+    };
+    for (const CurvatureTarget& t : targets) {
+        const int lo = std::max(0, t.row - radius), hi = std::min(gridRows - 1, t.row + radius);
+        if (segTargets.empty() || lo > segHi + 1) {
+            flush();
+            segLo = lo;
+        }
+        segHi = hi;
+        segTargets.push_back(t);
+    }
+    flush();
     d.jobOut = true;
     return job;
 }
 
-void PreviewMeshLayer::dropCurvatureJob(int rowLo, int rowHi) {
-    Impl& d = *m_impl;
-    d.jobOut = false;
-    d.staleLo = d.staleLo > d.staleHi ? rowLo : std::min(d.staleLo, rowLo);
-    d.staleHi = std::max(d.staleHi, rowHi);
-}
+void PreviewMeshLayer::dropCurvatureJob() { m_impl->jobOut = false; }
 
 void PreviewMeshLayer::applyCurvature(const CurvatureRows& rows) {
     Impl& d = *m_impl;
     d.jobOut = false;
-    if (rows.cols != m_grid.cols() || rows.rowLo < 0 || rows.rowHi >= m_grid.rows() || d.mean.size() != m_grid.knotCount())
-        return;  // the mesh was replaced meanwhile
-    const std::size_t base = m_grid.index(rows.rowLo, 0);
-    std::copy(rows.gaussian.begin(), rows.gaussian.end(), d.gaussian.begin() + std::ptrdiff_t(base));
-    std::copy(rows.mean.begin(), rows.mean.end(), d.mean.begin() + std::ptrdiff_t(base));
-    d.rowsComputed += std::size_t(rows.rowHi - rows.rowLo + 1);
-    int first = 0, last = 0;
-    Impl::chunkRange(rows.rowLo, rows.rowHi, first, last);
-    for (int k = first; k <= last && k < chunkCount(); ++k) d.chunks[std::size_t(k)]->stale = true;
+    if (rows.cols != m_grid.cols() || d.mean.size() != m_grid.knotCount()) return;  // the mesh was replaced meanwhile
+    const int cols = m_grid.cols();
+    std::size_t v = 0;
+    for (const CurvatureTarget& t : rows.targets) {
+        const std::size_t n = std::size_t(sampleColumnCount(cols, t.stride));
+        if (t.row < 0 || t.row >= m_grid.rows() || v + n > rows.gaussian.size() || v + n > rows.mean.size()) return;
+        const std::size_t base = m_grid.index(t.row, 0);
+        for (std::size_t j = 0; j < n; ++j, ++v) {
+            const std::size_t i = base + std::size_t(sampleColumn(int(j), cols, t.stride));
+            d.gaussian[i] = rows.gaussian[v];
+            d.mean[i] = rows.mean[v];
+        }
+        // Rows changed after the job was taken keep these (nearly right) values but stay stale.
+        if (d.curvEpoch[std::size_t(t.row)] == t.epoch) d.curvHave[std::size_t(t.row)] = std::uint8_t(t.stride);
+        ++d.rowsComputed;
+        d.knotsComputed += n;
+        int first = 0, last = 0;
+        Impl::chunkRange(t.row, t.row, first, last);
+        for (int k = first; k <= last && k < chunkCount(); ++k) d.chunks[std::size_t(k)]->stale = true;
+    }
 }
 
-bool PreviewMeshLayer::curvaturePending() const noexcept {
-    return isCurvatureMode(m_impl->mode) && (m_impl->jobOut || m_impl->staleLo <= m_impl->staleHi);
+bool PreviewMeshLayer::curvaturePending() const {
+    const Impl& d = *m_impl;
+    if (!isCurvatureMode(d.mode)) return false;
+    return d.jobOut || curvatureLagRows() > 0;
 }
+
+int PreviewMeshLayer::curvatureLagRows() const {
+    Impl& d = *m_impl;
+    if (!isCurvatureMode(d.mode) || d.curvHave.size() < std::size_t(m_grid.rows())) return 0;
+    const std::vector<std::uint8_t>& need = d.neededRows(m_grid.rows());
+    for (int r = 0; r < m_grid.rows(); ++r)
+        if (d.rowStale(std::size_t(r), need[std::size_t(r)])) return m_grid.rows() - r;
+    return 0;
+}
+
+std::size_t PreviewMeshLayer::curvatureKnotsComputed() const noexcept { return m_impl->knotsComputed; }
 
 std::size_t PreviewMeshLayer::curvatureRowsComputed() const noexcept { return m_impl->rowsComputed; }
 const std::vector<float>& PreviewMeshLayer::liveGaussianCurvature() const noexcept { return m_impl->gaussian; }

@@ -89,22 +89,31 @@ public:
     /// Rebuilds no band here: they are marked stale and refined.
     void setColorMode(PreviewColorMode mode, const CurvatureColorScale& scale);
     PreviewColorMode colorMode() const noexcept;
-    /// The rows whose live curvature is stale as one worker job (changed rows +- the default
-    /// MeshCurvatureParams radius, with a further margin of radius rows of context), or nullopt
-    /// when nothing is stale, a job is still out or no curvature mode is on. Marks the job out
-    /// until applyCurvature() or dropCurvatureJob().
+    /// Live curvature is computed only at the knots the bands draw at their target stride (every
+    /// stride-th row of a band and its last row, in those rows every stride-th column and the
+    /// last one), from the full-resolution neighbourhood, so the values there equal the
+    /// whole-mesh meshCurvature. A row is stale when a changed row lies within the fit radius
+    /// (default MeshCurvatureParams) or its band's target stride became finer than the stride it
+    /// was computed at (coarser needs nothing: its knots are a subset).
+    /// The stale drawn rows as one worker job (nearest the scan front first, at most
+    /// kMaxJobKnots knots), or nullopt when nothing is stale, a job is still out or no curvature
+    /// mode is on. Marks the job out until applyCurvature() or dropCurvatureJob().
     std::optional<CurvatureJob> takeCurvatureJob(std::uint64_t generation);
-    /// The job taken last (rows rowLo..rowHi) will not come back (the worker's queue was full):
-    /// its rows are stale again.
-    void dropCurvatureJob(int rowLo, int rowHi);
+    static constexpr std::size_t kMaxJobKnots = 262144;  ///< about 0.1 s of fitting on one core
+    /// The job taken last will not come back (the worker's queue was full): its rows stay stale.
+    void dropCurvatureJob();
     /// Stores the worker's values and marks the bands holding those rows stale (their colours).
     void applyCurvature(const CurvatureRows& rows);
-    /// A job is out or rows are stale.
-    bool curvaturePending() const noexcept;
-    /// Rows recomputed by the worker for this layer so far (counted when applied).
+    /// A job is out or drawn rows are stale.
+    bool curvaturePending() const;
+    /// Rows behind the scan front whose drawn values are not current yet: mesh rows minus the
+    /// lowest stale drawn row (0 when every drawn knot is current or no curvature mode is on).
+    int curvatureLagRows() const;
+    /// Target rows / knots recomputed by the worker for this layer so far (counted when applied).
     std::size_t curvatureRowsComputed() const noexcept;
-    /// Per-knot live K and H (row-major, NaN where undefined or not computed yet; empty until a
-    /// curvature mode was first switched on).
+    std::size_t curvatureKnotsComputed() const noexcept;
+    /// Per-knot live K and H (row-major; NaN where undefined, not computed yet or not drawn;
+    /// empty until a curvature mode was first switched on).
     const std::vector<float>& liveGaussianCurvature() const noexcept;
     const std::vector<float>& liveMeanCurvature() const noexcept;
 

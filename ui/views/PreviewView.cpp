@@ -311,11 +311,13 @@ void PreviewView::renderNow() {
     d.renderTimer.stop();
     QElapsedTimer timer;
     timer.start();
-    bool allFinished = true;
-    for (const auto& [id, layer] : d.layers) allFinished &= layer->finished();
-    const bool streaming = !allFinished && d.sinceSnapshot.elapsed() < d.lod.idleAfterMs;
+    // Idle only once the snapshots stopped for idleAfterMs, also when the meshes are finished: the
+    // frame of the last scanline (and the next pass's first ones) keep the streaming detail.
+    const bool streaming = !d.layers.empty() && d.sinceSnapshot.elapsed() < d.lod.idleAfterMs;
     d.stats.knotBudget = d.updateLod(streaming);
-    // While streaming, a few bands per frame move to a new stride (no frame rebuilds them all);
+    // Bands whose target stride became finer need values at their new knots.
+    scheduleCurvatureJobs();
+    // While streaming, a few bands per frame move to a finer stride (no frame rebuilds them all);
     // when idle, as many as fit in one frame interval, then the next frame continues.
     bool more = false;
     for (auto& [id, layer] : d.layers) {
@@ -346,6 +348,8 @@ void PreviewView::renderNow() {
     d.stats.uploads += std::size_t(uploads);
     d.stats.drawnKnots = drawn;
     d.stats.streaming = streaming;
+    d.stats.curvatureLagRows = 0;
+    for (const auto& [id, layer] : d.layers) d.stats.curvatureLagRows = std::max(d.stats.curvatureLagRows, layer->curvatureLagRows());
     ++d.stats.frames;
     emit frameRendered(d.stats.lastRenderMs);
     if (more) requestRender();
@@ -367,8 +371,7 @@ void PreviewView::scheduleCurvatureJobs() {
     for (auto& [id, layer] : d.layers) {
         std::optional<CurvatureJob> job = layer->takeCurvatureJob(d.generation);
         if (!job) continue;
-        const int lo = job->rowLo, hi = job->rowHi;
-        if (!d.worker->submit(std::move(*job))) layer->dropCurvatureJob(lo, hi);
+        if (!d.worker->submit(std::move(*job))) layer->dropCurvatureJob();
     }
 }
 
@@ -444,6 +447,18 @@ bool PreviewView::liveCurvaturePending() const {
     for (const auto& [id, layer] : m_impl->layers)
         if (layer->curvaturePending()) return true;
     return false;
+}
+
+PreviewView::LiveCurvatureStats PreviewView::liveCurvatureStats() const {
+    LiveCurvatureStats s;
+    for (const auto& [id, layer] : m_impl->layers) s.lagRows = std::max(s.lagRows, layer->curvatureLagRows());
+    if (const PreviewCurvatureWorker* w = m_impl->worker.get()) {
+        s.knotsFitted = w->knotsFitted();
+        s.rowsComputed = w->rowsComputed();
+        s.workerCpuMs = w->cpuMs();
+        s.workerBusyMs = w->busyMs();
+    }
+    return s;
 }
 
 std::size_t PreviewView::liveCurvatureRowsComputed(int meshId) const {

@@ -78,8 +78,17 @@ public:
     const std::vector<float>* liveMeanCurvature(int meshId) const;
     /// A curvature job is out or rows are stale (poll with a deadline after the last snapshot).
     bool liveCurvaturePending() const;
-    /// Mesh rows the worker recomputed for mesh `meshId` so far (0 when unknown).
+    /// Mesh rows the worker recomputed for mesh `meshId` so far (0 when unknown); only the rows
+    /// the level of detail draws are computed (PreviewMeshLayer::takeCurvatureJob).
     std::size_t liveCurvatureRowsComputed(int meshId) const;
+    struct LiveCurvatureStats {
+        int lagRows = 0;              ///< max over meshes of PreviewMeshLayer::curvatureLagRows
+        std::size_t knotsFitted = 0;  ///< by the worker since it started
+        std::size_t rowsComputed = 0;
+        double workerCpuMs = 0.0;     ///< the worker thread's CPU time
+        double workerBusyMs = 0.0;    ///< its wall time spent on jobs
+    };
+    LiveCurvatureStats liveCurvatureStats() const;
 
     /// Knots drawn in total; 0 (the default) = the pixel rule of PreviewLod.h, otherwise this
     /// fixed budget both while streaming and when idle. Applies at the next render.
@@ -112,6 +121,7 @@ public:
         std::size_t knotBudget = 0;    ///< budget of the last render
         bool streaming = false;        ///< the last render used the streaming budget
         std::size_t snapshots = 0;     ///< snapshots applied
+        int curvatureLagRows = 0;      ///< live-curvature lag (rows) after the last render
     };
     FrameStats frameStats() const;
 

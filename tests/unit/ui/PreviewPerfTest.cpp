@@ -108,13 +108,18 @@ TEST(PreviewLodRule, StreamingIsCoarserThanIdleAndBothFollowTheViewport) {
     const PreviewMeshLayer* layer = view.meshLayer(0);
     ASSERT_NE(layer, nullptr);
     auto st = view.frameStats();
-    ASSERT_FALSE(st.streaming) << "the last snapshot finished the mesh: idle";
+    // Finished, but a snapshot came less than idleAfterMs ago: still the streaming detail (the
+    // frame of the last scanline does not pay for the idle refinement).
+    ASSERT_TRUE(st.streaming);
+    EXPECT_LE(st.drawnKnots, std::size_t(1.5 * double(st.knotBudget)));
     // Streaming stride of the finished mesh, from the streaming budget of this viewport.
     const std::size_t knots = layer->grid().knotCount();
     const int streamStride = ui::previewStrideForKnots(knots, ui::previewKnotBudget(vp.width(), vp.height(), true));
     EXPECT_EQ(layer->streamingStride(), streamStride);
     EXPECT_GT(streamStride, 1);
     // Idle: the bands in view (all of them after resetCamera) at the idle stride.
+    lod.idleAfterMs = 0;
+    view.setLodParams(lod);
     view.resetCamera();
     for (int i = 0; i < 20; ++i) view.renderNow();
     st = view.frameStats();
@@ -134,6 +139,18 @@ TEST(PreviewLodRule, StreamingIsCoarserThanIdleAndBothFollowTheViewport) {
     }
     EXPECT_LE(st.drawnKnots, std::size_t(1.5 * double(st.knotBudget)));
     EXPECT_EQ(view.frameStats().lastUploads, 0);
+    // Streaming again: the first frame coarsens every band at once (refining goes a few bands
+    // per frame, coarsening is cheap and makes the frame cheaper).
+    lod.idleAfterMs = 600000;
+    view.setLodParams(lod);
+    view.applySnapshot(*snapshots.back());
+    view.renderNow();
+    const auto again = view.frameStats();
+    ASSERT_TRUE(again.streaming);
+    for (int k = 0; k < layer->chunkCount(); ++k) EXPECT_EQ(layer->chunkStride(k), streamStride) << "band " << k;
+    EXPECT_LE(again.drawnKnots, std::size_t(1.5 * double(again.knotBudget)));
+    lod.idleAfterMs = 0;
+    view.setLodParams(lod);
     // A smaller view gets a smaller budget.
     view.resize(320, 240);
     ASSERT_TRUE(test::waitUntil([&] { return view.viewportSize().width() <= 320; }, 5000));
@@ -145,6 +162,7 @@ TEST(PreviewLiveCurvature, SphereKIsNearOneOverRSquaredAndOnlyChangedRowsAreReco
     const auto snapshots = test::simulatedSnapshots(24);
     ui::PreviewView view;
     view.resize(800, 600);
+    view.setKnotBudget(100000000);  // full resolution: every knot computed (the LOD case: PreviewViewTest)
     view.show();
     ASSERT_TRUE(test::waitUntil([&] { return view.isVisible(); }, 5000));
     // Through the real combo above the view.

@@ -12,7 +12,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace qs {
 namespace {
@@ -130,12 +133,14 @@ TEST(PreviewMeshLayer, RejectsInconsistentUpdates) {
 namespace qs {
 namespace {
 
-// Live curvature recomputed for the changed rows only equals the curvature of the whole mesh.
+// Live curvature recomputed for the changed rows only equals the curvature of the whole mesh
+// (full resolution drawn: every knot is computed).
 TEST(PreviewView, LiveCurvatureOfChangedRowsEqualsTheWholeMeshCurvature) {
     const auto snapshots = test::simulatedSnapshots(16);
     ui::PreviewView view;
     view.resize(640, 480);
     view.show();
+    view.setKnotBudget(100000000);
     view.setLiveCurvature(true);
     for (const auto& s : snapshots) view.applySnapshot(*s);
     // Computed on the preview's worker thread: wait for the last rows.
@@ -156,6 +161,88 @@ TEST(PreviewView, LiveCurvatureOfChangedRowsEqualsTheWholeMeshCurvature) {
     }
     EXPECT_GT(compared, grid->knotCount() / 2);
     view.grabFrame().save(test::artefactDir() + "/preview_live_curvature.png");
+}
+
+// The knots a band draws at its stride: every stride-th row of the band's kChunkRows + 1 and its
+// last one, in those rows every stride-th column and the last one (PreviewMeshLayer).
+std::vector<std::uint8_t> drawnKnots(const ui::PreviewMeshLayer& layer) {
+    const QuadGrid& g = layer.grid();
+    std::vector<std::uint8_t> drawn(g.knotCount(), 0);
+    for (int k = 0; k < layer.chunkCount(); ++k) {
+        const int s = layer.chunkStride(k), first = k * ui::PreviewMeshLayer::kChunkRows;
+        const int rows = std::min(ui::PreviewMeshLayer::kChunkRows + 1, g.rows() - first);
+        if (s == 0 || rows <= 0) continue;
+        std::vector<int> rs, cs;
+        for (int r = 0; r < rows - 1; r += s) rs.push_back(first + r);
+        rs.push_back(first + rows - 1);
+        for (int c = 0; c < g.cols() - 1; c += s) cs.push_back(c);
+        cs.push_back(g.cols() - 1);
+        for (int r : rs)
+            for (int c : cs) drawn[g.index(r, c)] = 1;
+    }
+    return drawn;
+}
+
+// With a coarse level of detail the worker computes only the drawn knots, and there the values
+// equal the whole-mesh curvature (full-resolution neighbourhoods); refining the detail computes
+// the new knots, again equal to the whole-mesh values.
+TEST(PreviewView, LiveCurvatureAtTheDrawnKnotsEqualsTheWholeMeshCurvature) {
+    const auto snapshots = test::simulatedSnapshots(16);
+    ui::PreviewView view;
+    view.resize(640, 480);
+    view.show();
+    ui::PreviewLodParams lod;
+    lod.idleAfterMs = 600000;  // streaming detail throughout
+    view.setLodParams(lod);
+    view.setKnotBudget(1500);
+    view.setColorMode(ui::PreviewColorMode::Gaussian);
+    for (const auto& s : snapshots) {
+        view.applySnapshot(*s);
+        view.renderNow();
+    }
+    ASSERT_TRUE(test::waitUntil([&] { view.renderNow(); return !view.liveCurvaturePending(); }, 30000));
+    view.renderNow();
+    ASSERT_TRUE(test::waitUntil([&] { return !view.liveCurvaturePending(); }, 30000));
+    EXPECT_EQ(view.liveCurvatureStats().lagRows, 0);
+    const ui::PreviewMeshLayer* layer = view.meshLayer(0);
+    ASSERT_NE(layer, nullptr);
+    const QuadGrid& grid = layer->grid();
+    const CurvatureField full = meshCurvature(grid);
+    const std::vector<float>& live = layer->liveGaussianCurvature();
+    ASSERT_EQ(live.size(), grid.knotCount());
+    auto compareDrawn = [&](const char* when) -> std::size_t {
+        const std::vector<std::uint8_t> drawn = drawnKnots(*layer);
+        std::size_t compared = 0, drawnCount = 0, wrong = 0;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (!drawn[i]) continue;
+            ++drawnCount;
+            const bool ok = full.valid[i] ? std::abs(live[i] - full.gaussian[i]) <= 1e-7f : std::isnan(live[i]);
+            if (!ok && ++wrong <= 5)
+                ADD_FAILURE() << when << " knot " << i << ": live " << live[i] << ", whole mesh "
+                              << (full.valid[i] ? full.gaussian[i] : std::nanf(""));
+            compared += full.valid[i] ? 1 : 0;
+        }
+        EXPECT_EQ(wrong, 0u) << when;
+        EXPECT_GT(compared, drawnCount / 2) << when;
+        return drawnCount;
+    };
+    int coarse = 0;
+    for (int k = 0; k < layer->chunkCount(); ++k) coarse = std::max(coarse, layer->chunkStride(k));
+    ASSERT_GE(coarse, 4) << "the budget should give a coarse level of detail";
+    const std::size_t drawnCoarse = compareDrawn("coarse");
+    // Far fewer knots were fitted than a whole-mesh computation per snapshot would.
+    EXPECT_LT(layer->curvatureKnotsComputed(), grid.knotCount());
+    EXPECT_LT(drawnCoarse * 8, grid.knotCount());
+
+    // Full resolution: every knot is drawn, computed and equal to the whole-mesh value.
+    view.setKnotBudget(100000000);
+    ASSERT_TRUE(test::waitUntil([&] {
+        view.renderNow();
+        for (int k = 0; k < layer->chunkCount(); ++k)
+            if (layer->chunkStride(k) != 1) return false;
+        return !view.liveCurvaturePending();
+    }, 30000));
+    EXPECT_EQ(compareDrawn("refined"), grid.knotCount());
 }
 
 }  // namespace
