@@ -117,6 +117,11 @@ struct PreviewView::Impl {
         legend->Modified();
     }
 
+    std::size_t streamingBudget() const {
+        const int* size = window->GetSize();
+        return fixedBudget ? fixedBudget : previewKnotBudget(size[0], size[1], true, lod);
+    }
+
     // The level of detail of the next frame (PreviewLod.h): the streaming stride for every band
     // and, when idle, a finer one for the bands in view. Returns the budget used.
     std::size_t updateLod(bool streaming) {
@@ -247,6 +252,19 @@ void PreviewView::applySnapshot(const SessionSnapshot& snapshot) {
     QElapsedTimer timer;
     timer.start();
     int chunks = 0;
+    // A snapshot means streaming: every band gets the streaming stride of the meshes' size after
+    // this snapshot before its rows are applied, so the touched bands are built (and their live
+    // curvature computed) at the stride they are drawn with, also the first rows of a new mesh.
+    std::size_t total = 0;
+    for (const auto& [id, layer] : d.layers) total += layer->grid().knotCount();
+    for (const MeshRowsUpdate& u : snapshot.meshes) {
+        auto it = d.layers.find(u.meshId);
+        const std::size_t before = it == d.layers.end() ? 0 : it->second->grid().knotCount();
+        const std::size_t after = std::size_t(std::max(0, u.rows)) * std::size_t(std::max(0, u.cols));
+        if (after > before) total += after - before;
+    }
+    const int streamStride = previewStrideForKnots(total, d.streamingBudget());
+    for (auto& [id, layer] : d.layers) layer->setStride(streamStride);
     for (const MeshRowsUpdate& u : snapshot.meshes) {
         auto& layer = d.layers[u.meshId];
         if (!layer) {
@@ -254,7 +272,7 @@ void PreviewView::applySnapshot(const SessionSnapshot& snapshot) {
             if (snapshot.progress.scanlinesTotal > 0 && u.cols > 0)
                 layer->reserveRows(int(std::min<std::size_t>(snapshot.progress.scanlinesTotal,
                                                              kMaxReservedKnots / std::size_t(u.cols))));
-            layer->setStride(d.layers.size() > 1 ? d.layers.begin()->second->streamingStride() : 1);
+            layer->setStride(streamStride);
             if (d.mode != PreviewColorMode::Pass) layer->setColorMode(d.mode, d.scaleOf(d.mode));
         }
         layer->apply(u);
