@@ -105,7 +105,7 @@ struct PreviewMeshLayer::Impl {
     // the bands draw at their target stride (see neededRows).
     std::vector<float> gaussian, mean;
     std::vector<std::uint8_t> curvHave;    // per row: column stride its values are current at (0: stale)
-    std::vector<std::uint32_t> curvEpoch;  // per row: bumped when the row's values become stale
+    std::vector<std::uint32_t> curvEpoch;  // per row: epoch of the last change that made it stale
     std::vector<std::uint8_t> needBuf;
     bool jobOut = false;
     std::size_t rowsComputed = 0, knotsComputed = 0;
@@ -115,9 +115,13 @@ struct PreviewMeshLayer::Impl {
         curvEpoch.resize(std::size_t(rows), 0);
     }
     void markCurvatureStale(int lo, int hi) {
+        // Epochs are unique over all layers (GUI thread only), so a late result for a replaced
+        // mesh with the same id never matches a row of the new one.
+        static std::uint32_t lastEpoch = 0;
+        const std::uint32_t epoch = ++lastEpoch;
         for (int r = std::max(0, lo); r <= hi && r < int(curvHave.size()); ++r) {
             curvHave[std::size_t(r)] = 0;
-            ++curvEpoch[std::size_t(r)];
+            curvEpoch[std::size_t(r)] = epoch;
         }
     }
     // need[r]: the finest target stride of the bands that draw row r (0: no band draws it). A band
