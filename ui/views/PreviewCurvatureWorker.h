@@ -29,8 +29,9 @@ namespace qs::ui {
 int sampleColumnCount(int cols, int stride) noexcept;
 inline int sampleColumn(int j, int cols, int stride) noexcept { return j * stride < cols - 1 ? j * stride : cols - 1; }
 
-/// One mesh row to compute at a column stride. `epoch` is the layer's change counter of the row
-/// when the job was taken (a result for an older epoch is shown but the row stays stale).
+/// One mesh row to compute at a column stride. `epoch` is the epoch of the row's last change when
+/// the job was taken (unique over all layers; a result for an older epoch is shown but the row
+/// stays stale).
 struct CurvatureTarget {
     int row = 0;
     int stride = 1;
