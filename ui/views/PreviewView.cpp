@@ -117,6 +117,11 @@ struct PreviewView::Impl {
         legend->Modified();
     }
 
+    std::size_t streamingBudget() const {
+        const int* size = window->GetSize();
+        return fixedBudget ? fixedBudget : previewKnotBudget(size[0], size[1], true, lod);
+    }
+
     // The level of detail of the next frame (PreviewLod.h): the streaming stride for every band
     // and, when idle, a finer one for the bands in view. Returns the budget used.
     std::size_t updateLod(bool streaming) {
@@ -247,6 +252,19 @@ void PreviewView::applySnapshot(const SessionSnapshot& snapshot) {
     QElapsedTimer timer;
     timer.start();
     int chunks = 0;
+    // A snapshot means streaming: every band gets the streaming stride of the meshes' size after
+    // this snapshot before its rows are applied, so the touched bands are built (and their live
+    // curvature computed) at the stride they are drawn with, also the first rows of a new mesh.
+    std::size_t total = 0;
+    for (const auto& [id, layer] : d.layers) total += layer->grid().knotCount();
+    for (const MeshRowsUpdate& u : snapshot.meshes) {
+        auto it = d.layers.find(u.meshId);
+        const std::size_t before = it == d.layers.end() ? 0 : it->second->grid().knotCount();
+        const std::size_t after = std::size_t(std::max(0, u.rows)) * std::size_t(std::max(0, u.cols));
+        if (after > before) total += after - before;
+    }
+    const int streamStride = previewStrideForKnots(total, d.streamingBudget());
+    for (auto& [id, layer] : d.layers) layer->setStride(streamStride);
     for (const MeshRowsUpdate& u : snapshot.meshes) {
         auto& layer = d.layers[u.meshId];
         if (!layer) {
@@ -254,7 +272,7 @@ void PreviewView::applySnapshot(const SessionSnapshot& snapshot) {
             if (snapshot.progress.scanlinesTotal > 0 && u.cols > 0)
                 layer->reserveRows(int(std::min<std::size_t>(snapshot.progress.scanlinesTotal,
                                                              kMaxReservedKnots / std::size_t(u.cols))));
-            layer->setStride(d.layers.size() > 1 ? d.layers.begin()->second->streamingStride() : 1);
+            layer->setStride(streamStride);
             if (d.mode != PreviewColorMode::Pass) layer->setColorMode(d.mode, d.scaleOf(d.mode));
         }
         layer->apply(u);
@@ -311,11 +329,13 @@ void PreviewView::renderNow() {
     d.renderTimer.stop();
     QElapsedTimer timer;
     timer.start();
-    bool allFinished = true;
-    for (const auto& [id, layer] : d.layers) allFinished &= layer->finished();
-    const bool streaming = !allFinished && d.sinceSnapshot.elapsed() < d.lod.idleAfterMs;
+    // Idle only once the snapshots stopped for idleAfterMs, also when the meshes are finished: the
+    // frame of the last scanline (and the next pass's first ones) keep the streaming detail.
+    const bool streaming = !d.layers.empty() && d.sinceSnapshot.elapsed() < d.lod.idleAfterMs;
     d.stats.knotBudget = d.updateLod(streaming);
-    // While streaming, a few bands per frame move to a new stride (no frame rebuilds them all);
+    // Bands whose target stride became finer need values at their new knots.
+    scheduleCurvatureJobs();
+    // While streaming, a few bands per frame move to a finer stride (no frame rebuilds them all);
     // when idle, as many as fit in one frame interval, then the next frame continues.
     bool more = false;
     for (auto& [id, layer] : d.layers) {
@@ -346,6 +366,8 @@ void PreviewView::renderNow() {
     d.stats.uploads += std::size_t(uploads);
     d.stats.drawnKnots = drawn;
     d.stats.streaming = streaming;
+    d.stats.curvatureLagRows = 0;
+    for (const auto& [id, layer] : d.layers) d.stats.curvatureLagRows = std::max(d.stats.curvatureLagRows, layer->curvatureLagRows());
     ++d.stats.frames;
     emit frameRendered(d.stats.lastRenderMs);
     if (more) requestRender();
@@ -367,8 +389,7 @@ void PreviewView::scheduleCurvatureJobs() {
     for (auto& [id, layer] : d.layers) {
         std::optional<CurvatureJob> job = layer->takeCurvatureJob(d.generation);
         if (!job) continue;
-        const int lo = job->rowLo, hi = job->rowHi;
-        if (!d.worker->submit(std::move(*job))) layer->dropCurvatureJob(lo, hi);
+        if (!d.worker->submit(std::move(*job))) layer->dropCurvatureJob();
     }
 }
 
@@ -444,6 +465,18 @@ bool PreviewView::liveCurvaturePending() const {
     for (const auto& [id, layer] : m_impl->layers)
         if (layer->curvaturePending()) return true;
     return false;
+}
+
+PreviewView::LiveCurvatureStats PreviewView::liveCurvatureStats() const {
+    LiveCurvatureStats s;
+    for (const auto& [id, layer] : m_impl->layers) s.lagRows = std::max(s.lagRows, layer->curvatureLagRows());
+    if (const PreviewCurvatureWorker* w = m_impl->worker.get()) {
+        s.knotsFitted = w->knotsFitted();
+        s.rowsComputed = w->rowsComputed();
+        s.workerCpuMs = w->cpuMs();
+        s.workerBusyMs = w->busyMs();
+    }
+    return s;
 }
 
 std::size_t PreviewView::liveCurvatureRowsComputed(int meshId) const {
