@@ -7,6 +7,9 @@
 #include "core/io/PlyHeader.h"
 #include "core/io/TextCursor.h"
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -32,6 +35,31 @@ std::uint64_t objInfoCount(const PlyHeader& h, std::string_view key, const std::
         return n;
     }
     throw FormatError(name, "header", "missing \"obj_info " + std::string(key) + "\": not a Stanford range-grid PLY");
+}
+
+}  // namespace
+
+namespace {
+
+// The file carries no sensor geometry. The Cyberware range grids of the Stanford repository are
+// in the scanner's frame, seen from +z (the middle of each bunny scan lies 23-29 mm nearer +z than
+// its silhouette): every row gets a viewpoint on the +z side, above the data's centre at ten
+// times its extent (nearly orthographic, as the scanner's parallel sweep), and fan direction -z.
+// Face writers then wind the faces towards the scanner and the triangulation's shadowed-edge test
+// looks along the scanner's rays. A grid without finite points keeps the defaults.
+void setRangeGridViewpoint(ScanPass& pass) {
+    Eigen::AlignedBox3f box;
+    for (const Scanline& l : pass.lines)
+        for (const Eigen::Vector3f& p : l.points)
+            if (p.allFinite()) box.extend(p);
+    if (box.isEmpty()) return;
+    const double extent = std::max(1.0, double(box.diagonal().norm()));
+    const Eigen::Vector3d c = box.center().cast<double>();
+    const Eigen::Vector3d view(c.x(), c.y(), double(box.max().z()) + 10.0 * extent);
+    for (Scanline& l : pass.lines) {
+        l.laserOrigin = view;
+        l.fanDirection = -Eigen::Vector3d::UnitZ();
+    }
 }
 
 }  // namespace
@@ -128,6 +156,7 @@ ScanPass parseRangeGridPly(std::string_view bytes, const std::string& name, cons
         }
     }
     r.finish();
+    setRangeGridViewpoint(pass);
     return pass;
 }
 

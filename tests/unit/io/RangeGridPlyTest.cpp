@@ -24,8 +24,12 @@ TEST(RangeGridPly, StanfordBunnyScansGiveTheirGridAndValidCells) {
         for (const auto& l : p.lines) ASSERT_EQ(l.points.size(), 512u);
         EXPECT_EQ(finiteCount(p), b.valid) << b.file;
         EXPECT_EQ(p.lines[17].id, 17);
-        EXPECT_EQ(p.lines[0].laserOrigin, Eigen::Vector3d::Zero());
-        EXPECT_EQ(p.lines[0].fanDirection, Eigen::Vector3d::UnitZ());
+        // No sensor geometry in the file: the viewpoint is put on the scanner's side (+z), ten
+        // extents above the data (the bunny is ~150-200 mm across), the same for every row.
+        EXPECT_GT(p.lines[0].laserOrigin.z(), 1000.0) << b.file;
+        EXPECT_LT(p.lines[0].laserOrigin.head<2>().norm(), 250.0) << b.file;
+        EXPECT_EQ(p.lines[399].laserOrigin, p.lines[0].laserOrigin) << b.file;
+        EXPECT_EQ(p.lines[0].fanDirection, -Eigen::Vector3d::UnitZ());
         EXPECT_EQ(p.lines[0].planeNormal, Eigen::Vector3d::UnitY());
         // In mm: the bunny is about 15 cm across.
         for (const auto& l : p.lines)

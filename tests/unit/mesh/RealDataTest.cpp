@@ -71,9 +71,9 @@ void checkOrganized(const Expected& e) {
         for (const auto k : t) ASSERT_TRUE(r.grid.validity()[k]);
     EXPECT_GT(tris.size(), r.quads.size());  // two per quad, minus shadowed, plus partial cells
     // Face orientation: the PCD clouds are in the camera frame with the VIEWPOINT as the rows'
-    // origin, and every triangle faces it. The Stanford range grids carry no viewpoint (the rows'
-    // origin is (0, 0, 0), under the bunny): their winding is consistent (one sign of the normal's
-    // z for >= 99.5 % of the triangles), see docs/mesher.md "Face orientation".
+    // origin, and every triangle faces it. The Stanford range grids carry no viewpoint; the reader
+    // puts one far along +z (the Cyberware scanner's side): >= 99.5 % of the triangles face it and
+    // have a normal with z > 0 (the rest are edge-on at silhouettes), see docs/mesher.md.
     std::size_t facing = 0, zUp = 0;
     for (const auto& t : tris) {
         const Eigen::Vector3d a = r.grid.positions()[t[0]].cast<double>();
@@ -85,7 +85,8 @@ void checkOrganized(const Expected& e) {
     if (e.viewpointIsCamera) {
         EXPECT_EQ(facing, tris.size());
     } else {
-        EXPECT_GE(double(std::max(zUp, tris.size() - zUp)), 0.995 * double(tris.size()));
+        EXPECT_GE(double(facing), 0.995 * double(tris.size()));
+        EXPECT_GE(double(zUp), 0.995 * double(tris.size()));
     }
 }
 
