@@ -21,10 +21,7 @@ std::string patternName(const ChessboardParams& b) {
 
 void BoardTargetParams::validate() const {
     auto bad = [](const std::string& m) { throw InvalidArgument("BoardTargetParams: " + m); };
-    if (board.innerCornersX < 2 || board.innerCornersY < 2)
-        bad("board needs >= 2 x 2 inner corners, got " + std::to_string(board.innerCornersX) + " x " +
-            std::to_string(board.innerCornersY));
-    if (!(board.squareMm > 0.0)) bad("board.squareMm must be > 0, got " + std::to_string(board.squareMm));
+    board.validate("BoardTargetParams");
     if (!(maxReprojectionRmsPx > 0.0)) bad("maxReprojectionRmsPx must be > 0, got " + std::to_string(maxReprojectionRmsPx));
     if (pointOnBoardMm && !pointOnBoardMm->allFinite()) bad("pointOnBoardMm is not finite");
 }

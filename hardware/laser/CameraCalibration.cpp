@@ -46,10 +46,16 @@ std::vector<cv::Point3f> chessboardObjectPoints(const ChessboardParams& p) {
     return pts;
 }
 
+void ChessboardParams::validate(const std::string& owner) const {
+    if (innerCornersX < 2 || innerCornersY < 2)
+        throw InvalidArgument(owner + ": board needs >= 2 x 2 inner corners, got " + std::to_string(innerCornersX) + " x " +
+                              std::to_string(innerCornersY));
+    if (!(squareMm > 0.0)) throw InvalidArgument(owner + ": board.squareMm must be > 0, got " + std::to_string(squareMm));
+}
+
 bool findChessboard(const cv::Mat& image, const ChessboardParams& p, std::vector<cv::Point2f>& corners) {
     if (image.empty()) throw InvalidArgument("findChessboard: empty image");
-    if (p.innerCornersX < 2 || p.innerCornersY < 2 || !(p.squareMm > 0))
-        throw InvalidArgument("ChessboardParams: need >= 2 x 2 inner corners and squareMm > 0");
+    p.validate("ChessboardParams");
     // Candidates: the grey image, then (for colour images) the red channel, which carries the
     // board under the Ciclop's red-tinted light when the grey image has too little contrast.
     std::vector<cv::Mat> candidates{toGrey(image)};

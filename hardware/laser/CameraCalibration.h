@@ -26,6 +26,10 @@ struct ChessboardParams {
     /// without one (board out of view, lens cap) is rejected in milliseconds instead of the
     /// full search's seconds to minutes. Default false (calibration images all show a board).
     bool fastCheck = false;
+
+    /// Throws qs::InvalidArgument "<owner>: board ..." naming the bad field and its value
+    /// (>= 2 x 2 inner corners, squareMm > 0).
+    void validate(const std::string& owner) const;
 };
 
 /// One chessboard image: a name for messages (the file name) and the image (any 8-bit type).

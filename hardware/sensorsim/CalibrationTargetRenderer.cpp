@@ -17,10 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 void CalibrationTargetParams::validate() const {
     auto bad = [](const std::string& m) { throw InvalidArgument("CalibrationTargetParams: " + m); };
-    if (board.innerCornersX < 2 || board.innerCornersY < 2)
-        bad("board needs >= 2 x 2 inner corners, got " + std::to_string(board.innerCornersX) + " x " +
-            std::to_string(board.innerCornersY));
-    if (!(board.squareMm > 0.0)) bad("board.squareMm must be > 0, got " + std::to_string(board.squareMm));
+    board.validate("CalibrationTargetParams");
     if (!(marginMm >= 0.0)) bad("marginMm must be >= 0, got " + std::to_string(marginMm));
     if (supersampling < 1 || supersampling > 16) bad("supersampling must be in [1, 16], got " + std::to_string(supersampling));
     if (!(blurSigmaPx >= 0.0)) bad("blurSigmaPx must be >= 0, got " + std::to_string(blurSigmaPx));
