@@ -20,6 +20,7 @@
 #include <optional>
 #include <vector>
 
+class vtkPolyData;
 class vtkRenderer;
 
 namespace qs::ui {
@@ -69,6 +70,9 @@ public:
     int chunkCount() const noexcept;
     /// Bounds of the valid knots of band k; false when it has none.
     bool chunkBounds(int k, double out[6]) const;
+    /// The poly data band k is drawn from (points, quads, point normals, colours); null when
+    /// k is out of range. For tests.
+    vtkPolyData* chunkPolyData(int k) const;
     /// Knots of band k at full resolution (its rows x cols).
     std::size_t chunkKnots(int k) const;
     /// Stride band k is drawn with now (0 when not built yet).

@@ -247,3 +247,99 @@ TEST(PreviewView, LiveCurvatureAtTheDrawnKnotsEqualsTheWholeMeshCurvature) {
 
 }  // namespace
 }  // namespace qs
+
+#include <vtkCellArray.h>
+#include <vtkDataArray.h>
+#include <vtkIdList.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+
+namespace qs {
+namespace {
+
+// Rows of a sphere cap (radius 50 mm, centre at the origin), 0.5 deg apart in both directions,
+// with a hole of invalid knots.
+MeshRowsUpdate sphereCapRows(int rows, int cols, int rowStart, int rowCount) {
+    MeshRowsUpdate u;
+    u.rows = rowStart + rowCount;
+    u.cols = cols;
+    u.rowStart = rowStart;
+    u.rowCount = rowCount;
+    const double deg = 3.14159265358979 / 180.0;
+    for (int r = rowStart; r < rowStart + rowCount; ++r)
+        for (int c = 0; c < cols; ++c) {
+            const double a = (r - rows / 2) * 0.5 * deg, b = (c - cols / 2) * 0.5 * deg;
+            const Eigen::Vector3d d(std::sin(b) * std::cos(a), std::sin(a), std::cos(a) * std::cos(b));
+            u.positions.push_back((50.0 * d).cast<float>());
+            const bool hole = r >= 40 && r < 44 && c >= 50 && c < 56;
+            u.valid.push_back(hole ? 0 : 1);
+            u.gapIds.push_back(-1);
+        }
+    return u;
+}
+
+// The preview shades smoothly: every drawn knot carries a unit normal, along the sphere's normal
+// (central differences of the grid at the band's stride; one-sided at borders and holes), on the
+// side of the band's quads (their winding), so lighting is continuous across cells and bands.
+void expectSphereNormals(const ui::PreviewMeshLayer& layer, int stride) {
+    std::size_t checked = 0, cellsChecked = 0;
+    for (int k = 0; k < layer.chunkCount(); ++k) {
+        vtkPolyData* poly = layer.chunkPolyData(k);
+        ASSERT_NE(poly, nullptr);
+        ASSERT_EQ(layer.chunkStride(k), stride);
+        vtkDataArray* normals = poly->GetPointData()->GetNormals();
+        ASSERT_NE(normals, nullptr) << "band " << k;
+        ASSERT_EQ(normals->GetNumberOfTuples(), poly->GetNumberOfPoints());
+        auto point = [&](vtkIdType i) {
+            double p[3];
+            poly->GetPoints()->GetPoint(i, p);
+            return Eigen::Vector3d(p[0], p[1], p[2]);
+        };
+        auto normal = [&](vtkIdType i) {
+            double n[3];
+            normals->GetTuple(i, n);
+            return Eigen::Vector3d(n[0], n[1], n[2]);
+        };
+        auto ids = vtkSmartPointer<vtkIdList>::New();
+        vtkCellArray* polys = poly->GetPolys();
+        for (vtkIdType cell = 0; cell < polys->GetNumberOfCells(); ++cell) {
+            polys->GetCellAtId(cell, ids);
+            ASSERT_EQ(ids->GetNumberOfIds(), 4);
+            const Eigen::Vector3d p0 = point(ids->GetId(0));
+            const Eigen::Vector3d face = (point(ids->GetId(1)) - p0).cross(point(ids->GetId(3)) - p0).normalized();
+            for (int j = 0; j < 4; ++j) {
+                const vtkIdType i = ids->GetId(j);
+                const Eigen::Vector3d n = normal(i), p = point(i);
+                ASSERT_NEAR(n.norm(), 1.0, 1e-5) << "band " << k << " point " << i;
+                // One-sided differences at a border or hole: within about half a cell's angle.
+                EXPECT_GT(std::abs(n.dot(p.normalized())), std::cos(stride * 0.5 * 3.14159265 / 180.0))
+                    << "band " << k << " point " << i;
+                EXPECT_GT(n.dot(face), 0.99) << "band " << k << " point " << i << ": normal against the quad's side";
+                ++checked;
+            }
+            ++cellsChecked;
+        }
+    }
+    EXPECT_GT(cellsChecked, 100u);
+    EXPECT_GT(checked, 400u);
+}
+
+TEST(PreviewMeshLayer, DrawnKnotsCarrySurfaceNormalsOnTheQuadsSide) {
+    auto renderer = vtkSmartPointer<vtkRenderer>::New();
+    const int rows = 150, cols = 120;
+    for (int stride : {1, 4}) {
+        ui::PreviewMeshLayer layer(renderer, 0, 0, 0);
+        layer.setStride(stride);
+        // Two updates: the first ends inside band 1, so band 1 is rebuilt with its later rows.
+        layer.apply(sphereCapRows(rows, cols, 0, 100));
+        layer.apply(sphereCapRows(rows, cols, 100, rows - 100));
+        ASSERT_EQ(layer.chunkCount(), 3);
+        expectSphereNormals(layer, stride);
+    }
+}
+
+}  // namespace
+}  // namespace qs
