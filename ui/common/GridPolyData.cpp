@@ -3,14 +3,19 @@
 #include "core/common/Error.h"
 #include "core/mesh/FaceOrientation.h"
 #include "core/mesh/QuadGrid.h"
+#include "ui/common/GridNormals.h"
 
 #include <vtkCellArray.h>
+#include <vtkFloatArray.h>
 #include <vtkIntArray.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
+
+#include <numeric>
+#include <vector>
 
 namespace qs::ui {
 
@@ -46,8 +51,18 @@ void fillPolyData(const QuadGrid& grid, vtkPolyData* out) {
             quads->InsertNextCell(4, ids);
         }
     }
+    // Point normals for smooth shading, on the side of the quads.
+    auto normals = vtkSmartPointer<vtkFloatArray>::New();
+    normals->SetName("Normals");
+    normals->SetNumberOfComponents(3);
+    normals->SetNumberOfTuples(n);
+    std::vector<int> rows(std::size_t(grid.rows())), cols(std::size_t(grid.cols()));
+    std::iota(rows.begin(), rows.end(), 0);
+    std::iota(cols.begin(), cols.end(), 0);
+    if (n > 0) fillGridNormals(grid, 0, rows, cols, 1, winding, normals->GetPointer(0));
     out->SetPoints(points);
     out->SetPolys(quads);
+    out->GetPointData()->SetNormals(normals);
     out->GetPointData()->AddArray(valid);
     out->GetPointData()->AddArray(gap);
 }

@@ -11,7 +11,7 @@ namespace ui {
 
 /// Fills `out` with one point per knot (row-major, invalid knots at their stored position) and
 /// one quad per cell whose four knots are valid. Adds point arrays "valid" (uint8) and
-/// "gap_id" (int32). `out` must not be null.
+/// "gap_id" (int32) and point normals (fillGridNormals, on the quads' side). `out` must not be null.
 void fillPolyData(const QuadGrid& grid, vtkPolyData* out);
 
 }  // namespace ui

@@ -1,4 +1,5 @@
 list(APPEND QS_UI_SOURCES
+  common/GridNormals.cpp
   common/GridPolyData.cpp
   common/CurvatureColorScale.cpp
   common/PreviewColors.cpp

@@ -31,11 +31,16 @@
 
 namespace qs::ui {
 
+namespace {
+// Left edge of the legend's strip, as a fraction of the view's width.
+constexpr double kLegendStripStart = 0.8;
+}  // namespace
+
 struct CurvatureView::Impl {
     CurvatureView* self = nullptr;
     QVTKOpenGLNativeWidget* widget = nullptr;
     vtkSmartPointer<vtkGenericOpenGLRenderWindow> window;
-    vtkSmartPointer<vtkRenderer> renderer;
+    vtkSmartPointer<vtkRenderer> renderer, legendRenderer;
     vtkSmartPointer<vtkPolyData> poly;
     vtkSmartPointer<vtkPolyDataMapper> mapper;
     vtkSmartPointer<vtkActor> actor;
@@ -48,6 +53,27 @@ struct CurvatureView::Impl {
     vtkSmartPointer<vtkCellPicker> picker;
     vtkSmartPointer<vtkCallbackCommand> clickObserver;
     bool probe = false;
+    // Camera fit of the last setGrid, redone at the first render after it: only then does the
+    // render window have the view's real size (a grid set while its tab is hidden would be fitted
+    // to a stale aspect and cut at the sides).
+    vtkSmartPointer<vtkCallbackCommand> renderObserver;
+    double fitBounds[6] = {1, -1, 1, -1, 1, -1};
+    bool fitPending = false;
+
+    void fitCamera() {
+        vtkCamera* cam = renderer->GetActiveCamera();
+        cam->SetFocalPoint(0, 0, 0);
+        cam->SetPosition(0, -0.6, 1.0);
+        cam->SetViewUp(0, 1, 0);
+        cam->OrthogonalizeViewUp();
+        if (fitBounds[0] <= fitBounds[1]) renderer->ResetCamera(fitBounds);
+    }
+    static void onRenderStart(vtkObject*, unsigned long, void* client, void*) {
+        auto* d = static_cast<Impl*>(client);
+        if (!d->fitPending) return;
+        d->fitPending = false;
+        d->fitCamera();
+    }
     double lo = 0.0, hi = 1.0;
 
     static void onClick(vtkObject* caller, unsigned long, void* client, void*) {
@@ -75,6 +101,14 @@ CurvatureView::CurvatureView(QWidget* parent) : QWidget(parent), m_impl(std::mak
     d.renderer = vtkSmartPointer<vtkRenderer>::New();
     d.renderer->SetBackground(kBackgroundColor[0] / 255.0, kBackgroundColor[1] / 255.0, kBackgroundColor[2] / 255.0);
     d.window->AddRenderer(d.renderer);
+    // The legend has a strip of its own on the right, so it never covers the surface (a scalar
+    // bar inside the mesh's viewport hid a fifth of a view-filling mesh).
+    d.renderer->SetViewport(0.0, 0.0, kLegendStripStart, 1.0);
+    d.legendRenderer = vtkSmartPointer<vtkRenderer>::New();
+    d.legendRenderer->SetViewport(kLegendStripStart, 0.0, 1.0, 1.0);
+    d.legendRenderer->SetBackground(d.renderer->GetBackground());
+    d.legendRenderer->InteractiveOff();  // clicks and camera moves go to the mesh's renderer
+    d.window->AddRenderer(d.legendRenderer);
 
     d.poly = vtkSmartPointer<vtkPolyData>::New();
     d.lut = vtkSmartPointer<vtkLookupTable>::New();
@@ -100,15 +134,16 @@ CurvatureView::CurvatureView(QWidget* parent) : QWidget(parent), m_impl(std::mak
     d.legend->SetLookupTable(d.lut);
     d.legend->SetNumberOfLabels(5);
     d.legend->SetLabelFormat("%-#8.3g");
-    // Wide enough for labels such as "0.000751" next to the bar in a 600 px view (1280 x 1024).
-    d.legend->SetPosition(0.78, 0.08);
-    d.legend->SetPosition2(0.21, 0.84);
+    // Wide enough for labels such as "0.000751" next to the bar in a 600 px view (1280 x 1024);
+    // coordinates are normalised to the legend's strip.
+    d.legend->SetPosition(0.03, 0.08);
+    d.legend->SetPosition2(0.95, 0.84);
     d.legend->SetBarRatio(0.25);
     d.legend->UnconstrainedFontSizeOn();
     d.legend->GetLabelTextProperty()->SetFontSize(14);
     d.legend->GetTitleTextProperty()->SetFontSize(16);
     d.legend->VisibilityOff();
-    d.renderer->AddActor2D(d.legend);
+    d.legendRenderer->AddActor2D(d.legend);
 
     d.markers = vtkSmartPointer<vtkPolyData>::New();
     d.markers->SetPoints(vtkSmartPointer<vtkPoints>::New());
@@ -144,6 +179,10 @@ CurvatureView::CurvatureView(QWidget* parent) : QWidget(parent), m_impl(std::mak
     d.clickObserver->SetCallback(&Impl::onClick);
     if (auto* interactor = d.window->GetInteractor())
         interactor->AddObserver(vtkCommand::LeftButtonPressEvent, d.clickObserver, 10.0f);
+    d.renderObserver = vtkSmartPointer<vtkCallbackCommand>::New();
+    d.renderObserver->SetClientData(&d);
+    d.renderObserver->SetCallback(&Impl::onRenderStart);
+    d.renderer->AddObserver(vtkCommand::StartEvent, d.renderObserver);
 }
 
 CurvatureView::~CurvatureView() = default;
@@ -153,11 +192,6 @@ void CurvatureView::setGrid(const QuadGrid& grid) {
     auto poly = vtkSmartPointer<vtkPolyData>::New();
     fillPolyData(grid, poly);
     d.poly->ShallowCopy(poly);
-    vtkCamera* cam = d.renderer->GetActiveCamera();
-    cam->SetFocalPoint(0, 0, 0);
-    cam->SetPosition(0, -0.6, 1.0);
-    cam->SetViewUp(0, 1, 0);
-    cam->OrthogonalizeViewUp();
     // Bounds of the valid knots only (invalid knots keep arbitrary stored positions).
     double b[6] = {1, -1, 1, -1, 1, -1};
     bool any = false;
@@ -170,7 +204,9 @@ void CurvatureView::setGrid(const QuadGrid& grid) {
         }
         any = true;
     }
-    if (any) d.renderer->ResetCamera(b);
+    std::copy(b, b + 6, d.fitBounds);
+    d.fitCamera();         // now, for callers that project before the next render
+    d.fitPending = true;   // and again with the view's real aspect
 }
 
 void CurvatureView::clear() {

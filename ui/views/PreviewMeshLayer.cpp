@@ -2,6 +2,7 @@
 
 #include "core/analysis/MeshCurvature.h"
 #include "core/common/Error.h"
+#include "ui/common/GridNormals.h"
 #include "ui/common/PreviewColors.h"
 #include "ui/views/PreviewLod.h"
 
@@ -61,46 +62,6 @@ template <typename T>
 T* ensure(std::vector<T>& v, std::size_t n) {
     if (v.size() < n) v.resize(n);
     return v.data();
-}
-
-// Smooth shading: a normal per drawn knot from the grid's central differences at the band's
-// stride, dc x dr (dc along the row, dr across rows), which is the winding of the band's quads
-// (i0, i0 + 1, i0 + 1 + sc, i0 + sc), so lighting agrees with the face side. Neighbours come from
-// the whole grid (rows of the adjacent bands too); an invalid or missing neighbour gives a
-// one-sided difference. Without normals VTK shades every quad flat, and the measurement noise of
-// the small cells shows as a patchwork of facets. A knot with no valid neighbour in a direction is
-// in no drawn cell; it gets the last normal (never a zero vector).
-void fillGridNormals(const QuadGrid& grid, int firstRow, const std::vector<int>& rows, const std::vector<int>& cols,
-                     int stride, float* out) {
-    const auto& pos = grid.positions();
-    const auto& valid = grid.validity();
-    const int gridRows = grid.rows(), gridCols = grid.cols();
-    auto at = [&](int r, int c, const Eigen::Vector3f& fallback) -> const Eigen::Vector3f& {
-        if (r < 0 || r >= gridRows || c < 0 || c >= gridCols) return fallback;
-        const std::size_t i = grid.index(r, c);
-        return valid[i] ? pos[i] : fallback;
-    };
-    Eigen::Vector3f last(0.0f, 0.0f, 1.0f);
-    std::size_t o = 0;
-    for (int br : rows) {
-        const int r = firstRow + br;
-        for (int c : cols) {
-            const std::size_t i = grid.index(r, c);
-            Eigen::Vector3f n = last;
-            if (valid[i]) {
-                const Eigen::Vector3f& p = pos[i];
-                const Eigen::Vector3f dc = at(r, c + stride, p) - at(r, c - stride, p);
-                const Eigen::Vector3f dr = at(r + stride, c, p) - at(r - stride, c, p);
-                const Eigen::Vector3f m = dc.cross(dr);
-                const float len = m.norm();
-                if (len > 0.0f && std::isfinite(len)) n = m / len;
-            }
-            last = n;
-            out[o++] = n.x();
-            out[o++] = n.y();
-            out[o++] = n.z();
-        }
-    }
 }
 
 bool isCurvatureMode(PreviewColorMode m) { return m == PreviewColorMode::Gaussian || m == PreviewColorMode::Mean; }
@@ -278,7 +239,9 @@ void PreviewMeshLayer::Impl::rebuildChunk(const QuadGrid& grid, int k, int chunk
     const vtkIdType nPoints = vtkIdType(sr) * sc;
     c.xyz->SetArray(xyz, 3 * nPoints, 1);
     float* nrm = ensure(c.normalBuf, 3 * capPoints);
-    fillGridNormals(grid, first, sampleRows, sampleCols, chunkStride, nrm);
+    // Smooth shading (without normals VTK shades each quad flat and the cells' measurement noise
+    // shows as a patchwork); the band's quads are Forward-wound.
+    fillGridNormals(grid, first, sampleRows, sampleCols, chunkStride, FaceWinding::Forward, nrm);
     c.normals->SetArray(nrm, 3 * nPoints, 1);
     c.poly->GetPointData()->SetNormals(c.normals);
     vtkTypeInt32* conn = ensure(c.connBuf, 4 * capCells);

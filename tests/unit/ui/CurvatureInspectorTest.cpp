@@ -140,5 +140,43 @@ TEST(CurvatureModel, CancelInEveryStageGivesACancelledModelWithoutResults) {
     EXPECT_EQ(model->field(ui::CurvatureSource::Surface).size(), model->grid().knotCount());
 }
 
+// A view taller than wide (beside the inspector panel), its grid set before it was shown: the
+// whole plate is in view, and the legend has its own strip on the right that no mesh pixel enters.
+TEST(CurvatureView, LegendBesideTheMeshAndTheWholeMeshInATallView) {
+    QuadGrid plate(141, 201);  // 100 x 70 mm, 0.5 mm steps
+    for (int r = 0; r < plate.rows(); ++r)
+        for (int c = 0; c < plate.cols(); ++c) plate.setKnot(r, c, Eigen::Vector3f(-50.0f + 0.5f * c, -35.0f + 0.5f * r, 0.0f));
+    ui::CurvatureView view;
+    view.setGrid(plate);
+    view.setValues(std::vector<float>(plate.knotCount(), 0.5f), 0.0, 1.0, true, QStringLiteral("K"));
+    view.resize(420, 700);
+    view.show();
+    ASSERT_TRUE(test::waitUntil([&] { return view.isVisible(); }, 5000));
+    const QImage frame = view.grabFrame();
+    ASSERT_GT(frame.width(), 300);
+    const int strip = int(0.8 * frame.width());
+    for (const Eigen::Vector3d& corner : {Eigen::Vector3d(-50, -35, 0), Eigen::Vector3d(50, -35, 0), Eigen::Vector3d(-50, 35, 0),
+                                         Eigen::Vector3d(50, 35, 0)}) {
+        const QPointF px = view.projectToPixel(corner);
+        EXPECT_GE(px.x(), 0.0) << corner.transpose();
+        EXPECT_LT(px.x(), strip) << corner.transpose();
+        EXPECT_GE(px.y(), 0.0) << corner.transpose();
+        EXPECT_LT(px.y(), frame.height()) << corner.transpose();
+    }
+    // The legend's red top (the colour of the range's maximum; the plate is mid-range) lies in
+    // the strip only; the plate covers a good part of the rest.
+    std::size_t redLeft = 0, redStrip = 0, meshLeft = 0;
+    for (int y = 0; y < frame.height(); ++y)
+        for (int x = 0; x < frame.width(); ++x) {
+            const QColor c = frame.pixelColor(x, y);
+            const bool red = c.red() > 200 && c.green() < 60 && c.blue() < 60;
+            (x < strip ? redLeft : redStrip) += red;
+            meshLeft += x < strip && !test::colorNear(c, ui::kBackgroundColor, 12);
+        }
+    EXPECT_EQ(redLeft, 0u);
+    EXPECT_GT(redStrip, 100u);
+    EXPECT_GT(double(meshLeft) / double(strip * frame.height()), 0.15);
+}
+
 }  // namespace
 }  // namespace qs

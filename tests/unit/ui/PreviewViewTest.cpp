@@ -248,6 +248,9 @@ TEST(PreviewView, LiveCurvatureAtTheDrawnKnotsEqualsTheWholeMeshCurvature) {
 }  // namespace
 }  // namespace qs
 
+#include "core/mesh/FaceOrientation.h"
+#include "ui/common/GridPolyData.h"
+
 #include <vtkCellArray.h>
 #include <vtkDataArray.h>
 #include <vtkIdList.h>
@@ -284,47 +287,46 @@ MeshRowsUpdate sphereCapRows(int rows, int cols, int rowStart, int rowCount) {
 // The preview shades smoothly: every drawn knot carries a unit normal, along the sphere's normal
 // (central differences of the grid at the band's stride; one-sided at borders and holes), on the
 // side of the band's quads (their winding), so lighting is continuous across cells and bands.
-void expectSphereNormals(const ui::PreviewMeshLayer& layer, int stride) {
-    std::size_t checked = 0, cellsChecked = 0;
-    for (int k = 0; k < layer.chunkCount(); ++k) {
-        vtkPolyData* poly = layer.chunkPolyData(k);
-        ASSERT_NE(poly, nullptr);
-        ASSERT_EQ(layer.chunkStride(k), stride);
-        vtkDataArray* normals = poly->GetPointData()->GetNormals();
-        ASSERT_NE(normals, nullptr) << "band " << k;
-        ASSERT_EQ(normals->GetNumberOfTuples(), poly->GetNumberOfPoints());
-        auto point = [&](vtkIdType i) {
-            double p[3];
-            poly->GetPoints()->GetPoint(i, p);
-            return Eigen::Vector3d(p[0], p[1], p[2]);
-        };
-        auto normal = [&](vtkIdType i) {
-            double n[3];
-            normals->GetTuple(i, n);
-            return Eigen::Vector3d(n[0], n[1], n[2]);
-        };
-        auto ids = vtkSmartPointer<vtkIdList>::New();
-        vtkCellArray* polys = poly->GetPolys();
-        for (vtkIdType cell = 0; cell < polys->GetNumberOfCells(); ++cell) {
-            polys->GetCellAtId(cell, ids);
-            ASSERT_EQ(ids->GetNumberOfIds(), 4);
-            const Eigen::Vector3d p0 = point(ids->GetId(0));
-            const Eigen::Vector3d face = (point(ids->GetId(1)) - p0).cross(point(ids->GetId(3)) - p0).normalized();
-            for (int j = 0; j < 4; ++j) {
-                const vtkIdType i = ids->GetId(j);
-                const Eigen::Vector3d n = normal(i), p = point(i);
-                ASSERT_NEAR(n.norm(), 1.0, 1e-5) << "band " << k << " point " << i;
-                // One-sided differences at a border or hole: within about half a cell's angle.
-                EXPECT_GT(std::abs(n.dot(p.normalized())), std::cos(stride * 0.5 * 3.14159265 / 180.0))
-                    << "band " << k << " point " << i;
-                EXPECT_GT(n.dot(face), 0.99) << "band " << k << " point " << i << ": normal against the quad's side";
-                ++checked;
-            }
-            ++cellsChecked;
+// Returns the quads checked.
+std::size_t expectSphereNormals(vtkPolyData* poly, int stride, const char* what) {
+    vtkDataArray* normals = poly->GetPointData()->GetNormals();
+    if (!normals) {
+        ADD_FAILURE() << what << ": no point normals";
+        return 0;
+    }
+    EXPECT_EQ(normals->GetNumberOfTuples(), poly->GetNumberOfPoints()) << what;
+    auto point = [&](vtkIdType i) {
+        double p[3];
+        poly->GetPoints()->GetPoint(i, p);
+        return Eigen::Vector3d(p[0], p[1], p[2]);
+    };
+    auto normal = [&](vtkIdType i) {
+        double n[3];
+        normals->GetTuple(i, n);
+        return Eigen::Vector3d(n[0], n[1], n[2]);
+    };
+    auto ids = vtkSmartPointer<vtkIdList>::New();
+    vtkCellArray* polys = poly->GetPolys();
+    std::size_t bad = 0;
+    for (vtkIdType cell = 0; cell < polys->GetNumberOfCells(); ++cell) {
+        polys->GetCellAtId(cell, ids);
+        EXPECT_EQ(ids->GetNumberOfIds(), 4);
+        if (ids->GetNumberOfIds() != 4) return 0;
+        const Eigen::Vector3d p0 = point(ids->GetId(0));
+        const Eigen::Vector3d face = (point(ids->GetId(1)) - p0).cross(point(ids->GetId(3)) - p0).normalized();
+        for (int j = 0; j < 4; ++j) {
+            const vtkIdType i = ids->GetId(j);
+            const Eigen::Vector3d n = normal(i), p = point(i);
+            // One-sided differences at a border or hole: within about half a grid step's angle.
+            const bool ok = std::abs(n.norm() - 1.0) < 1e-5 &&
+                            std::abs(n.dot(p.normalized())) > std::cos(stride * 0.5 * 3.14159265 / 180.0) && n.dot(face) > 0.99;
+            if (!ok && ++bad <= 5)
+                ADD_FAILURE() << what << " point " << i << ": normal (" << n.transpose() << "), sphere normal ("
+                              << p.normalized().transpose() << "), quad normal (" << face.transpose() << ")";
         }
     }
-    EXPECT_GT(cellsChecked, 100u);
-    EXPECT_GT(checked, 400u);
+    EXPECT_EQ(bad, 0u) << what;
+    return std::size_t(polys->GetNumberOfCells());
 }
 
 TEST(PreviewMeshLayer, DrawnKnotsCarrySurfaceNormalsOnTheQuadsSide) {
@@ -337,7 +339,26 @@ TEST(PreviewMeshLayer, DrawnKnotsCarrySurfaceNormalsOnTheQuadsSide) {
         layer.apply(sphereCapRows(rows, cols, 0, 100));
         layer.apply(sphereCapRows(rows, cols, 100, rows - 100));
         ASSERT_EQ(layer.chunkCount(), 3);
-        expectSphereNormals(layer, stride);
+        std::size_t quads = 0;
+        for (int k = 0; k < layer.chunkCount(); ++k) {
+            ASSERT_EQ(layer.chunkStride(k), stride);
+            quads += expectSphereNormals(layer.chunkPolyData(k), stride, "preview band");
+        }
+        EXPECT_GT(quads, stride == 1 ? 15000u : 900u);
+    }
+}
+
+// The curvature view's poly data (fillPolyData) likewise, for both face windings.
+TEST(GridPolyData, NormalsFollowTheSurfaceOnTheQuadsSide) {
+    const MeshRowsUpdate u = sphereCapRows(90, 70, 0, 90);
+    QuadGrid grid(90, 70);
+    grid.positions() = u.positions;
+    grid.validity() = u.valid;
+    for (FaceWinding w : {FaceWinding::Forward, FaceWinding::Reversed}) {
+        grid.setFaceWinding(w);
+        auto poly = vtkSmartPointer<vtkPolyData>::New();
+        ui::fillPolyData(grid, poly);
+        EXPECT_GT(expectSphereNormals(poly, 1, w == FaceWinding::Forward ? "forward" : "reversed"), 5000u);
     }
 }
 
