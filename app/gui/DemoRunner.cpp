@@ -76,14 +76,39 @@ void DemoRunner::onFinished(int state, const QString& reason) {
     }
     if (!m_midShot) onSnapshotProgress(1.0, 1);
     m_window.preview()->resetCamera();
-    save(m_window.preview()->grabFrame(), QStringLiteral("preview_final.png"));
+    // The final preview as the operator sees it once the view settled: the idle level of detail
+    // (PreviewLod.h), which starts 400 ms after the last snapshot and refines over a few frames.
+    // Waits for the frame that completes it; after 5 s it is saved as it is.
+    ui::PreviewView* preview = m_window.preview();
+    connect(preview, &ui::PreviewView::frameRendered, this, [this, preview] {
+        if (preview->detailComplete()) saveFinalPreview();
+    });
+    QTimer::singleShot(5000, this, &DemoRunner::saveFinalPreview);
+    preview->renderNow();
+    // The curvature inspector computes on a worker and signals modelReady.
+}
+
+void DemoRunner::saveFinalPreview() {
+    if (m_finalShot || m_done) return;
+    m_finalShot = true;
+    ui::PreviewView* preview = m_window.preview();
+    disconnect(preview, &ui::PreviewView::frameRendered, this, nullptr);
+    const QImage frame = preview->grabFrame();
+    m_finalDetailComplete = preview->detailComplete();
+    m_finalDrawnKnots = preview->frameStats().drawnKnots;
+    save(frame, QStringLiteral("preview_final.png"));
     save(m_window.gapDock()->grab().toImage(), QStringLiteral("gap_list.png"));
     save(m_window.grab().toImage(), QStringLiteral("window_preview.png"));
-    // The curvature inspector computes on a worker and signals modelReady.
+    if (m_curvatureWaiting) onCurvatureReady();
 }
 
 void DemoRunner::onCurvatureReady() {
     if (m_done) return;
+    if (!m_finalShot) {
+        m_curvatureWaiting = true;  // shown once the final preview is saved
+        return;
+    }
+    m_curvatureWaiting = false;
     ui::CurvatureInspector* insp = m_window.curvature();
     if (!insp->model()) {
         finish(1, QStringLiteral("curvature computation failed"));
@@ -129,6 +154,10 @@ void DemoRunner::finish(int code, const QString& error) {
     }
     j.set("gaps", std::move(gaps));
     j.set("gap_list_rows", m_window.gapList()->gapCount());
+    Json final = Json::object();
+    final.set("detail_complete", m_finalDetailComplete);
+    final.set("drawn_knots", std::uint64_t(m_finalDrawnKnots));
+    j.set("preview_final", std::move(final));
     ui::CurvatureInspector* insp = m_window.curvature();
     if (insp->model()) {
         Json cv = Json::object();

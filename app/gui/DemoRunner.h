@@ -28,6 +28,7 @@ private:
     void onSnapshotProgress(double fraction, int gaps);
     void onFinished(int state, const QString& reason);
     void onCurvatureReady();
+    void saveFinalPreview();
     bool save(const QImage& image, const QString& name);
     void finish(int code, const QString& error);
 
@@ -38,6 +39,10 @@ private:
     QStringList m_shots;
     QString m_state, m_reason;
     bool m_midShot = false;
+    bool m_finalShot = false;       // final preview saved (at idle detail, or after a timeout)
+    bool m_curvatureWaiting = false;  // the curvature model came before the final preview
+    bool m_finalDetailComplete = false;  // the final preview was saved at full idle detail
+    std::size_t m_finalDrawnKnots = 0;
     bool m_done = false;
 };
 

@@ -514,6 +514,14 @@ int PreviewMeshLayer::refine(int maxChunks) {
     return done;
 }
 
+bool PreviewMeshLayer::refined() const {
+    for (int k = 0; k < chunkCount(); ++k) {
+        const Chunk& c = *m_impl->chunks[std::size_t(k)];
+        if (k * kChunkRows < m_grid.rows() && (c.stride != c.target || c.stale)) return false;
+    }
+    return true;
+}
+
 std::size_t PreviewMeshLayer::drawnKnots() const {
     std::size_t n = 0;
     for (const auto& c : m_impl->chunks) n += c->drawn;

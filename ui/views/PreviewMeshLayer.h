@@ -88,6 +88,8 @@ public:
     int refine(int maxChunks);
     /// Knots currently drawn by the bands.
     std::size_t drawnKnots() const;
+    /// Every band is drawn at its target stride with current colours (refine() would do nothing).
+    bool refined() const;
 
     /// Colouring. Curvature modes use `scale` and the live values (grey until computed).
     /// Rebuilds no band here: they are marked stale and refined.

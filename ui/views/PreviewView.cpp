@@ -375,6 +375,14 @@ void PreviewView::renderNow() {
     if (streaming) d.idleTimer.start(d.lod.idleAfterMs + 1);
 }
 
+bool PreviewView::detailComplete() const {
+    const Impl& d = *m_impl;
+    if (d.stats.frames == 0 || d.stats.streaming) return false;
+    for (const auto& [id, layer] : d.layers)
+        if (!layer->refined()) return false;
+    return true;
+}
+
 void PreviewView::scheduleCurvatureJobs() {
     Impl& d = *m_impl;
     if (!isCurvature(d.mode)) return;

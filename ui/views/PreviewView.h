@@ -124,6 +124,9 @@ public:
         int curvatureLagRows = 0;      ///< live-curvature lag (rows) after the last render
     };
     FrameStats frameStats() const;
+    /// The last render used the idle level of detail and every mesh was drawn at it in full
+    /// (what an operator sees once the scan stopped and the view settled).
+    bool detailComplete() const;
 
 signals:
     /// After each render, with its duration in ms.
