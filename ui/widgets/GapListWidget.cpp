@@ -1,9 +1,13 @@
 #include "ui/widgets/GapListWidget.h"
 
+#include <QDoubleSpinBox>
+#include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QTreeWidget>
 #include <QVBoxLayout>
+
+#include <cmath>
 
 namespace qs::ui {
 namespace {
@@ -27,8 +31,26 @@ GapListWidget::GapListWidget(QWidget* parent) : QWidget(parent) {
     m_tree->setToolTip(tr("Gaps found so far; click a gap to focus the preview on it"));
     m_summary = new QLabel(this);
     m_summary->setObjectName(QStringLiteral("gapSummary"));
+    m_summary->setWordWrap(true);
+    auto* filter = new QHBoxLayout;
+    auto* filterLabel = new QLabel(tr("Hide gaps below"), this);
+    m_minArea = new QDoubleSpinBox(this);
+    m_minArea->setObjectName(QStringLiteral("gapMinArea"));
+    m_minArea->setRange(0.0, 1e6);
+    m_minArea->setDecimals(2);
+    m_minArea->setSingleStep(0.1);
+    m_minArea->setSuffix(tr(" mm²"));
+    m_minArea->setToolTip(tr("Gaps with a smaller area are not listed (they stay counted and highlighted in the preview)"));
+    filterLabel->setBuddy(m_minArea);
+    filter->addWidget(filterLabel);
+    filter->addWidget(m_minArea, 1);
+    layout->addLayout(filter);
     layout->addWidget(m_tree);
     layout->addWidget(m_summary);
+    connect(m_minArea, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this] {
+        applyFilter();
+        updateSummary();
+    });
     connect(m_tree, &QTreeWidget::itemClicked, this, [this](QTreeWidgetItem* item) {
         emit gapActivated(item->data(MeshCol, kMeshRole).toInt(), item->data(MeshCol, kGapRole).toInt());
     });
@@ -65,7 +87,26 @@ void GapListWidget::setMeshGaps(int meshId, int pass, int sensor, const std::vec
         if (selected == std::pair<int, int>{meshId, int(g.id)}) m_tree->setCurrentItem(item);
     }
     m_tree->setSortingEnabled(true);
+    applyFilter();
     updateSummary();
+}
+
+void GapListWidget::setMinAreaMm2(double mm2) { m_minArea->setValue(std::isfinite(mm2) && mm2 > 0.0 ? mm2 : 0.0); }
+
+double GapListWidget::minAreaMm2() const { return m_minArea->value(); }
+
+int GapListWidget::shownGapCount() const {
+    int n = 0;
+    for (int i = 0; i < m_tree->topLevelItemCount(); ++i) n += m_tree->topLevelItem(i)->isHidden() ? 0 : 1;
+    return n;
+}
+
+void GapListWidget::applyFilter() {
+    const double minArea = m_minArea->value();
+    for (int i = 0; i < m_tree->topLevelItemCount(); ++i) {
+        QTreeWidgetItem* item = m_tree->topLevelItem(i);
+        item->setHidden(item->data(AreaCol, kAreaRole).toDouble() < minArea);
+    }
 }
 
 void GapListWidget::clear() {
@@ -99,7 +140,10 @@ void GapListWidget::updateSummary() {
     // Spelled out rather than tr("%n gap(s)"): without a translation loaded Qt prints "(s)".
     const int n = gapCount();
     const QString count = n == 1 ? tr("1 gap") : tr("%1 gaps").arg(n);
-    m_summary->setText(tr("%1, %2 mm² in total").arg(count).arg(totalAreaMm2(), 0, 'f', 1));
+    QString text = tr("%1, %2 mm² in total").arg(count).arg(totalAreaMm2(), 0, 'f', 1);
+    if (m_minArea->value() > 0.0)
+        text += tr("; %1 of at least %2 mm² shown").arg(shownGapCount()).arg(m_minArea->value(), 0, 'f', 2);
+    m_summary->setText(text);
 }
 
 }  // namespace qs::ui

@@ -2,6 +2,8 @@
 /// \file GapListWidget.h
 /// The gap list of the live preview: one row per gap of every mesh (mesh, gap id, knots, area,
 /// centroid). Activating a row (click, Enter) asks the preview to focus the camera on the gap.
+/// A minimum area hides the smaller gaps (e.g. the one-knot dropouts of a grazing rim) from the
+/// list; they stay counted in the summary.
 
 #include "core/mesh/Gap.h"
 
@@ -9,6 +11,7 @@
 
 #include <vector>
 
+class QDoubleSpinBox;
 class QTreeWidget;
 class QLabel;
 
@@ -31,13 +34,21 @@ public:
     void activateRow(int row);
     /// Total gap area listed, mm^2.
     double totalAreaMm2() const;
+    /// Rows with an area below `mm2` (>= 0; 0 shows every gap) are hidden; also for gaps that
+    /// arrive later. Negative or non-finite values count as 0.
+    void setMinAreaMm2(double mm2);
+    double minAreaMm2() const;
+    /// Rows shown (not hidden by the minimum area).
+    int shownGapCount() const;
 
 signals:
     void gapActivated(int meshId, int gapId);
 
 private:
     void updateSummary();
+    void applyFilter();
     QTreeWidget* m_tree = nullptr;
+    QDoubleSpinBox* m_minArea = nullptr;
     QLabel* m_summary = nullptr;
 };
 
