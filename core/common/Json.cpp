@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cctype>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -419,6 +420,8 @@ Json Json::parse(const std::string& text, const std::string& source) {
 }
 
 Json Json::parseFile(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw FormatError(path, "", "is a directory: expected a JSON file");
     std::ifstream f(path, std::ios::binary);
     if (!f) throw FormatError(path, "", "cannot open file for reading");
     std::stringstream ss;

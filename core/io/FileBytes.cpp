@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 
 namespace qs {
@@ -19,10 +20,18 @@ std::string reason() { return errno != 0 ? std::string(std::strerror(errno)) : s
 
 }  // namespace
 
-std::string readFileBytes(const std::string& path) {
+std::FILE* openFileForReading(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw FormatError(path, "", "is a directory: expected a file (give the file's path)");
     errno = 0;
-    FilePtr f(std::fopen(path.c_str(), "rb"));
+    std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) throw FormatError(path, "", "cannot open for reading: " + reason());
+    return f;
+}
+
+std::string readFileBytes(const std::string& path) {
+    FilePtr f(openFileForReading(path));
     std::string bytes;
     if (std::fseek(f.get(), 0, SEEK_END) == 0) {
         const long size = std::ftell(f.get());

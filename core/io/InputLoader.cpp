@@ -144,9 +144,7 @@ LoadedInput loadAnyInput(const std::string& path, const ReadOptions& options) {
     char magic[8] = {};
     std::size_t got = 0;
     {
-        errno = 0;
-        std::FILE* f = std::fopen(path.c_str(), "rb");
-        if (!f) throw FormatError(path, "", std::string("cannot open for reading: ") + std::strerror(errno));
+        std::FILE* f = openFileForReading(path);
         got = std::fread(magic, 1, sizeof magic, f);
         std::fclose(f);
     }

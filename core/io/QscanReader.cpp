@@ -2,6 +2,7 @@
 
 #include "core/common/Error.h"
 #include "core/io/Crc32.h"
+#include "core/io/FileBytes.h"
 #include "core/io/QscanFormat.h"
 
 #include <cerrno>
@@ -44,9 +45,7 @@ private:
 class FileSource final : public Source {
 public:
     explicit FileSource(const std::string& path) : m_path(path) {
-        errno = 0;
-        m_f = std::fopen(path.c_str(), "rb");
-        if (!m_f) throw FormatError(path, "", std::string("cannot open for reading: ") + std::strerror(errno));
+        m_f = openFileForReading(path);
         if (std::fseek(m_f, 0, SEEK_END) != 0) fail();
         const long s = std::ftell(m_f);
         if (s < 0) fail();

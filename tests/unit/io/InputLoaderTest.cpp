@@ -1,7 +1,9 @@
 #include "core/io/InputLoader.h"
 
+#include "core/common/Json.h"
 #include "core/io/FileBytes.h"
 #include "core/io/Pcd.h"
+#include "core/io/QscanReader.h"
 #include "core/io/QscanWriter.h"
 #include "core/io/RawScanPly.h"
 
@@ -81,6 +83,13 @@ TEST(InputLoader, PlainPointCloudPlyAndUnknownContentGiveClearErrors) {
     writeFileBytes(junk, "");
     expectError([&] { (void)loadAnyInput(junk); }, {junk, "empty file"});
     expectError([&] { (void)loadAnyInput(tempPath("missing.ply")); }, {"missing.ply", "cannot open"});
+    // A directory (fopen opens it on Linux, and ftell reports a huge size) is named as such.
+    const std::string dir = tempPath("a_directory.ply");
+    std::filesystem::create_directories(dir);
+    expectError([&] { (void)loadAnyInput(dir); }, {dir, "is a directory"});
+    expectError([&] { (void)readFileBytes(dir); }, {dir, "is a directory"});
+    expectError([&] { (void)readQscan(dir); }, {dir, "is a directory"});
+    expectError([&] { (void)Json::parseFile(dir); }, {dir, "is a directory"});
     // Errors of the chosen reader come through with the file name.
     writeFileBytes(junk, "ply\nformat ascii 1.0\ncomment quadscan raw scan v1\nelement scanline 1\nend_header\n");
     expectError([&] { (void)loadAnyInput(junk); }, {junk, "header", "missing element \"vertex\" in raw-scan PLY"});
