@@ -8,9 +8,13 @@
 // and wall p50/p99/p99.9 per push (us), for A/B runs alternating two builds (--streams N).
 // The cache keeps the simulation (slow under valgrind) out of the run; without --cache the
 // stream is simulated. --lines N pushes only the first N lines (a quicker callgrind run).
+// --warm-line reads each line's points before its push (outside the timing): the push without
+// the cache misses of its input, to tell memory stalls from work.
+// --scalar runs the scalar projection kernels on an AVX2 machine (ProjectionKernels.h), for A/B.
 #include "bench/mesh/StreamingScene.h"
 #include "core/io/QscanReader.h"
 #include "core/io/QscanWriter.h"
+#include "core/mesh/ProjectionKernels.h"
 #include "core/mesh/QuadMesher.h"
 
 #include <algorithm>
@@ -46,12 +50,16 @@ int main(int argc, char** argv) {
         std::string cache;
         int streams = 1;
         int lines = 0;  // 0 = all
+        bool warmLine = false;
         for (int i = 1; i < argc; ++i) {
             if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cache = argv[++i];
             else if (!std::strcmp(argv[i], "--streams") && i + 1 < argc) streams = std::atoi(argv[++i]);
             else if (!std::strcmp(argv[i], "--lines") && i + 1 < argc) lines = std::atoi(argv[++i]);
+            else if (!std::strcmp(argv[i], "--warm-line")) warmLine = true;
+            else if (!std::strcmp(argv[i], "--scalar")) qs::projection::simdKernelsAllowed() = false;
             else {
-                std::fprintf(stderr, "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N]\n");
+                std::fprintf(stderr,
+                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--scalar]\n");
                 return 2;
             }
         }
@@ -74,12 +82,18 @@ int main(int argc, char** argv) {
         params.cols = 2048;
         params.reserveRows = int(pass.lines.size());
         std::size_t pushes = 0, gaps = 0;
+        volatile float warmSink = 0.0f;
         std::vector<double> cpu, wall;  // per push, us (timing outside the push)
         cpu.reserve(pass.lines.size() * std::size_t(std::max(streams, 1)));
         wall.reserve(cpu.capacity());
         for (int s = 0; s < streams; ++s) {
             qs::QuadMesher mesher(params, pass.sensor);
             for (const auto& line : pass.lines) {
+                if (warmLine) {
+                    float sum = 0.0f;
+                    for (const auto& p : line.points) sum += p.x();
+                    warmSink += sum;
+                }
                 const auto w0 = std::chrono::steady_clock::now();
                 const double c0 = threadCpuUs();
                 const qs::ChangedRegion ch = mesher.push(line);
@@ -94,7 +108,8 @@ int main(int argc, char** argv) {
             std::printf("stream %d: %d rows, %zu valid knots, %zu gaps\n", s, mesher.grid().rows(),
                         mesher.grid().validCount(), mesher.gaps().size());
         }
-        std::printf("pushes %zu gaps_completed %zu\n", pushes, gaps);
+        std::printf("pushes %zu gaps_completed %zu kernels %s\n", pushes, gaps,
+                    qs::projection::haveAvx2() ? "avx2" : "scalar");
         std::printf("cpu_us p50 %.2f p99 %.2f p999 %.2f  wall_us p50 %.2f p99 %.2f p999 %.2f\n", pct(cpu, 0.5),
                     pct(cpu, 0.99), pct(cpu, 0.999), pct(wall, 0.5), pct(wall, 0.99), pct(wall, 0.999));
         return 0;

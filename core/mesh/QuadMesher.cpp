@@ -4,6 +4,7 @@
 
 #include "core/common/Error.h"
 #include "core/mesh/FaceOrientation.h"
+#include "core/mesh/ProjectionKernels.h"
 
 #include <Eigen/Geometry>
 
@@ -51,7 +52,7 @@ QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout)
     : QuadMesher(params, layout, QuadGrid()) {}
 
 QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout, QuadGrid&& storage)
-    : m_params(params), m_layout(layout), m_gaps(params.fillGapsMaxKnots) {
+    : m_params(params), m_layout(layout), m_gaps(params.fillGapsMaxKnots), m_avx2(projection::haveAvx2()) {
     checkParams(params);
     m_layout.validate();
     m_grid = std::move(storage);
@@ -93,7 +94,9 @@ QuadMesher::QuadMesher(const MesherParams& params, const ColumnLayout& layout, Q
     m_a.resize(std::size_t(m_layout.cols));
     m_b.resize(std::size_t(m_layout.cols));
     m_seg.resize(std::size_t(m_layout.cols));
+    m_len2.resize(std::size_t(m_layout.cols));
     m_a.clear();
+    m_len2.clear();
     m_b.clear();
     m_seg.clear();
 }
@@ -271,39 +274,23 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     const Eigen::Vector3f* pts = line.points.data();
     const std::size_t n = line.points.size();
 
-    // Pass 1 (branch-free): plane coordinates a = (p - o) . d, b = (p - o) . (n x d) of every
-    // point; theta = atan2(b, a) is never evaluated. Unusable points (NaN, behind the laser)
-    // get a = -1.
+    // Pass 1: plane coordinates a = (p - o) . d, b = (p - o) . (n x d) of every point (theta =
+    // atan2(b, a) is never evaluated; unusable points, NaN or behind the laser, get a = -1) and
+    // the squared segment lengths for the bridging test (ProjectionKernels.h).
     m_a.resize(n);
     m_b.resize(n);
+    m_len2.resize(n);
     double* A = m_a.data();
     double* B = m_b.data();
-    std::size_t skipped = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        const double vx = double(pts[i].x()) - ox, vy = double(pts[i].y()) - oy, vz = double(pts[i].z()) - oz;
-        const double a = vx * dx + vy * dy + vz * dz;
-        const double b = vx * ux + vy * uy + vz * uz;
-        // NaN fails both tests; points behind the laser have no theta in (-90, 90) deg.
-        const bool ok = (a > 0.0) & (std::abs(b) <= std::numeric_limits<double>::max());
-        A[i] = ok ? a : -1.0;
-        B[i] = ok ? b : 0.0;
-        skipped += ok ? 0 : 1;
-    }
+    const projection::PlaneFrame frame{ox, oy, oz, dx, dy, dz, ux, uy, uz};
+    const std::size_t skipped = projection::planeCoordinates(pts, n, frame, A, B, m_len2.data(), m_avx2);
     // After pass 1 the line is in cache: the spacing samples cost no memory traffic.
     const double maxGap2 = maxGapSquared(line);
     if (skipped == 0 && n >= 2) {
         // Signs of theta_i - theta_{i-1} (cross products as in pass 2): a line with one strictly
-        // monotonic run (all of one sign) and no skipped point takes the fast path. The sign of
-        // the first segment says which to test; the loop stops at the first other sign.
-        const double cross1 = A[0] * B[1] - B[0] * A[1];
-        const int dir = cross1 > 0.0 ? 1 : cross1 < 0.0 ? -1 : 0;
-        std::size_t i = 2;
-        if (dir > 0) {
-            while (i < n && A[i - 1] * B[i] - B[i - 1] * A[i] > 0.0) ++i;
-        } else if (dir < 0) {
-            while (i < n && A[i - 1] * B[i] - B[i - 1] * A[i] < 0.0) ++i;
-        }
-        if (dir != 0 && i == n) {
+        // monotonic run (all of one sign) and no skipped point takes the fast path.
+        const int dir = projection::strictMonotonicDirection(A, B, n, m_avx2);
+        if (dir != 0) {
             projectSingleRun(line, row, maxGap2, dir);
             m_stats.runs += 1;
             return;
@@ -402,6 +389,7 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
     const double tol = m_endTolTan;
     const double* A = m_a.data();
     const double* B = m_b.data();
+    const double* L = m_len2.data();
     const Eigen::Vector3f* pts = line.points.data();
     const std::size_t n = line.points.size();
     m_seg.resize(std::size_t(cols));
@@ -418,10 +406,7 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
         int k = int(std::lower_bound(tk, tk + cols, t0 - tol) - tk);
         kLo = k;
         for (std::size_t i = 1; i < n; ++i) {
-            const float ex = pts[i].x() - pts[i - 1].x(), ey = pts[i].y() - pts[i - 1].y(),
-                        ez = pts[i].z() - pts[i - 1].z();
-            const bool bridge = double(ex) * ex + double(ey) * ey + double(ez) * ez <= maxGap2;
-            const std::int32_t owner = bridge ? std::int32_t(i) : 0;
+            const std::int32_t owner = L[i] <= maxGap2 ? std::int32_t(i) : 0;
             const double a = A[i], b = B[i];
             for (; a * lo[k] <= b; ++k) seg[k] = owner;
         }
@@ -430,32 +415,23 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
         int k = int(std::upper_bound(tk, tk + cols, t0 + tol) - tk) - 1;
         kHi = k;
         for (std::size_t i = 1; i < n; ++i) {
-            const float ex = pts[i].x() - pts[i - 1].x(), ey = pts[i].y() - pts[i - 1].y(),
-                        ez = pts[i].z() - pts[i - 1].z();
-            const bool bridge = double(ex) * ex + double(ey) * ey + double(ez) * ez <= maxGap2;
-            const std::int32_t owner = bridge ? std::int32_t(i) : 0;
+            const std::int32_t owner = L[i] <= maxGap2 ? std::int32_t(i) : 0;
             const double a = A[i], b = B[i];
             for (; a * hi[k] >= b; --k) seg[k] = owner;
         }
         kLo = k + 1;
     }
 
-    const bool hasQ = !line.quality.empty();
-    Eigen::Vector3f* pos = m_grid.positions().data() + base;
-    KnotSink sink{pos, m_grid.weights().data() + base, m_grid.validity().data() + base, pts, A, B,
-                  hasQ ? line.quality.data() : nullptr, line.laserOrigin.x(), line.laserOrigin.y(),
-                  line.laserOrigin.z(), false, 0};
     // Every position of the row is written here, once (the row was appended without zeroing
     // them): 0 outside the run's columns and for unbridged columns.
+    Eigen::Vector3f* pos = m_grid.positions().data() + base;
     kLo = std::max(kLo, 0);
     kHi = std::min(kHi, cols - 1);
     const Eigen::Vector3f zero = Eigen::Vector3f::Zero();
     for (int k = 0; k < kLo; ++k) pos[k] = zero;
-    for (int k = kLo; k <= kHi; ++k) {
-        const std::int32_t i = seg[k];
-        if (i > 0) sink.emit(std::size_t(i - 1), std::size_t(i), k, tk[k]);
-        else pos[k] = zero;
-    }
+    const projection::KnotRow out{pos, m_grid.weights().data() + base, m_grid.validity().data() + base};
+    projection::emitColumnKnots(pts, line.quality.empty() ? nullptr : line.quality.data(), A, B, tk, seg, kLo, kHi,
+                                out, m_avx2);
     for (int k = std::max(kHi + 1, kLo); k < cols; ++k) pos[k] = zero;
 }
 

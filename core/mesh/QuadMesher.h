@@ -108,6 +108,8 @@ private:
     GapTracker m_gaps;
     MesherStats m_stats;
     bool m_finished = false;
+    /// The AVX2 kernels of ProjectionKernels.h are used (decided at construction).
+    bool m_avx2 = false;
     /// tan(theta_c) of the column rays.
     std::vector<double> m_tan;
     /// End tolerance of a run, in tan(theta) (1/1000 of a column).
@@ -118,6 +120,8 @@ private:
     std::vector<double> m_samples;
     /// Scratch: plane coordinates of the points of the line being pushed.
     std::vector<double> m_a, m_b;
+    /// Scratch: squared length of the segment ending at each point (index 0 unused).
+    std::vector<double> m_len2;
     /// Scratch of projectSingleRun: the segment (end point index, 0 = none) owning each column.
     std::vector<std::int32_t> m_seg;
 };

@@ -3,6 +3,7 @@ list(APPEND QS_CORE_SOURCES
   mesh/ColumnLayout.cpp
   mesh/GapTracker.cpp
   mesh/QuadMesher.cpp
+  mesh/ProjectionKernels.cpp
   mesh/GapClosing.cpp
   mesh/LaplacianSmoothing.cpp
   mesh/FaceOrientation.cpp

@@ -8,6 +8,7 @@ qs_add_test(test_mesh
     FaceOrientationTest.cpp
     RealDataTest.cpp
     MesherEquivalenceTest.cpp
+    ProjectionKernelsTest.cpp
   LIBS qs_core)
 
 # Own binary: replaces the global operator new with a counting one.

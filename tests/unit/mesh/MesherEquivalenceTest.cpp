@@ -8,6 +8,7 @@
 #include "core/io/InputLoader.h"
 #include "core/mesh/GridTriangulation.h"
 #include "core/mesh/MeshPass.h"
+#include "core/mesh/ProjectionKernels.h"
 #include "core/mesh/QuadMesher.h"
 #include "tests/unit/mesh/MeshTestScenes.h"
 
@@ -194,6 +195,19 @@ RefRow referenceRow(const Scanline& line, const ColumnLayout& layout, const Mesh
     return row;
 }
 
+/// Runs `body` with the scalar projection kernels and, where the CPU has them, the AVX2 ones
+/// (ProjectionKernels.h): both must give the reference's bits.
+template <class F>
+void forEachKernelSet(F body) {
+    for (const bool simd : {false, true}) {
+        projection::simdKernelsAllowed() = simd;
+        if (simd && !projection::haveAvx2()) continue;
+        SCOPED_TRACE(simd ? "avx2 kernels" : "scalar kernels");
+        body();
+    }
+    projection::simdKernelsAllowed() = true;
+}
+
 /// Meshes `pass` with meshPass and with the reference, and compares every knot bit for bit.
 void expectEqualsReference(const ScanPass& pass, const MesherParams& params) {
     const MeshResult r = meshPass(pass, params);
@@ -277,72 +291,78 @@ Scanline randomLine(std::mt19937& rng, int kind, std::int64_t id) {
 }  // namespace
 
 TEST(MesherEquivalence, RandomLinesEqualTheReferenceKnotByKnot) {
-    std::mt19937 rng(20261214);
-    for (int kind = 0; kind < 4; ++kind) {
-        SCOPED_TRACE("kind " + std::to_string(kind));
-        ScanPass pass;
-        pass.sensor.fanMinDeg = -20.0;
-        pass.sensor.fanMaxDeg = 20.0;
-        for (int i = 0; i < 60; ++i) pass.lines.push_back(randomLine(rng, kind, i));
-        for (const int cols : {37, 400, 1000}) {
-            for (const ThetaRange range : {ThetaRange::FromData, ThetaRange::FromSensor}) {
-                MesherParams params;
-                params.cols = cols;
-                params.thetaRange = range;
-                expectEqualsReference(pass, params);
-                params.nominalSpacingMm = 0.5;
-                expectEqualsReference(pass, params);
+    forEachKernelSet([&] {
+        std::mt19937 rng(20261214);
+        for (int kind = 0; kind < 4; ++kind) {
+            SCOPED_TRACE("kind " + std::to_string(kind));
+            ScanPass pass;
+            pass.sensor.fanMinDeg = -20.0;
+            pass.sensor.fanMaxDeg = 20.0;
+            for (int i = 0; i < 60; ++i) pass.lines.push_back(randomLine(rng, kind, i));
+            for (const int cols : {37, 400, 1000}) {
+                for (const ThetaRange range : {ThetaRange::FromData, ThetaRange::FromSensor}) {
+                    MesherParams params;
+                    params.cols = cols;
+                    params.thetaRange = range;
+                    expectEqualsReference(pass, params);
+                    params.nominalSpacingMm = 0.5;
+                    expectEqualsReference(pass, params);
+                }
             }
         }
-    }
+    });
 }
 
 TEST(MesherEquivalence, SimulatedFreeformEqualsTheReferenceKnotByKnot) {
-    for (const char* name : {"freeform", "sphere"}) {
-        SCOPED_TRACE(name);
-        ScanPass pass = sampleScan(name);
-        MesherParams params;
-        for (const int cols : {0, 333, 1500}) {
-            params.cols = cols;
+    forEachKernelSet([&] {
+        for (const char* name : {"freeform", "sphere"}) {
+            SCOPED_TRACE(name);
+            ScanPass pass = sampleScan(name);
+            MesherParams params;
+            for (const int cols : {0, 333, 1500}) {
+                params.cols = cols;
+                expectEqualsReference(pass, params);
+            }
+            // Decreasing theta along every line takes the mirrored fast path.
+            for (auto& l : pass.lines) std::reverse(l.points.begin(), l.points.end());
+            params.cols = 640;
             expectEqualsReference(pass, params);
         }
-        // Decreasing theta along every line takes the mirrored fast path.
-        for (auto& l : pass.lines) std::reverse(l.points.begin(), l.points.end());
-        params.cols = 640;
-        expectEqualsReference(pass, params);
-    }
+    });
 }
 
 TEST(MesherEquivalence, RealBunnyRowsEqualTheReferenceKnotByKnot) {
-    for (const char* file : {"organized/stanford_bunny/bun000.ply", "organized/stanford_bunny/bun045.ply"}) {
-        SCOPED_TRACE(file);
-        const LoadedInput in = loadAnyInput(std::string(QS_TEST_DATA_DIR) + "/" + file);
-        ASSERT_EQ(in.passes.size(), 1u);
-        // The range-grid rows as measured lines (NaN cells dropped), seen by a laser above the
-        // bunny looking down -z with its plane normal along y: real silhouettes, occlusions and
-        // reversals of theta.
-        ScanPass pass;
-        double zMax = -1e9;
-        for (const auto& l : in.passes[0].lines)
-            for (const auto& p : l.points)
-                if (p.allFinite()) zMax = std::max(zMax, double(p.z()));
-        std::int64_t id = 0;
-        for (const auto& l : in.passes[0].lines) {
-            Scanline s;
-            s.id = id++;
-            s.laserOrigin = {0.0, 0.0, zMax + 0.5};
-            s.fanDirection = {0.0, 0.0, -1.0};
-            s.planeNormal = {0.0, 1.0, 0.0};
-            for (const auto& p : l.points)
-                if (p.allFinite()) s.points.push_back(p);
-            pass.lines.push_back(std::move(s));
+    forEachKernelSet([&] {
+        for (const char* file : {"organized/stanford_bunny/bun000.ply", "organized/stanford_bunny/bun045.ply"}) {
+            SCOPED_TRACE(file);
+            const LoadedInput in = loadAnyInput(std::string(QS_TEST_DATA_DIR) + "/" + file);
+            ASSERT_EQ(in.passes.size(), 1u);
+            // The range-grid rows as measured lines (NaN cells dropped), seen by a laser above the
+            // bunny looking down -z with its plane normal along y: real silhouettes, occlusions and
+            // reversals of theta.
+            ScanPass pass;
+            double zMax = -1e9;
+            for (const auto& l : in.passes[0].lines)
+                for (const auto& p : l.points)
+                    if (p.allFinite()) zMax = std::max(zMax, double(p.z()));
+            std::int64_t id = 0;
+            for (const auto& l : in.passes[0].lines) {
+                Scanline s;
+                s.id = id++;
+                s.laserOrigin = {0.0, 0.0, zMax + 0.5};
+                s.fanDirection = {0.0, 0.0, -1.0};
+                s.planeNormal = {0.0, 1.0, 0.0};
+                for (const auto& p : l.points)
+                    if (p.allFinite()) s.points.push_back(p);
+                pass.lines.push_back(std::move(s));
+            }
+            MesherParams params;
+            for (const int cols : {0, 250}) {
+                params.cols = cols;
+                expectEqualsReference(pass, params);
+            }
         }
-        MesherParams params;
-        for (const int cols : {0, 250}) {
-            params.cols = cols;
-            expectEqualsReference(pass, params);
-        }
-    }
+    });
 }
 
 TEST(MesherEquivalence, ReusedGridGivesTheSameResultAsAFreshOne) {

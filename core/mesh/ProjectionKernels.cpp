@@ -1,0 +1,294 @@
+#include "core/mesh/ProjectionKernels.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+#define QS_PROJECTION_AVX2 1
+#include <immintrin.h>
+#endif
+
+namespace qs::projection {
+
+bool& simdKernelsAllowed() noexcept {
+    static bool allowed = true;
+    return allowed;
+}
+
+bool haveAvx2() noexcept {
+#ifdef QS_PROJECTION_AVX2
+    static const bool ok = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") != 0;
+    }();
+    return ok && simdKernelsAllowed();
+#else
+    return false;
+#endif
+}
+
+namespace {
+
+// ---- scalar kernels (x86-64 baseline; the reference order of operations) ----
+
+std::size_t planeCoordinatesScalar(const Eigen::Vector3f* pts, std::size_t begin, std::size_t n, const PlaneFrame& f,
+                                   double* A, double* B, double* L) {
+    std::size_t skipped = 0;
+    for (std::size_t i = begin; i < n; ++i) {
+        const double vx = double(pts[i].x()) - f.ox, vy = double(pts[i].y()) - f.oy, vz = double(pts[i].z()) - f.oz;
+        const double a = vx * f.dx + vy * f.dy + vz * f.dz;
+        const double b = vx * f.ux + vy * f.uy + vz * f.uz;
+        // NaN fails both tests; points behind the laser have no theta in (-90, 90) deg.
+        const bool ok = (a > 0.0) & (std::abs(b) <= std::numeric_limits<double>::max());
+        A[i] = ok ? a : -1.0;
+        B[i] = ok ? b : 0.0;
+        skipped += ok ? 0 : 1;
+        if (i == 0) {
+            L[0] = 0.0;
+        } else {
+            const float ex = pts[i].x() - pts[i - 1].x(), ey = pts[i].y() - pts[i - 1].y(),
+                        ez = pts[i].z() - pts[i - 1].z();
+            L[i] = double(ex) * ex + double(ey) * ey + double(ez) * ez;
+        }
+    }
+    return skipped;
+}
+
+int strictMonotonicDirectionScalar(const double* A, const double* B, std::size_t n) {
+    const double cross1 = A[0] * B[1] - B[0] * A[1];
+    const int dir = cross1 > 0.0 ? 1 : cross1 < 0.0 ? -1 : 0;
+    std::size_t i = 2;
+    if (dir > 0) {
+        while (i < n && A[i - 1] * B[i] - B[i - 1] * A[i] > 0.0) ++i;
+    } else if (dir < 0) {
+        while (i < n && A[i - 1] * B[i] - B[i - 1] * A[i] < 0.0) ++i;
+    }
+    return dir != 0 && i == n ? dir : 0;
+}
+
+void emitColumnKnotsScalar(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                           const double* tk, const std::int32_t* seg, int kLo, int kHi, const KnotRow& out) {
+    for (int k = kLo; k <= kHi; ++k) {
+        const std::int32_t i = seg[k];
+        if (i <= 0) {
+            out.pos[k] = Eigen::Vector3f::Zero();
+            out.wgt[k] = 0.0f;
+            out.val[k] = 0;
+            continue;
+        }
+        const std::size_t i0 = std::size_t(i - 1), i1 = std::size_t(i);
+        const double t = tk[k];
+        const double f0 = B[i0] - A[i0] * t;
+        const double f1 = B[i1] - A[i1] * t;
+        const double den = f0 - f1;
+        double s = den != 0.0 ? f0 / den : 0.0;
+        // Clamp to [0, 1] (s is finite or infinite, never NaN: a, b and t are finite).
+        s = s < 0.0 ? 0.0 : s;
+        s = s > 1.0 ? 1.0 : s;
+        const Eigen::Vector3f& p0 = pts[i0];
+        const Eigen::Vector3f& p1 = pts[i1];
+        const double x = double(p0.x()) + s * (double(p1.x()) - double(p0.x()));
+        const double y = double(p0.y()) + s * (double(p1.y()) - double(p0.y()));
+        const double z = double(p0.z()) + s * (double(p1.z()) - double(p0.z()));
+        out.pos[k] = Eigen::Vector3f(float(x), float(y), float(z));
+        out.wgt[k] = quality ? float(double(quality[i0]) + s * (double(quality[i1]) - double(quality[i0]))) : 1.0f;
+        out.val[k] = 1;
+    }
+}
+
+#ifdef QS_PROJECTION_AVX2
+// ---- AVX2 kernels: the scalar operations above, four lanes at a time, same order ----
+// Only "avx2" is enabled (not "fma"), so a * b + c is never contracted and every lane rounds
+// exactly as the scalar code does.
+#define QS_AVX2 __attribute__((target("avx2")))
+
+/// x, y, z of 4 consecutive packed points (12 floats at p).
+QS_AVX2 inline void loadXyz4(const float* p, __m128& x, __m128& y, __m128& z) {
+    const __m128 r0 = _mm_loadu_ps(p);      // x0 y0 z0 x1
+    const __m128 r1 = _mm_loadu_ps(p + 4);  // y1 z1 x2 y2
+    const __m128 r2 = _mm_loadu_ps(p + 8);  // z2 x3 y3 z3
+    const __m128 u = _mm_shuffle_ps(r1, r2, _MM_SHUFFLE(0, 1, 0, 2));          // x2 . x3 .
+    x = _mm_shuffle_ps(r0, u, _MM_SHUFFLE(2, 0, 3, 0));                        // x0 x1 x2 x3
+    const __m128 y01 = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(0, 0, 1, 1));        // y0 . y1 .
+    const __m128 y23 = _mm_shuffle_ps(r1, r2, _MM_SHUFFLE(2, 2, 3, 3));        // y2 . y3 .
+    y = _mm_shuffle_ps(y01, y23, _MM_SHUFFLE(2, 0, 2, 0));                     // y0 y1 y2 y3
+    const __m128 z01 = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(1, 1, 2, 2));        // z0 . z1 .
+    z = _mm_shuffle_ps(z01, r2, _MM_SHUFFLE(3, 0, 2, 0));                      // z0 z1 z2 z3
+}
+
+/// (prev[3], cur[0], cur[1], cur[2]): the previous point's lane for each point.
+QS_AVX2 inline __m128 shiftInPrevious(__m128 cur, __m128 prev) {
+    return _mm_castsi128_ps(_mm_alignr_epi8(_mm_castps_si128(cur), _mm_castps_si128(prev), 12));
+}
+
+QS_AVX2 std::size_t planeCoordinatesAvx2(const Eigen::Vector3f* pts, std::size_t n, const PlaneFrame& f, double* A,
+                                         double* B, double* L) {
+    const float* p = pts[0].data();
+    const __m256d ox = _mm256_set1_pd(f.ox), oy = _mm256_set1_pd(f.oy), oz = _mm256_set1_pd(f.oz);
+    const __m256d dx = _mm256_set1_pd(f.dx), dy = _mm256_set1_pd(f.dy), dz = _mm256_set1_pd(f.dz);
+    const __m256d ux = _mm256_set1_pd(f.ux), uy = _mm256_set1_pd(f.uy), uz = _mm256_set1_pd(f.uz);
+    const __m256d zero = _mm256_setzero_pd(), minusOne = _mm256_set1_pd(-1.0);
+    const __m256d absMask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+    const __m256d dmax = _mm256_set1_pd(std::numeric_limits<double>::max());
+    std::size_t skipped = 0;
+    std::size_t i = 0;
+    __m128 px = _mm_setzero_ps(), py = _mm_setzero_ps(), pz = _mm_setzero_ps();
+    for (; i + 4 <= n; i += 4) {
+        __m128 x, y, z;
+        loadXyz4(p + 3 * i, x, y, z);
+        const __m256d vx = _mm256_sub_pd(_mm256_cvtps_pd(x), ox);
+        const __m256d vy = _mm256_sub_pd(_mm256_cvtps_pd(y), oy);
+        const __m256d vz = _mm256_sub_pd(_mm256_cvtps_pd(z), oz);
+        const __m256d a =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(vx, dx), _mm256_mul_pd(vy, dy)), _mm256_mul_pd(vz, dz));
+        const __m256d b =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(vx, ux), _mm256_mul_pd(vy, uy)), _mm256_mul_pd(vz, uz));
+        const __m256d ok = _mm256_and_pd(_mm256_cmp_pd(a, zero, _CMP_GT_OQ),
+                                         _mm256_cmp_pd(_mm256_and_pd(b, absMask), dmax, _CMP_LE_OQ));
+        _mm256_storeu_pd(A + i, _mm256_blendv_pd(minusOne, a, ok));
+        _mm256_storeu_pd(B + i, _mm256_and_pd(b, ok));
+        skipped += std::size_t(4 - __builtin_popcount(unsigned(_mm256_movemask_pd(ok))));
+        // Segment lengths: float differences to the previous point, squares summed in double.
+        const __m256d ex = _mm256_cvtps_pd(_mm_sub_ps(x, shiftInPrevious(x, px)));
+        const __m256d ey = _mm256_cvtps_pd(_mm_sub_ps(y, shiftInPrevious(y, py)));
+        const __m256d ez = _mm256_cvtps_pd(_mm_sub_ps(z, shiftInPrevious(z, pz)));
+        _mm256_storeu_pd(L + i, _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)),
+                                              _mm256_mul_pd(ez, ez)));
+        px = x;
+        py = y;
+        pz = z;
+    }
+    if (n > 0) L[0] = 0.0;
+    return skipped + planeCoordinatesScalar(pts, i, n, f, A, B, L);
+}
+
+QS_AVX2 int strictMonotonicDirectionAvx2(const double* A, const double* B, std::size_t n) {
+    // Lanes of cross products i = 1 .. n-1; "not > 0" and "not < 0" are accumulated and the
+    // loop stops once both have been seen (a reversal: the general walk's line).
+    __m256d notPos = _mm256_setzero_pd(), notNeg = _mm256_setzero_pd();
+    const __m256d zero = _mm256_setzero_pd();
+    std::size_t i = 1;
+    for (; i + 4 <= n; i += 4) {
+        const __m256d c = _mm256_sub_pd(_mm256_mul_pd(_mm256_loadu_pd(A + i - 1), _mm256_loadu_pd(B + i)),
+                                        _mm256_mul_pd(_mm256_loadu_pd(B + i - 1), _mm256_loadu_pd(A + i)));
+        notPos = _mm256_or_pd(notPos, _mm256_cmp_pd(c, zero, _CMP_NGT_UQ));
+        notNeg = _mm256_or_pd(notNeg, _mm256_cmp_pd(c, zero, _CMP_NLT_UQ));
+        if (_mm256_movemask_pd(notPos) && _mm256_movemask_pd(notNeg)) return 0;
+    }
+    bool anyNotPos = _mm256_movemask_pd(notPos) != 0, anyNotNeg = _mm256_movemask_pd(notNeg) != 0;
+    for (; i < n; ++i) {
+        const double c = A[i - 1] * B[i] - B[i - 1] * A[i];
+        anyNotPos = anyNotPos || !(c > 0.0);
+        anyNotNeg = anyNotNeg || !(c < 0.0);
+    }
+    return !anyNotPos ? 1 : !anyNotNeg ? -1 : 0;
+}
+
+/// (lo, hi) as one 256-bit vector.
+QS_AVX2 inline __m256d pair2(__m128d lo, __m128d hi) {
+    return _mm256_insertf128_pd(_mm256_castpd128_pd256(lo), hi, 1);
+}
+
+QS_AVX2 void emitColumnKnotsAvx2(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                                 const double* tk, const std::int32_t* seg, int kLo, int kHi, const KnotRow& out) {
+    // Four columns at a time. No gathers (slow on the CPUs measured here): the end points of a
+    // segment are neighbours in memory, so each column loads (A[i0], A[i1]) and (B[i0], B[i1])
+    // as pairs and its two points as two 4-float loads; s is computed four wide, the position of
+    // each column in one 4-double lerp (x, y, z and a junk lane).
+    const float* P = pts[0].data();
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    const __m128i oneI = _mm_set1_epi32(1), zeroI = _mm_setzero_si128();
+    int k = kLo;
+    for (; k + 3 <= kHi; k += 4) {
+        const __m128i si = _mm_loadu_si128(reinterpret_cast<const __m128i*>(seg + k));
+        const __m128i valid = _mm_cmpgt_epi32(si, zeroI);
+        // Unbridged columns use segment 0 -> 1 (in range: n >= 2) and are masked below.
+        const __m128i i0v = _mm_sub_epi32(_mm_max_epi32(si, oneI), oneI);
+        const int j0 = _mm_cvtsi128_si32(i0v), j1 = _mm_extract_epi32(i0v, 1), j2 = _mm_extract_epi32(i0v, 2),
+                  j3 = _mm_extract_epi32(i0v, 3);
+        // (X[i0], X[i1]) of columns 0, 2 and 1, 3; unpack gives X[i0] and X[i1] of the 4 columns.
+        const __m256d pa02 = pair2(_mm_loadu_pd(A + j0), _mm_loadu_pd(A + j2));
+        const __m256d pa13 = pair2(_mm_loadu_pd(A + j1), _mm_loadu_pd(A + j3));
+        const __m256d pb02 = pair2(_mm_loadu_pd(B + j0), _mm_loadu_pd(B + j2));
+        const __m256d pb13 = pair2(_mm_loadu_pd(B + j1), _mm_loadu_pd(B + j3));
+        const __m256d a0 = _mm256_unpacklo_pd(pa02, pa13), a1 = _mm256_unpackhi_pd(pa02, pa13);
+        const __m256d b0 = _mm256_unpacklo_pd(pb02, pb13), b1 = _mm256_unpackhi_pd(pb02, pb13);
+        const __m256d t = _mm256_loadu_pd(tk + k);
+        const __m256d f0 = _mm256_sub_pd(b0, _mm256_mul_pd(a0, t));
+        const __m256d f1 = _mm256_sub_pd(b1, _mm256_mul_pd(a1, t));
+        const __m256d den = _mm256_sub_pd(f0, f1);
+        __m256d s = _mm256_div_pd(f0, den);
+        s = _mm256_blendv_pd(s, zero, _mm256_cmp_pd(den, zero, _CMP_EQ_OQ));
+        s = _mm256_blendv_pd(s, zero, _mm256_cmp_pd(s, zero, _CMP_LT_OQ));
+        s = _mm256_blendv_pd(s, one, _mm256_cmp_pd(s, one, _CMP_GT_OQ));
+        const int j[4] = {j0, j1, j2, j3};
+        const __m256d sl[4] = {_mm256_permute4x64_pd(s, 0x00), _mm256_permute4x64_pd(s, 0x55),
+                               _mm256_permute4x64_pd(s, 0xAA), _mm256_permute4x64_pd(s, 0xFF)};
+        const __m128i lane[4] = {_mm_shuffle_epi32(valid, 0x00), _mm_shuffle_epi32(valid, 0x55),
+                                 _mm_shuffle_epi32(valid, 0xAA), _mm_shuffle_epi32(valid, 0xFF)};
+        for (int c = 0; c < 4; ++c) {
+            const float* q = P + 3 * std::size_t(j[c]);
+            const __m256d p0 = _mm256_cvtps_pd(_mm_loadu_ps(q));  // x0 y0 z0 (x1)
+            // z0 x1 y1 z1 -> x1 y1 z1 (z1): never reads past the last point.
+            const __m128 q1 = _mm_loadu_ps(q + 2);
+            const __m256d p1 = _mm256_cvtps_pd(_mm_shuffle_ps(q1, q1, _MM_SHUFFLE(3, 3, 2, 1)));
+            const __m128 r = _mm_and_ps(_mm256_cvtpd_ps(_mm256_add_pd(p0, _mm256_mul_pd(sl[c], _mm256_sub_pd(p1, p0)))),
+                                        _mm_castsi128_ps(lane[c]));
+            float* dst = out.pos[k + c].data();
+            // x, y, z (12 bytes): no store beyond the knot (the next one may be outside the row).
+            _mm_storel_pi(reinterpret_cast<__m64*>(dst), r);
+            _mm_store_ss(dst + 2, _mm_movehl_ps(r, r));
+        }
+        __m128 w;
+        if (quality) {
+            const __m256d q0 = _mm256_set_pd(double(quality[j3]), double(quality[j2]), double(quality[j1]),
+                                             double(quality[j0]));
+            const __m256d q1 = _mm256_set_pd(double(quality[j3 + 1]), double(quality[j2 + 1]), double(quality[j1 + 1]),
+                                             double(quality[j0 + 1]));
+            w = _mm256_cvtpd_ps(_mm256_add_pd(q0, _mm256_mul_pd(s, _mm256_sub_pd(q1, q0))));
+        } else {
+            w = _mm_set1_ps(1.0f);
+        }
+        _mm_storeu_ps(out.wgt + k, _mm_and_ps(w, _mm_castsi128_ps(valid)));
+        const __m128i v8 = _mm_packus_epi16(_mm_packs_epi32(_mm_and_si128(valid, oneI), zeroI), zeroI);
+        const std::int32_t v4 = _mm_cvtsi128_si32(v8);
+        std::memcpy(out.val + k, &v4, 4);
+    }
+    emitColumnKnotsScalar(pts, quality, A, B, tk, seg, k, kHi, out);
+}
+#endif
+
+}  // namespace
+
+std::size_t planeCoordinates(const Eigen::Vector3f* pts, std::size_t n, const PlaneFrame& f, double* A, double* B,
+                             double* L, bool avx2) {
+#ifdef QS_PROJECTION_AVX2
+    if (avx2) return planeCoordinatesAvx2(pts, n, f, A, B, L);
+#endif
+    (void)avx2;
+    return planeCoordinatesScalar(pts, 0, n, f, A, B, L);
+}
+
+int strictMonotonicDirection(const double* A, const double* B, std::size_t n, bool avx2) {
+    if (n < 2) return 0;
+#ifdef QS_PROJECTION_AVX2
+    if (avx2) return strictMonotonicDirectionAvx2(A, B, n);
+#endif
+    (void)avx2;
+    return strictMonotonicDirectionScalar(A, B, n);
+}
+
+void emitColumnKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                     const double* tk, const std::int32_t* seg, int kLo, int kHi, const KnotRow& out, bool avx2) {
+#ifdef QS_PROJECTION_AVX2
+    if (avx2) {
+        emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, kLo, kHi, out);
+        return;
+    }
+#endif
+    (void)avx2;
+    emitColumnKnotsScalar(pts, quality, A, B, tk, seg, kLo, kHi, out);
+}
+
+}  // namespace qs::projection

@@ -1,0 +1,55 @@
+#pragma once
+/// \file ProjectionKernels.h
+/// The per-point and per-column loops of QuadMesher's grid projection (see QuadMesher.h for the
+/// rules), each in a plain scalar version (the x86-64 baseline) and, on x86-64 with GCC or
+/// clang, an AVX2 version chosen at run time when the CPU has AVX2. Both versions do the same
+/// IEEE double operations in the same order (no FMA contraction: the AVX2 code is compiled
+/// for target "avx2" only), so they give the same bits, and MesherEquivalence compares both
+/// with the reference walk. Internal to core/mesh (QuadMesher.cpp and its tests).
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace qs::projection {
+
+/// Tests only: false makes haveAvx2() report false, so that the scalar kernels run (what a CPU
+/// without AVX2 executes). Not thread-safe; set it before constructing a QuadMesher.
+bool& simdKernelsAllowed() noexcept;
+/// Whether the AVX2 kernels are used (the CPU has AVX2 and simdKernelsAllowed()).
+bool haveAvx2() noexcept;
+
+/// Laser geometry of one line: origin o, unit fan direction d, unit u = n x d.
+struct PlaneFrame {
+    double ox, oy, oz;
+    double dx, dy, dz;
+    double ux, uy, uz;
+};
+
+/// Pass 1 over the n points: plane coordinates A[i] = (p - o) . d, B[i] = (p - o) . u, with
+/// A = -1, B = 0 for unusable points (NaN, or a <= 0: behind the laser), and the squared
+/// segment lengths L[i] = |p_i - p_{i-1}|^2 (difference in float, squares summed in double;
+/// L[0] = 0). Returns the number of unusable points. A, B and L hold n values.
+std::size_t planeCoordinates(const Eigen::Vector3f* pts, std::size_t n, const PlaneFrame& f, double* A, double* B,
+                             double* L, bool avx2);
+
+/// Direction of a line whose theta is strictly monotonic over all its n >= 2 points: +1 when
+/// every cross product A[i-1] B[i] - B[i-1] A[i] is > 0, -1 when every one is < 0, else 0.
+int strictMonotonicDirection(const double* A, const double* B, std::size_t n, bool avx2);
+
+/// Output row of emitColumnKnots (positions, weights, validity of one grid row).
+struct KnotRow {
+    Eigen::Vector3f* pos;
+    float* wgt;
+    std::uint8_t* val;
+};
+
+/// Phase B of the single-run fast path: for each column k in [kLo, kHi], seg[k] is the end point
+/// index i > 0 of the segment i-1 -> i owning the column, or 0 (not bridged). Writes the knot
+/// (exact ray/segment intersection, s = f0 / (f0 - f1) clamped to [0, 1]; weight 1 or the
+/// interpolated quality) with valid = 1, or position 0, weight 0, valid 0 for seg[k] = 0.
+void emitColumnKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                     const double* tk, const std::int32_t* seg, int kLo, int kHi, const KnotRow& out, bool avx2);
+
+}  // namespace qs::projection

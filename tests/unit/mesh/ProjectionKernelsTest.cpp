@@ -1,0 +1,171 @@
+// The projection kernels (core/mesh/ProjectionKernels.h): the AVX2 versions give the scalar
+// versions' bits on every length (block tails), with unusable points, quality and unbridged
+// columns, and write nothing outside their columns; the scalar ones give analytic values.
+#include "core/mesh/ProjectionKernels.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+using namespace qs;
+using namespace qs::projection;
+
+namespace {
+
+/// A line of n points in the x-z plane below a laser at z = 300 looking down -z (u = +x),
+/// theta increasing, with optional NaN and behind-the-laser points.
+std::vector<Eigen::Vector3f> lineOf(std::size_t n, std::mt19937& rng, bool bad) {
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    std::vector<Eigen::Vector3f> pts;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double th = -0.3 + 0.6 * (double(i) + 0.3 * uni(rng)) / double(n);
+        const double r = 250.0 + 0.5 * std::sin(7.0 * th);
+        Eigen::Vector3f p(float(r * std::sin(th)), float(0.01 * uni(rng)), float(300.0 - r * std::cos(th)));
+        if (bad && uni(rng) < 0.1) p.y() = std::numeric_limits<float>::quiet_NaN();
+        if (bad && uni(rng) < 0.1) p.z() = 420.0f;  // behind the laser
+        pts.push_back(p);
+    }
+    return pts;
+}
+
+const PlaneFrame kFrame{0.0, 0.0, 300.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0};
+
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+TEST(ProjectionKernels, ScalarPlaneCoordinatesAreAnalytic) {
+    const std::vector<Eigen::Vector3f> pts = {{10.0f, 0.0f, 200.0f}, {-5.0f, 1.0f, 250.0f}, {0.0f, 0.0f, 301.0f},
+                                              {1.0f, std::nanf(""), 100.0f}};
+    std::vector<double> A(4), B(4), L(4);
+    EXPECT_EQ(planeCoordinates(pts.data(), 4, kFrame, A.data(), B.data(), L.data(), false), 2u);
+    EXPECT_EQ(A[0], 100.0);  // (p - o) . d with d = -z
+    EXPECT_EQ(B[0], 10.0);   // (p - o) . u with u = +x
+    EXPECT_EQ(A[1], 50.0);
+    EXPECT_EQ(B[1], -5.0);
+    EXPECT_EQ(A[2], -1.0);  // behind the laser
+    EXPECT_EQ(B[2], 0.0);
+    EXPECT_EQ(A[3], -1.0);  // NaN
+    EXPECT_EQ(L[0], 0.0);
+    EXPECT_EQ(L[1], 15.0 * 15.0 + 1.0 + 50.0 * 50.0);
+    EXPECT_EQ(strictMonotonicDirection(A.data(), B.data(), 2, false), -1);  // theta decreases
+}
+
+TEST(ProjectionKernels, Avx2PlaneCoordinatesAndMonotonicityEqualScalarBits) {
+    if (!haveAvx2()) GTEST_SKIP() << "CPU without AVX2: only the scalar kernels run";
+    std::mt19937 rng(7);
+    for (std::size_t n = 1; n <= 67; ++n) {
+        for (const bool bad : {false, true}) {
+            SCOPED_TRACE("n " + std::to_string(n) + (bad ? " with unusable points" : ""));
+            const std::vector<Eigen::Vector3f> pts = lineOf(n, rng, bad);
+            std::vector<double> A0(n), B0(n), L0(n), A1(n, 7.0), B1(n, 7.0), L1(n, 7.0);
+            const std::size_t s0 = planeCoordinates(pts.data(), n, kFrame, A0.data(), B0.data(), L0.data(), false);
+            const std::size_t s1 = planeCoordinates(pts.data(), n, kFrame, A1.data(), B1.data(), L1.data(), true);
+            EXPECT_EQ(s0, s1);
+            if (!bad) {
+                EXPECT_EQ(s0, 0u);
+            }
+            for (std::size_t i = 0; i < n; ++i) {
+                ASSERT_TRUE(sameBits(A0[i], A1[i])) << i;
+                ASSERT_TRUE(sameBits(B0[i], B1[i])) << i;
+                ASSERT_TRUE(sameBits(L0[i], L1[i])) << i;
+            }
+            if (n < 2) continue;
+            const int d0 = strictMonotonicDirection(A0.data(), B0.data(), n, false);
+            EXPECT_EQ(d0, strictMonotonicDirection(A0.data(), B0.data(), n, true));
+            if (!bad) {
+                EXPECT_EQ(d0, 1);
+            }
+            // Reversed: decreasing; one swapped pair anywhere: not monotonic.
+            std::vector<double> Ar(A0.rbegin(), A0.rend()), Br(B0.rbegin(), B0.rend());
+            EXPECT_EQ(strictMonotonicDirection(Ar.data(), Br.data(), n, false),
+                      strictMonotonicDirection(Ar.data(), Br.data(), n, true));
+            if (!bad) {
+                EXPECT_EQ(strictMonotonicDirection(Ar.data(), Br.data(), n, true), -1);
+            }
+            if (!bad && n >= 3) {
+                const std::size_t j = n / 2;
+                std::swap(A0[j], A0[j - 1]);
+                std::swap(B0[j], B0[j - 1]);
+                EXPECT_EQ(strictMonotonicDirection(A0.data(), B0.data(), n, false), 0);
+                EXPECT_EQ(strictMonotonicDirection(A0.data(), B0.data(), n, true), 0);
+            }
+        }
+    }
+}
+
+TEST(ProjectionKernels, EmitColumnKnotsHitsTheSegmentAndMatchesAcrossKernels) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    for (const std::size_t n : {2u, 3u, 5u, 40u, 257u}) {
+        const std::vector<Eigen::Vector3f> pts = lineOf(n, rng, false);
+        std::vector<double> A(n), B(n), L(n);
+        planeCoordinates(pts.data(), n, kFrame, A.data(), B.data(), L.data(), false);
+        std::vector<float> quality(n);
+        for (auto& q : quality) q = float(uni(rng));
+        const int cols = 2 * int(n) + 3;
+        // Column k: a ray inside segment seg[k] - 1 -> seg[k] (or seg 0 = not bridged).
+        const std::size_t ncols = static_cast<std::size_t>(cols);
+        std::vector<std::int32_t> seg(ncols);
+        std::vector<double> tk(ncols);
+        for (int k = 0; k < cols; ++k) {
+            const std::int32_t i = 1 + std::int32_t(std::size_t(k) * (n - 1) / std::size_t(cols));
+            const double w = uni(rng);
+            tk[std::size_t(k)] = (1.0 - w) * B[std::size_t(i - 1)] / A[std::size_t(i - 1)] + w * B[std::size_t(i)] / A[std::size_t(i)];
+            seg[std::size_t(k)] = uni(rng) < 0.2 ? 0 : i;
+        }
+        for (const bool withQuality : {false, true}) {
+            for (const int kLo : {0, 1, 3}) {
+                const int kHi = cols - 1 - kLo % 2;
+                SCOPED_TRACE("n " + std::to_string(n) + " cols [" + std::to_string(kLo) + ", " + std::to_string(kHi) +
+                             "]" + (withQuality ? " quality" : ""));
+                const float* q = withQuality ? quality.data() : nullptr;
+                const Eigen::Vector3f guard(-7.0f, -7.0f, -7.0f);
+                std::vector<Eigen::Vector3f> pos0(ncols, guard), pos1(ncols, guard);
+                std::vector<float> w0(ncols, -7.0f), w1(ncols, -7.0f);
+                std::vector<std::uint8_t> v0(ncols, 7), v1(ncols, 7);
+                emitColumnKnots(pts.data(), q, A.data(), B.data(), tk.data(), seg.data(), kLo, kHi,
+                                KnotRow{pos0.data(), w0.data(), v0.data()}, false);
+                for (int k = 0; k < cols; ++k) {
+                    const std::size_t kk = std::size_t(k);
+                    if (k < kLo || k > kHi) {
+                        EXPECT_EQ(pos0[kk], guard);
+                        EXPECT_EQ(v0[kk], 7);
+                        continue;
+                    }
+                    const std::int32_t i = seg[kk];
+                    if (i == 0) {
+                        EXPECT_EQ(pos0[kk], Eigen::Vector3f::Zero());
+                        EXPECT_EQ(w0[kk], 0.0f);
+                        EXPECT_EQ(v0[kk], 0);
+                        continue;
+                    }
+                    // On the segment, and on the column ray: b / a of the knot = tan theta_k.
+                    const Eigen::Vector3d p0 = pts[std::size_t(i - 1)].cast<double>(), p1 = pts[std::size_t(i)].cast<double>();
+                    const Eigen::Vector3d e = p1 - p0, x = pos0[kk].cast<double>();
+                    const double s = (x - p0).dot(e) / e.squaredNorm();
+                    EXPECT_GE(s, -1e-4);
+                    EXPECT_LE(s, 1.0 + 1e-4);
+                    EXPECT_LT((p0 + s * e - x).norm(), 1e-4);
+                    EXPECT_NEAR(x.x() / (300.0 - x.z()), tk[kk], 1e-6);
+                    EXPECT_EQ(v0[kk], 1);
+                    if (withQuality) {
+                        EXPECT_NEAR(w0[kk], (1.0 - s) * quality[std::size_t(i - 1)] + s * quality[std::size_t(i)], 1e-4);
+                    } else {
+                        EXPECT_EQ(w0[kk], 1.0f);
+                    }
+                }
+                if (!haveAvx2()) continue;
+                emitColumnKnots(pts.data(), q, A.data(), B.data(), tk.data(), seg.data(), kLo, kHi,
+                                KnotRow{pos1.data(), w1.data(), v1.data()}, true);
+                EXPECT_EQ(0, std::memcmp(pos0.data(), pos1.data(), pos0.size() * sizeof(Eigen::Vector3f)));
+                EXPECT_EQ(w0, w1);
+                EXPECT_EQ(v0, v1);
+            }
+        }
+    }
+}
