@@ -24,4 +24,20 @@ bool adviseHugePages(const void* data, std::size_t bytes) noexcept {
 #endif
 }
 
+bool prefaultWritable(const void* data, std::size_t bytes) noexcept {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+    if (data == nullptr || bytes == 0) return false;
+    // Whole pages: the first and last ones hold part of the range, so they are mapped.
+    constexpr std::uintptr_t kPage = 4096;
+    const auto begin = reinterpret_cast<std::uintptr_t>(data);
+    const std::uintptr_t first = begin & ~(kPage - 1);
+    const std::uintptr_t last = (begin + bytes + kPage - 1) & ~(kPage - 1);
+    return ::madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE) == 0;
+#else
+    (void)data;
+    (void)bytes;
+    return false;
+#endif
+}
+
 }  // namespace qs

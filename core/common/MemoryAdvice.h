@@ -16,4 +16,10 @@ namespace qs {
 /// unchanged; ranges smaller than 2 MiB, other systems and kernels without THP are left alone. Returns whether the advice was given.
 bool adviseHugePages(const void* data, std::size_t bytes) noexcept;
 
+/// Faults in the pages of [data, data + bytes) writable without writing them (Linux
+/// madvise(MADV_POPULATE_WRITE), kernel 5.14 and later), so that later first writes take no
+/// page fault. Contents are unchanged, so it may run on one thread while another writes the
+/// range (core/session/GridPrefault). Returns false where unsupported (then nothing is done).
+bool prefaultWritable(const void* data, std::size_t bytes) noexcept;
+
 }  // namespace qs

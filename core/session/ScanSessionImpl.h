@@ -9,6 +9,7 @@
 #include "core/mesh/MesherParams.h"
 #include "core/mesh/QuadMesher.h"
 #include "core/preprocess/ScanlinePreprocess.h"
+#include "core/session/GridPrefault.h"
 #include "core/session/ScanSession.h"
 #include "core/session/ScanlinePool.h"
 
@@ -58,6 +59,9 @@ struct LiveMesh {
     int dirtyRowMin = 0;
     int dirtyRowMax = -1;
     bool dirtyFinished = false;
+    /// Faults in the mesher's reserved grid off the mesher thread (ensureMesh); stopped in
+    /// finishMesh. Last member: destroyed (stopped) before the grid it works on.
+    std::unique_ptr<GridPrefault> prefault;
 };
 
 /// What flows through the pipeline: a mesh declaration, a scanline of a mesh, or the end of a

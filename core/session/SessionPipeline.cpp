@@ -7,6 +7,7 @@
 #include "core/session/ScanSessionImpl.h"
 
 #include <algorithm>
+#include <system_error>
 
 namespace qs {
 
@@ -147,8 +148,8 @@ LiveMesh& ScanSession::Impl::ensureMesh(int meshId, int sensor) {
     const int pass = passOfMesh(meshId);
     m.fillGapsKnots = plan.passes[std::size_t(pass)].mesher.fillGapsKnots;
     m.mesher = std::make_unique<QuadMesher>(mesherParamsFor(pass), models[std::size_t(sensor)]);
-    // Address space for the planned rows (no reallocation while scanning); pages are touched as
-    // rows arrive, spread over the pass.
+    // Address space for the planned rows (no reallocation while scanning), not touched here
+    // (see mesherParamsFor) ...
     m.mesher->reserve(plan.passes[std::size_t(pass)].captureCount(), false);
     // ... and backed by huge pages where the kernel allows it (first-touch faults per 2 MiB
     // instead of per 4 KiB; measured in bench_session, see docs/session.md).
@@ -157,6 +158,15 @@ LiveMesh& ScanSession::Impl::ensureMesh(int meshId, int sensor) {
     adviseHugePages(g.weights().data(), g.weights().capacity() * sizeof(float));
     adviseHugePages(g.validity().data(), g.validity().capacity() * sizeof(std::uint8_t));
     adviseHugePages(g.gapIds().data(), g.gapIds().capacity() * sizeof(std::int32_t));
+    // ... and faulted in by a helper thread ahead of the rows (contents untouched, so the pushes
+    // may write at the same time): the pushes then take no first-touch faults, like the
+    // benchmark's pre-touched grid, without stalling the mesher thread. An optimisation only: a
+    // thread that cannot start leaves the faults to the pushes.
+    try {
+        m.prefault = std::make_unique<GridPrefault>(g);
+    } catch (const std::system_error&) {
+        m.prefault.reset();
+    }
     const PreprocessParams& pre = plan.passes[std::size_t(pass)].preprocess;
     if (anyPreprocessStep(pre)) m.preprocessor = std::make_unique<ScanlinePreprocessor>(pre);
     return m;
@@ -216,6 +226,7 @@ void ScanSession::Impl::flushPreprocess(LiveMesh& m) {
 void ScanSession::Impl::finishMesh(LiveMesh& m) {
     if (m.finished || !m.mesher) return;
     flushPreprocess(m);
+    m.prefault.reset();  // stops the helper before the grid moves out of the mesher
     // Finishing the gap tracker changes no knot (components touching the last row are outside,
     // not gaps); closing gaps changes knots only inside each closed gap's bounding box. So the
     // final snapshot carries the rows not yet published plus those boxes, not the whole grid

@@ -1,5 +1,6 @@
 list(APPEND QS_CORE_SOURCES
   session/JournalProcessing.cpp
+  session/GridPrefault.cpp
   session/PositionInterpolation.cpp
   session/ScanPlan.cpp
   session/ScanlinePool.cpp
