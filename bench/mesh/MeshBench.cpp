@@ -13,6 +13,8 @@
 //   BM_StreamingPush2048NoPretouch  the same with rows reserved but not pre-touched, fresh pages
 //                           for each stream (what core/session does): first-touch faults
 //   BM_StreamingPush2048ReusedGrid  reserved, not pre-touched, into the previous stream's grid
+//   BM_StreamingPush2048Prefaulted  reserved, not pre-touched, fresh pages faulted in by a helper
+//                           thread while the stream runs (core/session's GridPrefault)
 //   BM_GridMemory           grid bytes per knot
 //   BM_OrganizedMeshPass    organized 2000 x 1000 cloud mapped directly + quad faces
 //   BM_PclOrganizedFastMesh pcl::OrganizedFastMesh QUAD_MESH on the same cloud (if PCL found)
@@ -22,6 +24,7 @@
 #include "core/mesh/GridTriangulation.h"
 #include "core/mesh/MeshPass.h"
 #include "core/mesh/QuadMesher.h"
+#include "core/session/GridPrefault.h"
 #include "core/sim/ScanSimulator.h"
 
 #include <benchmark/benchmark.h>
@@ -181,7 +184,7 @@ double pct(std::vector<double> v, double q) {
 
 long pageFaults() {
     rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
+    getrusage(RUSAGE_THREAD, &ru);  // this thread: not the helper of Storage::Prefaulted
     return ru.ru_minflt + ru.ru_majflt;
 }
 
@@ -223,8 +226,9 @@ const qs::ScanPass& freeform2048Long() {
 /// How the streaming benchmark prepares the mesher of each stream (each pass of a session).
 enum class Storage {
     Pretouched,  ///< MesherParams::reserveRows: reserved and pre-touched before the stream
-    Untouched,   ///< reserve(rows, false), fresh memory (what core/session does today)
+    Untouched,   ///< reserve(rows, false), fresh memory (core/session before GridPrefault)
     Reused,      ///< reserve(rows, false) into the previous stream's grid (QuadGrid&& overload)
+    Prefaulted,  ///< reserve(rows, false), fresh memory, GridPrefault from the first push on (core/session)
 };
 
 /// One push as a session does it: push, then the changed region and the gap report are read.
@@ -238,7 +242,9 @@ void streamingPush(benchmark::State& state, Storage storage) {
     std::vector<PushSample> samples;
     samples.reserve(1 << 20);
     std::unique_ptr<qs::QuadMesher> mesher;
+    std::unique_ptr<qs::GridPrefault> prefault;
     auto makeMesher = [&] {
+        prefault.reset();  // before its grid goes
         std::unique_ptr<qs::QuadMesher> m;
         if (storage == Storage::Reused && mesher) {
             m = std::make_unique<qs::QuadMesher>(params, pass.sensor, mesher->takeGrid());
@@ -252,6 +258,7 @@ void streamingPush(benchmark::State& state, Storage storage) {
         // The first Reused stream stands for the session's previous pass: its pages are touched.
         const bool touch = storage == Storage::Reused && !mesher;
         if (storage != Storage::Pretouched) m->reserve(int(pass.lines.size()), touch);
+        if (storage == Storage::Prefaulted) prefault = std::make_unique<qs::GridPrefault>(m->grid());
         return m;
     };
     mesher = makeMesher();
@@ -350,6 +357,9 @@ BENCHMARK(BM_StreamingPush2048NoPretouch)->Unit(benchmark::kMicrosecond)->MinTim
 
 void BM_StreamingPush2048ReusedGrid(benchmark::State& state) { streamingPush(state, Storage::Reused); }
 BENCHMARK(BM_StreamingPush2048ReusedGrid)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
+
+void BM_StreamingPush2048Prefaulted(benchmark::State& state) { streamingPush(state, Storage::Prefaulted); }
+BENCHMARK(BM_StreamingPush2048Prefaulted)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 
 void BM_GridMemory(benchmark::State& state) {
     const qs::ScanPass& pass = freeform2000x1000();
