@@ -3,6 +3,7 @@
 // columns, and write nothing outside their columns; the scalar ones give analytic values.
 #include "core/mesh/ProjectionKernels.h"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,23 +17,37 @@ using namespace qs::projection;
 
 namespace {
 
-/// A line of n points in the x-z plane below a laser at z = 300 looking down -z (u = +x),
-/// theta increasing, with optional NaN and behind-the-laser points.
+/// A tilted laser frame (no zero components, so that every product and sum rounds): the line
+/// tests' x-z plane turned by R and moved by t.
+const Eigen::Matrix3d kR = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, 2.0, 3.0).normalized()) *
+                            Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))
+                               .toRotationMatrix();
+const Eigen::Vector3d kT(12.25, -7.5, 3.125);
+const Eigen::Vector3d kO = kR * Eigen::Vector3d(0.0, 0.0, 300.0) + kT;
+const Eigen::Vector3d kD = kR * Eigen::Vector3d(0.0, 0.0, -1.0);
+const Eigen::Vector3d kU = kR * Eigen::Vector3d(1.0, 0.0, 0.0);
+const PlaneFrame kFrame{kO.x(), kO.y(), kO.z(), kD.x(), kD.y(), kD.z(), kU.x(), kU.y(), kU.z()};
+const PlaneFrame kAxisFrame{0.0, 0.0, 300.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0};
+
+/// A line of n points in the laser plane of kFrame (below a laser at z = 300 looking down -z,
+/// u = +x, then turned by kR), theta increasing, with optional NaN and behind-the-laser points.
 std::vector<Eigen::Vector3f> lineOf(std::size_t n, std::mt19937& rng, bool bad) {
     std::uniform_real_distribution<double> uni(0.0, 1.0);
     std::vector<Eigen::Vector3f> pts;
     for (std::size_t i = 0; i < n; ++i) {
         const double th = -0.3 + 0.6 * (double(i) + 0.3 * uni(rng)) / double(n);
         const double r = 250.0 + 0.5 * std::sin(7.0 * th);
-        Eigen::Vector3f p(float(r * std::sin(th)), float(0.01 * uni(rng)), float(300.0 - r * std::cos(th)));
+        Eigen::Vector3d q(r * std::sin(th), 0.01 * uni(rng), 300.0 - r * std::cos(th));
+        if (bad && uni(rng) < 0.1) q.z() = 420.0;  // behind the laser
+        Eigen::Vector3f p = (kR * q + kT).cast<float>();
         if (bad && uni(rng) < 0.1) p.y() = std::numeric_limits<float>::quiet_NaN();
-        if (bad && uni(rng) < 0.1) p.z() = 420.0f;  // behind the laser
         pts.push_back(p);
     }
     return pts;
 }
 
-const PlaneFrame kFrame{0.0, 0.0, 300.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0};
+/// tan theta of a point in kFrame: b / a.
+double tanTheta(const Eigen::Vector3d& p) { return (p - kO).dot(kU) / (p - kO).dot(kD); }
 
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -42,7 +57,7 @@ TEST(ProjectionKernels, ScalarPlaneCoordinatesAreAnalytic) {
     const std::vector<Eigen::Vector3f> pts = {{10.0f, 0.0f, 200.0f}, {-5.0f, 1.0f, 250.0f}, {0.0f, 0.0f, 301.0f},
                                               {1.0f, std::nanf(""), 100.0f}};
     std::vector<double> A(4), B(4), L(4);
-    EXPECT_EQ(planeCoordinates(pts.data(), 4, kFrame, A.data(), B.data(), L.data(), false), 2u);
+    EXPECT_EQ(planeCoordinates(pts.data(), 4, kAxisFrame, A.data(), B.data(), L.data(), false), 2u);
     EXPECT_EQ(A[0], 100.0);  // (p - o) . d with d = -z
     EXPECT_EQ(B[0], 10.0);   // (p - o) . u with u = +x
     EXPECT_EQ(A[1], 50.0);
@@ -101,7 +116,7 @@ TEST(ProjectionKernels, Avx2PlaneCoordinatesAndMonotonicityEqualScalarBits) {
 TEST(ProjectionKernels, EmitColumnKnotsHitsTheSegmentAndMatchesAcrossKernels) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> uni(0.0, 1.0);
-    for (const std::size_t n : {2u, 3u, 5u, 40u, 257u}) {
+    for (const std::size_t n : {2u, 3u, 5u, 40u, 257u, 4001u}) {
         const std::vector<Eigen::Vector3f> pts = lineOf(n, rng, false);
         std::vector<double> A(n), B(n), L(n);
         planeCoordinates(pts.data(), n, kFrame, A.data(), B.data(), L.data(), false);
@@ -151,7 +166,7 @@ TEST(ProjectionKernels, EmitColumnKnotsHitsTheSegmentAndMatchesAcrossKernels) {
                     EXPECT_GE(s, -1e-4);
                     EXPECT_LE(s, 1.0 + 1e-4);
                     EXPECT_LT((p0 + s * e - x).norm(), 1e-4);
-                    EXPECT_NEAR(x.x() / (300.0 - x.z()), tk[kk], 1e-6);
+                    EXPECT_NEAR(tanTheta(x), tk[kk], 1e-6);
                     EXPECT_EQ(v0[kk], 1);
                     if (withQuality) {
                         EXPECT_NEAR(w0[kk], (1.0 - s) * quality[std::size_t(i - 1)] + s * quality[std::size_t(i)], 1e-4);
