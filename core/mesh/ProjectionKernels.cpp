@@ -32,25 +32,30 @@ namespace {
 
 // ---- scalar kernels (x86-64 baseline; the reference order of operations) ----
 
+/// One point: a, b (A = -1, B = 0 when unusable); returns whether it is unusable.
+inline bool planePoint(const Eigen::Vector3f& p, const PlaneFrame& f, double& A, double& B) {
+    const double vx = double(p.x()) - f.ox, vy = double(p.y()) - f.oy, vz = double(p.z()) - f.oz;
+    const double a = vx * f.dx + vy * f.dy + vz * f.dz;
+    const double b = vx * f.ux + vy * f.uy + vz * f.uz;
+    // NaN fails both tests; points behind the laser have no theta in (-90, 90) deg.
+    const bool ok = (a > 0.0) & (std::abs(b) <= std::numeric_limits<double>::max());
+    A = ok ? a : -1.0;
+    B = ok ? b : 0.0;
+    return !ok;
+}
+
 std::size_t planeCoordinatesScalar(const Eigen::Vector3f* pts, std::size_t begin, std::size_t n, const PlaneFrame& f,
                                    double* A, double* B, double* L) {
     std::size_t skipped = 0;
+    if (begin == 0 && n > 0) {
+        skipped += planePoint(pts[0], f, A[0], B[0]) ? 1 : 0;
+        L[0] = 0.0;
+        begin = 1;
+    }
     for (std::size_t i = begin; i < n; ++i) {
-        const double vx = double(pts[i].x()) - f.ox, vy = double(pts[i].y()) - f.oy, vz = double(pts[i].z()) - f.oz;
-        const double a = vx * f.dx + vy * f.dy + vz * f.dz;
-        const double b = vx * f.ux + vy * f.uy + vz * f.uz;
-        // NaN fails both tests; points behind the laser have no theta in (-90, 90) deg.
-        const bool ok = (a > 0.0) & (std::abs(b) <= std::numeric_limits<double>::max());
-        A[i] = ok ? a : -1.0;
-        B[i] = ok ? b : 0.0;
-        skipped += ok ? 0 : 1;
-        if (i == 0) {
-            L[0] = 0.0;
-        } else {
-            const float ex = pts[i].x() - pts[i - 1].x(), ey = pts[i].y() - pts[i - 1].y(),
-                        ez = pts[i].z() - pts[i - 1].z();
-            L[i] = double(ex) * ex + double(ey) * ey + double(ez) * ez;
-        }
+        skipped += planePoint(pts[i], f, A[i], B[i]) ? 1 : 0;
+        const float ex = pts[i].x() - pts[i - 1].x(), ey = pts[i].y() - pts[i - 1].y(), ez = pts[i].z() - pts[i - 1].z();
+        L[i] = double(ex) * ex + double(ey) * ey + double(ez) * ez;
     }
     return skipped;
 }
