@@ -20,6 +20,7 @@
 //   BM_PclOrganizedFastMesh pcl::OrganizedFastMesh QUAD_MESH on the same cloud (if PCL found)
 //   BM_PclVsOurs            both in the same run; counter pcl_over_ours = pcl_time / our_time
 #include "bench/mesh/PclCompare.h"
+#include "core/common/MemoryAdvice.h"
 #include "bench/mesh/StreamingScene.h"
 #include "core/mesh/GridTriangulation.h"
 #include "core/mesh/MeshPass.h"
@@ -228,7 +229,8 @@ enum class Storage {
     Pretouched,  ///< MesherParams::reserveRows: reserved and pre-touched before the stream
     Untouched,   ///< reserve(rows, false), fresh memory (core/session before GridPrefault)
     Reused,      ///< reserve(rows, false) into the previous stream's grid (QuadGrid&& overload)
-    Prefaulted,  ///< reserve(rows, false), fresh memory, GridPrefault from the first push on (core/session)
+    Prefaulted,  ///< reserve(rows, false), fresh memory, huge-page advice and GridPrefault from the
+                 ///< first push on (core/session's ensureMesh)
 };
 
 /// One push as a session does it: push, then the changed region and the gap report are read.
@@ -258,7 +260,15 @@ void streamingPush(benchmark::State& state, Storage storage) {
         // The first Reused stream stands for the session's previous pass: its pages are touched.
         const bool touch = storage == Storage::Reused && !mesher;
         if (storage != Storage::Pretouched) m->reserve(int(pass.lines.size()), touch);
-        if (storage == Storage::Prefaulted) prefault = std::make_unique<qs::GridPrefault>(m->grid());
+        if (storage == Storage::Prefaulted) {
+            // As core/session's ensureMesh: huge-page advice, then the helper.
+            const qs::QuadGrid& g = m->grid();
+            qs::adviseHugePages(g.positions().data(), g.positions().capacity() * sizeof(Eigen::Vector3f));
+            qs::adviseHugePages(g.weights().data(), g.weights().capacity() * sizeof(float));
+            qs::adviseHugePages(g.validity().data(), g.validity().capacity());
+            qs::adviseHugePages(g.gapIds().data(), g.gapIds().capacity() * sizeof(std::int32_t));
+            prefault = std::make_unique<qs::GridPrefault>(g);
+        }
         return m;
     };
     mesher = makeMesher();
