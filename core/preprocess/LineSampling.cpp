@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -28,15 +29,84 @@ QS_SIMD_CLONES void segmentReciprocals(std::size_t n, const double* __restrict u
     }
 }
 
+/// The curve parameters t in [0, 1] of the samples k in [kb, ke) of table interval j (span j / kSub):
+/// target tg = c0 + k step, t = ta + clamp((tg - cum[j]) inv[j], 0, 1) / kSub with ta = (j mod kSub) /
+/// kSub (the expressions of the per-sample loop before, so the same values), for every interval in one
+/// call; 4 samples at a time, the last block of an interval writing up to 3 slots past its end (t is
+/// padded by 3; the next interval overwrites them).
+QS_SIMD_CLONES void intervalParams(std::size_t nInt, const std::size_t* __restrict kStart, const double* __restrict cum,
+                                   const double* __restrict inv, double c0, double step, int kSub,
+                                   double* __restrict t) {
+#if defined(__GNUC__)
+    typedef double V4 __attribute__((vector_size(32)));
+    const V4 lane = {0.0, 1.0, 2.0, 3.0};
+    const V4 zero = {0, 0, 0, 0}, one = zero + 1.0;
+#endif
+    for (std::size_t j = 0; j < nInt; ++j) {
+        const std::size_t kb = kStart[j], ke = kStart[j + 1];
+        const double ta = double(j % std::size_t(kSub)) / kSub, cj = cum[j], ij = inv[j], isub = 1.0 / kSub;
+        std::size_t k = kb;
+#if defined(__GNUC__)
+        for (; k < ke; k += 4) {
+            const V4 tg = c0 + (double(std::int64_t(k)) + lane) * step;  // signed: one conversion
+            V4 a = (tg - cj) * ij;
+            a = a < zero ? zero : a;  // std::clamp(a, 0, 1)
+            a = one < a ? one : a;
+            const V4 tv = ta + a * isub;  // a / kSub: kSub is a power of two, so the same value
+            std::memcpy(t + k, &tv, sizeof(V4));
+        }
+#else
+        for (; k < ke; ++k) {
+            const double tg = c0 + double(std::int64_t(k)) * step;
+            t[k] = ta + std::clamp((tg - cj) * ij, 0.0, 1.0) / kSub;
+        }
+#endif
+    }
+}
+
+/// base[i] = w[i], slope[i] = (w[i + 1] - w[i]) inv[i] for the n input intervals (in double).
+QS_SIMD_CLONES void weightSlopes(std::size_t n, const float* __restrict w, const double* __restrict inv,
+                                 double* __restrict base, double* __restrict slope) {
+    for (std::size_t i = 0; i < n; ++i) {
+        base[i] = double(w[i]);
+        slope[i] = (double(w[i + 1]) - double(w[i])) * inv[i];
+    }
+}
+
 /// C(t) = a + t (b + t (c + t d)) of one span at the cnt parameters t into xyz (packed), and
 /// u = u0 + t (u1 - u0): SpanPoly::at coordinate by coordinate, the same operations (no FMA
-/// contraction), 4 samples at a time in the clones.
+/// contraction), 4 samples at a time (the three coordinates transposed into 3 packed stores).
 QS_SIMD_CLONES void evalSamples(std::size_t cnt, const SpanPoly& q, const double* __restrict t,
                                 double* __restrict xyz, double* __restrict u) {
     const double ax = q.a.x(), ay = q.a.y(), az = q.a.z(), bx = q.b.x(), by = q.b.y(), bz = q.b.z();
     const double cx = q.c.x(), cy = q.c.y(), cz = q.c.z(), dx = q.d.x(), dy = q.d.y(), dz = q.d.z();
     const double u0 = q.u0, du = q.u1 - q.u0;
-    for (std::size_t i = 0; i < cnt; ++i) {
+    std::size_t i = 0;
+#if defined(__GNUC__) && !defined(__clang__)
+    typedef double V4 __attribute__((vector_size(32)));
+    typedef long long I4 __attribute__((vector_size(32)));
+    for (; i + 4 <= cnt; i += 4) {
+        V4 ti;
+        std::memcpy(&ti, t + i, sizeof(V4));
+        const V4 x = ax + ti * (bx + ti * (cx + ti * dx));
+        const V4 y = ay + ti * (by + ti * (cy + ti * dy));
+        const V4 z = az + ti * (bz + ti * (cz + ti * dz));
+        const V4 uu = u0 + ti * du;
+        // (x0 x1 x2 x3) (y..) (z..) -> x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3: three in-lane
+        // shuffles (unpcklpd, unpckhpd, shufpd) and three 128-bit lane permutes.
+        const V4 a = __builtin_shuffle(x, y, I4{0, 4, 2, 6});    // x0 y0 | x2 y2
+        const V4 b = __builtin_shuffle(y, z, I4{1, 5, 3, 7});    // y1 z1 | y3 z3
+        const V4 c = __builtin_shuffle(z, x, I4{0, 5, 2, 7});    // z0 x1 | z2 x3
+        const V4 s0 = __builtin_shuffle(a, c, I4{0, 1, 4, 5});   // x0 y0 z0 x1
+        const V4 s1b = __builtin_shuffle(b, a, I4{0, 1, 6, 7});  // y1 z1 x2 y2
+        const V4 s2 = __builtin_shuffle(c, b, I4{2, 3, 6, 7});   // z2 x3 y3 z3
+        std::memcpy(xyz + 3 * i, &s0, sizeof(V4));
+        std::memcpy(xyz + 3 * i + 4, &s1b, sizeof(V4));
+        std::memcpy(xyz + 3 * i + 8, &s2, sizeof(V4));
+        std::memcpy(u + i, &uu, sizeof(V4));
+    }
+#endif
+    for (; i < cnt; ++i) {
         const double ti = t[i];
         xyz[3 * i] = ax + ti * (bx + ti * (cx + ti * dx));
         xyz[3 * i + 1] = ay + ti * (by + ti * (cy + ti * dy));
@@ -47,8 +117,9 @@ QS_SIMD_CLONES void evalSamples(std::size_t cnt, const SpanPoly& q, const double
 
 /// Samples the fitted run at `count` equally spaced coordinates (arc length, or fan angle when
 /// `angle`), appending points and their interpolated weights. Coordinates are tabulated at
-/// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); each target is found by
-/// one forward pass over the table, linear interpolation, then one Newton step.
+/// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); the samples of each table
+/// interval are found by one forward pass over the targets, their parameters by linear
+/// interpolation in the interval (fan angle: then one Newton step).
 void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
                FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
     constexpr int kSub = 8;
@@ -102,70 +173,78 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
             outW.insert(outW.end(), f.wOut.begin(), f.wOut.end());
         }
     }
-    // In passes over the samples, so that the three divisions per sample are independent of
-    // one another and of the table walk (the same expressions as one loop per sample, so the
-    // values are the same). Targets:
-    f.tgt.resize(count);
-    f.tk.resize(count);
-    f.jk.resize(count);
     // Reciprocals of the table intervals (one division per interval, not per sample; 0 for an
     // empty one).
-    f.inv.resize(T - 1);
-    for (std::size_t j = 0; j + 1 < T; ++j) {
+    const std::size_t nInt = T - 1;
+    f.inv.resize(nInt);
+    for (std::size_t j = 0; j < nInt; ++j) {
         const double den = f.cum[j + 1] - f.cum[j];
         f.inv[j] = den > 0 ? 1.0 / den : 0.0;
     }
-    // Per sample k: the target c0 + k (total / (count - 1)) (one division in all), its table
-    // interval (the first one from that of sample k - 1 on whose end is not below the target, or
-    // the last one) and the curve parameter within the span, t in [0, 1], linear in the interval.
+    // The samples k < count - 1 (the last one is the curve's end) of each table interval j:
+    // [kStart[j], kStart[j + 1]), those whose target c0 + k (total / (count - 1)) is above the end
+    // of the interval before and not above the end of this one (the last interval takes the rest).
+    // The same assignment as walking the table sample by sample from the previous answer, with
+    // one comparison per sample.
+    const std::size_t nS = count - 1;
+    const double step = total / double(count - 1);
+    f.kStart.resize(nInt + 1);
     {
-        const double step = total / double(count - 1);
-        double kd = 0.0;
-        std::size_t j = 0;
-        for (std::size_t k = 0; k < count; ++k, kd += 1.0) {
-            const double tg = c0 + kd * step;
-            while (j + 2 < T && f.cum[j + 1] < tg) ++j;
-            f.tgt[k] = tg;
-            f.jk[k] = j;
-            const double ta = double(j % kSub) / kSub;
-            const double a = std::clamp((tg - f.cum[j]) * f.inv[j], 0.0, 1.0);
-            f.tk[k] = ta + a / kSub;
+        // The first sample past the end e of interval j from an estimate (e - c0) / step, moved
+        // to the exact boundary by the comparison itself (the targets grow with k, so the test
+        // is true up to the boundary and false after it): a few comparisons per interval.
+        const double invStep = step > 0 ? 1.0 / step : 0.0;
+        const std::int64_t n = std::int64_t(nS);
+        auto target = [&](std::int64_t k) { return c0 + double(k) * step; };
+        std::int64_t k = 0;
+        for (std::size_t j = 0; j + 1 < nInt; ++j) {
+            f.kStart[j] = std::size_t(k);
+            const double e = f.cum[j + 1];
+            const double est = (e - c0) * invStep;  // NaN-free: cum and step are finite
+            std::int64_t k1 = est > double(n) ? n : (est > double(k) ? std::int64_t(est) : k);
+            while (k1 > k && !(target(k1 - 1) <= e)) --k1;
+            while (k1 < n && target(k1) <= e) ++k1;
+            k = k1;
         }
+        f.kStart[nInt - 1] = std::size_t(k);
+        f.kStart[nInt] = nS;
     }
+    // tgt: the targets (fan-angle Newton step), then the u of the samples; tk: their t within the
+    // span. Both padded by 3 for the 4-wide kernels.
+    f.tk.resize(count + 3);
+    f.tgt.resize(count + 3);
+    intervalParams(nInt, f.kStart.data(), f.cum.data(), f.inv.data(), c0, step, kSub, f.tk.data());
     if (angle)
-        for (std::size_t k = 1; k + 1 < count; ++k) {  // one Newton step on the angle
-            const std::size_t j = f.jk[k];
+        for (std::size_t j = 0; j < nInt; ++j) {  // one Newton step on the angle
             if (!(f.cum[j + 1] - f.cum[j] > 0)) continue;
             const SpanPoly& q = f.polys[j / kSub];
             const double ta = double(j % kSub) / kSub;
-            double t = f.tk[k];
-            {
+            for (std::size_t k = std::max<std::size_t>(f.kStart[j], 1); k < f.kStart[j + 1]; ++k) {
+                double t = f.tk[k];
                 const Vec3 r = q.at(t) - line.laserOrigin, dr = q.deriv(t);
                 const double x = r.dot(dir), y = r.dot(side), dx = dr.dot(dir), dy = dr.dot(side);
                 const double sg = neg ? -1.0 : 1.0;
                 const double th = sg * std::atan2(y, x);
                 const double dth = sg * (x * dy - y * dx) / (x * x + y * y);
-                if (dth != 0) t -= (th - f.tgt[k]) / dth;
+                if (dth != 0) t -= (th - (c0 + double(k) * step)) / dth;
+                f.tk[k] = std::clamp(t, ta, ta + 1.0 / kSub);
             }
-            f.tk[k] = std::clamp(t, ta, ta + 1.0 / kSub);
         }
     // The points, and (for the weights) the u of the samples into tgt: span by span (the samples
     // of one span are consecutive), 4 at a time; one by one into organized cells.
-    if (!cells) {
-        static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
-        for (std::size_t k0 = 0; k0 + 1 < count;) {
-            const std::size_t sp = f.jk[k0] / kSub;
-            std::size_t k1 = k0 + 1;
-            while (k1 + 1 < count && f.jk[k1] / kSub == sp) ++k1;
-            evalSamples(k1 - k0, f.polys[sp], f.tk.data() + k0, outP[outBase + k0].data(), f.tgt.data() + k0);
-            k0 = k1;
-        }
-    } else {
-        for (std::size_t k = 0; k + 1 < count; ++k) {
-            const SpanPoly& q = f.polys[f.jk[k] / kSub];
-            const double t = f.tk[k];
-            outP[cells[k]] = q.at(t);
-            f.tgt[k] = q.u0 + t * (q.u1 - q.u0);
+    for (std::size_t s = 0; s < S; ++s) {
+        const std::size_t k0 = f.kStart[s * kSub], k1 = f.kStart[(s + 1) * kSub];
+        if (k1 == k0) continue;
+        const SpanPoly& q = f.polys[s];
+        if (!cells) {
+            static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
+            evalSamples(k1 - k0, q, f.tk.data() + k0, outP[outBase + k0].data(), f.tgt.data() + k0);
+        } else {
+            for (std::size_t k = k0; k < k1; ++k) {
+                const double t = f.tk[k];
+                outP[cells[k]] = q.at(t);
+                f.tgt[k] = q.u0 + t * (q.u1 - q.u0);
+            }
         }
     }
     outP[cells ? cells[count - 1] : outBase + count - 1] = f.polys[S - 1].at(1.0);
@@ -179,21 +258,34 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     // is kept, but not one by one on the scalar divider).
     f.invSeg.resize(m);
     if (m > 1) segmentReciprocals(m - 1, f.u.data(), f.invSeg.data() + 1);
+    float* wo = outW.data() + outBase;  // organized: into a buffer, then into the cells
+    if (cells) {
+        f.wOut.resize(count);
+        wo = f.wOut.data();
+    }
+    // Per input interval i (between u[i-1] and u[i]) the weight's start and slope in u, in one
+    // element-wise pass, so that a sample costs its walk step, one multiply-add and the store:
+    // w(uk) = w[i-1] + (uk - u[i-1]) (w[i] - w[i-1]) / (u[i] - u[i-1]) (the value of
+    // (1 - b) w[i-1] + b w[i] up to the last bits of a double; the result is a float).
+    f.wBase.resize(m);
+    f.wSlope.resize(m);
+    if (m > 1) weightSlopes(m - 1, w, f.invSeg.data() + 1, f.wBase.data() + 1, f.wSlope.data() + 1);
+    const double* u = f.u.data();
+    const double* wb = f.wBase.data();
+    const double* ws = f.wSlope.data();
     std::size_t i = 0;
     for (std::size_t k = 0; k < count; ++k) {
         const double uk = f.tgt[k];
         // A branch per step, not a branch-free step: that would chain each sample's start to
         // the previous sample's loads and compares (measured slower, as in the neighbour walk).
-        while (f.u[i] <= uk) ++i;
-        float wk;
-        if (i == 0) wk = w[0];
-        else if (i >= m) wk = w[m - 1];
-        else {
-            const double b = (uk - f.u[i - 1]) * f.invSeg[i];
-            wk = float((1 - b) * w[i - 1] + b * w[i]);
-        }
-        outW[cells ? cells[k] : outBase + k] = wk;
+        while (u[i] <= uk) ++i;
+        if (i - 1 >= m - 1)  // i == 0 (before the first point) or i >= m (past the last): one test
+            wo[k] = i == 0 ? w[0] : w[m - 1];
+        else
+            wo[k] = float(wb[i] + (uk - u[i - 1]) * ws[i]);
     }
+    if (cells)
+        for (std::size_t k = 0; k < count; ++k) outW[cells[k]] = wo[k];
 }
 
 }  // namespace qs::pre
