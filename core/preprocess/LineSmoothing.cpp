@@ -150,45 +150,65 @@ QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const fl
 #endif
 
 #ifdef QS_HAVE_FMA_PATH
-/// One pair term of windowInteriorFma for 8 points (partners at c[j .. j + 8)).
+/// One pair term of windowInteriorFma for 8 points (partners at c_j = c[j .. j + 8)): n = c - c_j
+/// (= -d, so that the partner is a memory operand of the subtraction), q = d2 + rho sd^2 with
+/// rho = iSR / iR and the tangent pre-scaled by sqrt|rho| (sd' = n . t', q = d2 +- sd'^2), y =
+/// q iR + 1 (= sd^2 iSR + d2 iR + 1, the y of addPair), wj = 1 / (y^2 + 1); the sums of wj n
+/// (= -sum wj d) and of wj. 17 vector operations per pair (29 in the plain kernel); the tangential
+/// sum, sum wj sd = t . sum wj d, is formed once per point afterwards.
+template <bool NegRho>
 __attribute__((always_inline, target("avx2,fma"))) inline void fmaPair(
-    std::ptrdiff_t j, const float* cxp, const float* cyp, const float* czp, const __m256& cx, const __m256& cy,
-    const __m256& cz, const __m256& tx, const __m256& ty, const __m256& tz, const __m256& vSR, const __m256& vR,
-    __m256& ax, __m256& ay, __m256& az, __m256& as, __m256& aw) {
-    const __m256 one = _mm256_set1_ps(1.0f);
-    const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(cxp + j), cx);
-    const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(cyp + j), cy);
-    const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(czp + j), cz);
-    const __m256 sd = _mm256_fmadd_ps(dz, tz, _mm256_fmadd_ps(dy, ty, _mm256_mul_ps(dx, tx)));
-    const __m256 d2 = _mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx)));
-    const __m256 y = _mm256_fmadd_ps(_mm256_mul_ps(sd, sd), vSR, _mm256_fmadd_ps(d2, vR, one));
+    const float* cxj, const float* cyj, const float* czj, const __m256& cx, const __m256& cy, const __m256& cz,
+    const __m256& tx, const __m256& ty, const __m256& tz, const __m256& vR, const __m256& one, __m256& ax,
+    __m256& ay, __m256& az, __m256& aw) {
+    const __m256 nx = _mm256_sub_ps(cx, _mm256_loadu_ps(cxj));
+    const __m256 ny = _mm256_sub_ps(cy, _mm256_loadu_ps(cyj));
+    const __m256 nz = _mm256_sub_ps(cz, _mm256_loadu_ps(czj));
+    const __m256 sd = _mm256_fmadd_ps(nz, tz, _mm256_fmadd_ps(ny, ty, _mm256_mul_ps(nx, tx)));
+    const __m256 d2 = _mm256_fmadd_ps(nz, nz, _mm256_fmadd_ps(ny, ny, _mm256_mul_ps(nx, nx)));
+    const __m256 q = NegRho ? _mm256_fnmadd_ps(sd, sd, d2) : _mm256_fmadd_ps(sd, sd, d2);
+    const __m256 y = _mm256_fmadd_ps(q, vR, one);
     const __m256 wj = _mm256_div_ps(one, _mm256_fmadd_ps(y, y, one));
-    ax = _mm256_fmadd_ps(wj, dx, ax);
-    ay = _mm256_fmadd_ps(wj, dy, ay);
-    az = _mm256_fmadd_ps(wj, dz, az);
-    as = _mm256_fmadd_ps(wj, sd, as);
+    ax = _mm256_fmadd_ps(wj, nx, ax);
+    ay = _mm256_fmadd_ps(wj, ny, ay);
+    az = _mm256_fmadd_ps(wj, nz, az);
     aw = _mm256_add_ps(aw, wj);
 }
 
 /// windowInterior with AVX2 + FMA (x86-64-v3; chosen at run time when the CPU has both, as
-/// target_clones dispatches on one feature only): the same expression with the products fused
-/// into the additions (sd, d2, y, y^2 + 1 and the sums), 19 vector operations per pair instead
-/// of 29. Rounds fewer times than the plain kernel, so its values differ in the last bits
-/// (PreprocessReference compares within a tolerance).
+/// target_clones dispatches on one feature only). R = the window radius as a constant (0: the
+/// runtime r), so that the partner offsets are immediate displacements of the loads and the loop
+/// over them is unrolled. The same sums in another form (fmaPair): rounds differently from the
+/// plain kernel in the last bits (PreprocessReference compares within a tolerance).
+template <int R, bool NegRho>
 __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
     std::size_t n, std::size_t r, const float* cxp, const float* cyp, const float* czp, const float* txp,
-    const float* typ, const float* tzp, float* axp, float* ayp, float* azp, float* asp, float* awp, float iSR,
+    const float* typ, const float* tzp, float* axp, float* ayp, float* azp, float* asp, float* awp, float tScale,
     float iR) {
-    const __m256 vSR = _mm256_set1_ps(iSR), vR = _mm256_set1_ps(iR);
+    const __m256 vR = _mm256_set1_ps(iR), one = _mm256_set1_ps(1.0f), vS = _mm256_set1_ps(tScale);
+    const std::ptrdiff_t rr = R > 0 ? R : std::ptrdiff_t(r);
     std::size_t i = 0;
     for (; i + 8 <= n; i += 8) {
         const __m256 cx = _mm256_loadu_ps(cxp + i), cy = _mm256_loadu_ps(cyp + i), cz = _mm256_loadu_ps(czp + i);
-        const __m256 tx = _mm256_loadu_ps(txp + i), ty = _mm256_loadu_ps(typ + i), tz = _mm256_loadu_ps(tzp + i);
-        __m256 ax = _mm256_setzero_ps(), ay = ax, az = ax, as = ax, aw = _mm256_set1_ps(0.5f);
-        for (std::ptrdiff_t k = 1; k <= std::ptrdiff_t(r); ++k) {  // the order of windowInterior: +1, -1, +2, -2, ...
-            fmaPair(std::ptrdiff_t(i) + k, cxp, cyp, czp, cx, cy, cz, tx, ty, tz, vSR, vR, ax, ay, az, as, aw);
-            fmaPair(std::ptrdiff_t(i) - k, cxp, cyp, czp, cx, cy, cz, tx, ty, tz, vSR, vR, ax, ay, az, as, aw);
+        const __m256 sx = _mm256_mul_ps(_mm256_loadu_ps(txp + i), vS);
+        const __m256 sy = _mm256_mul_ps(_mm256_loadu_ps(typ + i), vS);
+        const __m256 sz = _mm256_mul_ps(_mm256_loadu_ps(tzp + i), vS);
+        __m256 ax = _mm256_setzero_ps(), ay = ax, az = ax, aw = _mm256_set1_ps(0.5f);
+        const float* jx = cxp + i;
+        const float* jy = cyp + i;
+        const float* jz = czp + i;
+        for (std::ptrdiff_t k = 1; k <= rr; ++k) {  // the order of windowInterior: +1, -1, +2, -2, ...
+            fmaPair<NegRho>(jx + k, jy + k, jz + k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
+            fmaPair<NegRho>(jx - k, jy - k, jz - k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
         }
+        // a = sum wj d = -(sum wj n); as = t . a
+        const __m256 zero = _mm256_setzero_ps();
+        ax = _mm256_sub_ps(zero, ax);
+        ay = _mm256_sub_ps(zero, ay);
+        az = _mm256_sub_ps(zero, az);
+        const __m256 as = _mm256_fmadd_ps(az, _mm256_loadu_ps(tzp + i),
+                                          _mm256_fmadd_ps(ay, _mm256_loadu_ps(typ + i),
+                                                          _mm256_mul_ps(ax, _mm256_loadu_ps(txp + i))));
         _mm256_storeu_ps(axp + i, ax);
         _mm256_storeu_ps(ayp + i, ay);
         _mm256_storeu_ps(azp + i, az);
@@ -198,6 +218,27 @@ __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
     return i;
 }
 
+using WindowKernel = std::size_t (*)(std::size_t, std::size_t, const float*, const float*, const float*,
+                                     const float*, const float*, const float*, float*, float*, float*, float*,
+                                     float*, float, float);
+
+/// The FMA kernel for radius r (unrolled up to 10) and the sign of rho.
+template <bool NegRho>
+WindowKernel fmaKernelFor(std::size_t r) {
+    switch (r) {
+        case 1: return &windowInteriorFma<1, NegRho>;
+        case 2: return &windowInteriorFma<2, NegRho>;
+        case 3: return &windowInteriorFma<3, NegRho>;
+        case 4: return &windowInteriorFma<4, NegRho>;
+        case 5: return &windowInteriorFma<5, NegRho>;
+        case 6: return &windowInteriorFma<6, NegRho>;
+        case 7: return &windowInteriorFma<7, NegRho>;
+        case 8: return &windowInteriorFma<8, NegRho>;
+        case 9: return &windowInteriorFma<9, NegRho>;
+        case 10: return &windowInteriorFma<10, NegRho>;
+        default: return &windowInteriorFma<0, NegRho>;
+    }
+}
 #endif
 
 /// Window sums of every point of the run [b, e): the interior by the vector kernel, the rest
@@ -207,13 +248,22 @@ void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, f
 #ifdef QS_SMOOTH_VECTOR
     if (e - b > 2 * r) {
         lo = b + r;
-        auto* kernel = &windowInterior;
+        const std::size_t cnt = e - b - 2 * r;
 #ifdef QS_HAVE_FMA_PATH
-        if (haveAvx2Fma()) kernel = &windowInteriorFma;
+        if (haveAvx2Fma()) {
+            // y = sd^2 iSR + d2 iR + 1 = (d2 + rho sd^2) iR + 1, rho = iSR / iR: the tangent scaled
+            // by sqrt|rho| (iR > 0 always: rangeSigma is finite).
+            const double rho = double(iSR) / double(iR);
+            const float tScale = float(std::sqrt(std::fabs(rho)));
+            const WindowKernel kernel = rho < 0 ? fmaKernelFor<true>(r) : fmaKernelFor<false>(r);
+            hi = lo + kernel(cnt, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.tx.data() + lo,
+                             s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo,
+                             s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, tScale, iR);
+        } else
 #endif
-        hi = lo + kernel(e - b - 2 * r, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.tx.data() + lo,
-                         s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo, s.az.data() + lo,
-                         s.as.data() + lo, s.aw.data() + lo, iSR, iR);
+            hi = lo + windowInterior(cnt, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.tx.data() + lo,
+                                     s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo,
+                                     s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, iSR, iR);
     }
 #endif
     for (std::size_t i = b; i < lo; ++i) windowPoint(s, b, e, i, r, iSR, iR);
