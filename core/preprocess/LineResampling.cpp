@@ -119,21 +119,23 @@ QS_SIMD_CLONES void basisSpan(std::size_t cnt, const double* __restrict u, const
 }
 
 /// Spans and basis values of all points (u sorted: one forward pass over the knots, the points
-/// of a span consecutive).
-void evalBasis(FitBuffers& f, std::size_t m, int nPoles) {
-    f.span.resize(m);
+/// of a span consecutive, the end of each found by binary search). span[i] per point only when
+/// perPoint (the plain deviation kernel reads it).
+void evalBasis(FitBuffers& f, std::size_t m, int nPoles, bool perPoint) {
     f.N.resize(4 * m);
     f.spanRuns.clear();
+    if (perPoint) f.span.resize(m);
     int s = kDeg;
+    const double* u = f.u.data();
     for (std::size_t i = 0; i < m;) {
-        while (s < nPoles - 1 && f.u[i] >= f.U[std::size_t(s + 1)]) ++s;
-        std::size_t i1 = i + 1;  // the points [i, i1) of span s
-        if (s < nPoles - 1)
-            while (i1 < m && f.u[i1] < f.U[std::size_t(s + 1)]) ++i1;
-        else
-            i1 = m;
-        for (std::size_t k = i; k < i1; ++k) f.span[k] = s;
-        basisSpan(i1 - i, f.u.data() + i, f.U.data(), s, f.N.data() + 4 * i);
+        while (s < nPoles - 1 && u[i] >= f.U[std::size_t(s + 1)]) ++s;
+        // the points [i, i1) of span s: up to the first u >= U[s+1] (the last span takes the rest)
+        const std::size_t i1 = s < nPoles - 1
+                                   ? std::size_t(std::lower_bound(u + i + 1, u + m, f.U[std::size_t(s + 1)]) - u)
+                                   : m;
+        if (perPoint)
+            for (std::size_t k = i; k < i1; ++k) f.span[k] = s;
+        basisSpan(i1 - i, u + i, f.U.data(), s, f.N.data() + 4 * i);
         f.spanRuns.push_back({s, i, i1});
         i = i1;
     }
@@ -319,21 +321,35 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w) {
     }
 }
 
-/// Power form of every non-empty span, from 4 points of the span (exact for a cubic).
+/// Power form of every non-empty span, from 4 points of the span (exact for a cubic): the basis
+/// values at t = 0, 1/3, 2/3, 1 in the 4 lanes of one basisKnots call (the span's six knot
+/// reciprocals instead of 24 divisions), the points as their combinations of the 4 poles.
 void buildPolys(FitBuffers& f) {
     const int n = int(f.P.size());
     f.polys.clear();
+#if defined(__GNUC__)
+    typedef double V4 __attribute__((vector_size(32)));
+#endif
     for (int s = kDeg; s < n; ++s) {
         const double u0 = f.U[std::size_t(s)], u1 = f.U[std::size_t(s + 1)];
         if (!(u1 > u0)) continue;
+        const SpanKnots kn(f.U.data(), s);
+        const Vec3* P = f.P.data() + (s - kDeg);
         Vec3 c[4];
+#if defined(__GNUC__)
+        const V4 x = {u0, u0 + (u1 - u0) * 1 / 3.0, u0 + (u1 - u0) * 2 / 3.0, u1};
+        V4 n0, n1, n2, n3;
+        basisKnots(kn, x, n0, n1, n2, n3);
+        V4 cc[3];
+        for (int d = 0; d < 3; ++d) cc[d] = ((n0 * P[0][d] + n1 * P[1][d]) + n2 * P[2][d]) + n3 * P[3][d];
+        for (int k = 0; k < 4; ++k) c[k] = Vec3(cc[0][k], cc[1][k], cc[2][k]);
+#else
         for (int k = 0; k < 4; ++k) {
             double N[4];
-            const double uk = k == 3 ? u1 : u0 + (u1 - u0) * k / 3.0;
-            basis(f.U.data(), s, uk, N);
-            c[k] = N[0] * f.P[std::size_t(s - 3)] + N[1] * f.P[std::size_t(s - 2)] + N[2] * f.P[std::size_t(s - 1)] +
-                   N[3] * f.P[std::size_t(s)];
+            basis(f.U.data(), s, k == 3 ? u1 : u0 + (u1 - u0) * k / 3.0, N);
+            c[k] = N[0] * P[0] + N[1] * P[1] + N[2] * P[2] + N[3] * P[3];
         }
+#endif
         // Interpolating cubic through t = 0, 1/3, 2/3, 1 (inverse Vandermonde).
         SpanPoly q;
         q.u0 = u0;
@@ -345,7 +361,6 @@ void buildPolys(FitBuffers& f) {
         f.polys.push_back(q);
     }
 }
-
 
 /// u[i] /= len for the n values (true division, 4-wide in the avx2 clone).
 QS_SIMD_CLONES void divideAll(std::size_t n, double* __restrict u, double len) {
@@ -393,12 +408,14 @@ QS_SIMD_CLONES void deviations(std::size_t m, const int* __restrict span, const 
 /// go at a time with the points in the lanes (basis values and points transposed, pole
 /// coordinates broadcast), c = n0 P0, then + n1 P1, + n2 P2, + n3 P3 fused, d2 = (dx^2 + dy^2) +
 /// dz^2; the rest one by one with the same operations. Rounds differently from the plain kernel
-/// in the last bits (PreprocessReference compares the resampling within a bound).
-__attribute__((noinline, target("avx2,fma"))) void spanDeviationsFma(std::size_t cnt, const double* __restrict N,
+/// in the last bits (PreprocessReference compares the resampling within a bound). Returns the
+/// largest d2 of the span (0 when empty; a NaN d2 is passed over, as by std::max(m, d2)).
+__attribute__((noinline, target("avx2,fma"))) double spanDeviationsFma(std::size_t cnt, const double* __restrict N,
                                                                      const double* __restrict P,
                                                                      const double* __restrict p,
                                                                      double* __restrict d2) {
     std::size_t i = 0;
+    __m256d mx = _mm256_setzero_pd();
     for (; i + 4 <= cnt; i += 4) {
         const double* Ni = N + 4 * i;
         const __m256d r0 = _mm256_loadu_pd(Ni), r1 = _mm256_loadu_pd(Ni + 4), r2 = _mm256_loadu_pd(Ni + 8),
@@ -419,7 +436,11 @@ __attribute__((noinline, target("avx2,fma"))) void spanDeviationsFma(std::size_t
         const __m256d dd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dc[0], dc[0]), _mm256_mul_pd(dc[1], dc[1])),
                                          _mm256_mul_pd(dc[2], dc[2]));
         _mm256_storeu_pd(d2 + i, dd);
+        mx = _mm256_max_pd(dd, mx);  // mx where dd is NaN
     }
+    alignas(32) double m4[4];
+    _mm256_store_pd(m4, mx);
+    double best = std::max(std::max(m4[0], m4[1]), std::max(m4[2], m4[3]));
     for (; i < cnt; ++i) {
         const double* Ni = N + 4 * i;
         double dc[3];
@@ -431,7 +452,9 @@ __attribute__((noinline, target("avx2,fma"))) void spanDeviationsFma(std::size_t
             dc[c] = v - p[3 * i + std::size_t(c)];
         }
         d2[i] = (dc[0] * dc[0] + dc[1] * dc[1]) + dc[2] * dc[2];
+        best = std::max(best, d2[i]);
     }
+    return best;
 }
 #endif
 
@@ -461,54 +484,45 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
     f.interior.clear();
     for (int s = 1; s < spans0; ++s) f.interior.push_back(double(s) / spans0);
     const double dev2 = rp.maxDeviationMm * rp.maxDeviationMm;
+#ifdef QS_HAVE_FMA_PATH
+    const bool fma = haveAvx2Fma();
+#else
+    const bool fma = false;
+#endif
     for (int round = 0;; ++round) {
         f.U.assign(kDeg + 1, 0.0);
         f.U.insert(f.U.end(), f.interior.begin(), f.interior.end());
         f.U.insert(f.U.end(), kDeg + 1, 1.0);
         const int n = int(f.U.size()) - kDeg - 1;
-        evalBasis(f, m, n);
+        evalBasis(f, m, n, !fma);
         solveFit(f, p, w);
-        // Largest deviation per span, from the basis values already at hand.
+        // Largest deviation per span, from the basis values already at hand: the points of a
+        // span are consecutive (spanRuns), each span occurs once.
         f.spanErr.assign(std::size_t(n), 0.0);
         f.spanCount.assign(std::size_t(n), 0);
         double maxDev2 = 0;
-        // The current span's maximum and count in registers (the points are sorted, so a span's
-        // points are consecutive), written back when the span changes: the same max() calls in
-        // the same order, without a store-to-load round trip per point.
-        int curS = -1;
-        double curErr = 0.0;
-        int curCount = 0;
         f.d2.resize(m);
-        if (m > 0) {
 #ifdef QS_HAVE_FMA_PATH
-            if (haveAvx2Fma()) {
-                for (const SpanRun& sr : f.spanRuns)  // span by span (evalBasis)
-                    spanDeviationsFma(sr.end - sr.begin, f.N.data() + 4 * sr.begin,
-                                      f.P[std::size_t(sr.span - kDeg)].data(), p[sr.begin].data(),
-                                      f.d2.data() + sr.begin);
-            } else
-#endif
-                deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
-        }
-        for (std::size_t i = 0; i < m; ++i) {
-            const int s = f.span[i];
-            const double d2 = f.d2[i];
-            if (s != curS) {
-                if (curS >= 0) {
-                    f.spanErr[std::size_t(curS)] = curErr;
-                    f.spanCount[std::size_t(curS)] = curCount;
-                }
-                curS = s;
-                curErr = f.spanErr[std::size_t(s)];
-                curCount = f.spanCount[std::size_t(s)];
+        if (fma) {
+            for (const SpanRun& sr : f.spanRuns) {
+                const double e = spanDeviationsFma(sr.end - sr.begin, f.N.data() + 4 * sr.begin,
+                                                   f.P[std::size_t(sr.span - kDeg)].data(), p[sr.begin].data(),
+                                                   f.d2.data() + sr.begin);
+                f.spanErr[std::size_t(sr.span)] = e;
+                f.spanCount[std::size_t(sr.span)] = int(sr.end - sr.begin);
+                maxDev2 = std::max(maxDev2, e);
             }
-            curErr = std::max(curErr, d2);
-            ++curCount;
-            maxDev2 = std::max(maxDev2, d2);
-        }
-        if (curS >= 0) {
-            f.spanErr[std::size_t(curS)] = curErr;
-            f.spanCount[std::size_t(curS)] = curCount;
+        } else
+#endif
+        {
+            if (m > 0) deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
+            for (const SpanRun& sr : f.spanRuns) {
+                double e = 0.0;
+                for (std::size_t i = sr.begin; i < sr.end; ++i) e = std::max(e, f.d2[i]);
+                f.spanErr[std::size_t(sr.span)] = e;
+                f.spanCount[std::size_t(sr.span)] = int(sr.end - sr.begin);
+                maxDev2 = std::max(maxDev2, e);
+            }
         }
         res.maxDev = std::sqrt(maxDev2);
         res.poles = n;
