@@ -120,24 +120,36 @@ QS_SIMD_CLONES void basisSpan(std::size_t cnt, const double* __restrict u, const
 
 /// Spans and basis values of all points (u sorted: one forward pass over the knots, the points
 /// of a span consecutive, the end of each found by binary search). span[i] per point only when
-/// perPoint (the plain deviation kernel reads it).
-void evalBasis(FitBuffers& f, std::size_t m, int nPoles, bool perPoint) {
-    f.N.resize(4 * m);
+/// the plain kernels run (!fma: the basis values per point here; else spanFitFma computes them).
+void evalBasis(FitBuffers& f, std::size_t m, int nPoles, bool fma) {
     f.spanRuns.clear();
-    if (perPoint) f.span.resize(m);
+    const bool perPoint = !fma;
+    if (perPoint) {
+        f.span.resize(m);
+        f.N.resize(4 * m);
+    }
     int s = kDeg;
     const double* u = f.u.data();
+    std::size_t nOff = 0;
     for (std::size_t i = 0; i < m;) {
         while (s < nPoles - 1 && u[i] >= f.U[std::size_t(s + 1)]) ++s;
         // the points [i, i1) of span s: up to the first u >= U[s+1] (the last span takes the rest)
         const std::size_t i1 = s < nPoles - 1
                                    ? std::size_t(std::lower_bound(u + i + 1, u + m, f.U[std::size_t(s + 1)]) - u)
                                    : m;
-        if (perPoint)
+        if (perPoint) {
             for (std::size_t k = i; k < i1; ++k) f.span[k] = s;
-        basisSpan(i1 - i, u + i, f.U.data(), s, f.N.data() + 4 * i);
-        f.spanRuns.push_back({s, i, i1});
+            basisSpan(i1 - i, u + i, f.U.data(), s, f.N.data() + 4 * i);
+            f.spanRuns.push_back({s, i, i1, 4 * i});
+        } else {  // spanFitFma computes the basis values, blocked: 16 doubles per 4 points
+            f.spanRuns.push_back({s, i, i1, nOff});
+            nOff += 16 * ((i1 - i + 3) / 4);
+        }
         i = i1;
+    }
+    if (fma) {
+        f.N.resize(nOff);
+        f.Wn.resize(nOff);
     }
 }
 
@@ -206,56 +218,196 @@ QS_SIMD_CLONES void spanSums(std::size_t cnt, const double* __restrict N, const 
 #endif
 }
 
+
 #ifdef QS_HAVE_FMA_PATH
-/// spanSums with AVX2 + FMA (chosen at run time): the same sums with each product fused into its
-/// addition (7 FMAs per point instead of 7 multiplications and 7 additions); rounds fewer times,
-/// so the last bits differ (PreprocessReference compares the resampling within a bound).
-__attribute__((noinline, target("avx2,fma"))) void spanSumsFma(std::size_t cnt, const double* __restrict N,
-                                                               const Vec3* __restrict p,
-                                                               const float* __restrict w, double (*a)[kDeg + 1],
-                                                               double* rx, double* ry, double* rz) {
-    const __m256d zero = _mm256_setzero_pd();
-    __m256d d0 = _mm256_setr_pd(a[0][0], a[1][0], a[2][0], a[3][0]);
-    __m256d d1 = _mm256_setr_pd(0, a[1][1], a[2][1], a[3][1]);
-    __m256d d2 = _mm256_setr_pd(0, 0, a[2][2], a[3][2]);
-    __m256d d3 = _mm256_setr_pd(0, 0, 0, a[3][3]);
-    __m256d vx = _mm256_loadu_pd(rx), vy = _mm256_loadu_pd(ry), vz = _mm256_loadu_pd(rz);
-    for (std::size_t i = 0; i < cnt; ++i) {
-        const __m256d n = _mm256_loadu_pd(N + 4 * i);
-        // n shifted up by 1, 2, 3 lanes with zeros below (row r pairs with N_{r-k})
-        const __m256d n1 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x90), zero, 0x1);
-        const __m256d n2 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x40), zero, 0x3);
-        const __m256d n3 = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x00), zero, 0x7);
-        const double wi = w ? std::max(0.05, double(w[i])) : 1.0;
-        const __m256d wa = _mm256_mul_pd(_mm256_set1_pd(wi), n);
-        vx = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].x()), vx);
-        vy = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].y()), vy);
-        vz = _mm256_fmadd_pd(wa, _mm256_set1_pd(p[i].z()), vz);
-        d0 = _mm256_fmadd_pd(wa, n, d0);
-        d1 = _mm256_fmadd_pd(wa, n1, d1);
-        d2 = _mm256_fmadd_pd(wa, n2, d2);
-        d3 = _mm256_fmadd_pd(wa, n3, d3);
+/// The sum of the 4 lanes.
+__attribute__((always_inline, target("avx2,fma"))) inline double hsum4(__m256d v) {
+    const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+    return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+}
+
+/// x, y, z of 4 packed xyz points (12 doubles) into one vector each.
+__attribute__((always_inline, target("avx2,fma"))) inline void loadXyz4(const double* q, __m256d& x, __m256d& y,
+                                                                         __m256d& z) {
+    const __m256d l0 = _mm256_loadu_pd(q), l1 = _mm256_loadu_pd(q + 4), l2 = _mm256_loadu_pd(q + 8);
+    const __m256d a = _mm256_permute2f128_pd(l0, l1, 0x30);  // x0 y0 | x2 y2
+    const __m256d b = _mm256_permute2f128_pd(l1, l2, 0x30);  // y1 z1 | y3 z3
+    const __m256d c = _mm256_permute2f128_pd(l0, l2, 0x21);  // z0 x1 | z2 x3
+    x = _mm256_blend_pd(a, c, 0xA);
+    y = _mm256_shuffle_pd(a, b, 0x5);
+    z = _mm256_blend_pd(c, b, 0xA);
+}
+
+/// Lane masks: kLaneMask[c] keeps the first c of 4 lanes.
+alignas(32) constexpr long long kLaneMask[5][4] = {{0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}, {-1, -1, -1, -1}};
+
+/// The inputs of one block of 4 points [i, i + 4) of a span of cnt points, avail >= cnt points
+/// readable from the span's start: parameters, packed points and fit weights (max(0.05, w), 1
+/// without w). The lanes past the span (a partial last block) get weight 0 (they add exact
+/// zeros); they are read in place when the run has the points, else (the run's end) the block is
+/// padded with its last point.
+struct FitBlock {
+    alignas(32) double u[4], p[12];
+    const double* pu = nullptr;
+    const double* pp = nullptr;
+    __attribute__((always_inline, target("avx2,fma"))) __m256d load(std::size_t cnt, std::size_t avail, std::size_t i,
+                                                                   const double* uu, const Vec3* pts,
+                                                                   const float* wts) {
+        const std::size_t c = std::min<std::size_t>(4, cnt - i);
+        if (i + 4 <= avail) {
+            pu = uu + i;
+            pp = pts[i].data();
+        } else {
+            for (std::size_t l = 0; l < 4; ++l) {
+                const std::size_t j = i + std::min(l, c - 1);
+                u[l] = uu[j];
+                for (int d = 0; d < 3; ++d) p[3 * l + std::size_t(d)] = pts[j][d];
+            }
+            pu = u;
+            pp = p;
+        }
+        __m256d wv = _mm256_set1_pd(1.0);
+        if (wts) {
+            __m128 w4;
+            if (i + 4 <= avail) {
+                w4 = _mm_loadu_ps(wts + i);
+            } else {
+                alignas(16) float wb[4];
+                for (std::size_t l = 0; l < 4; ++l) wb[l] = wts[i + std::min(l, c - 1)];
+                w4 = _mm_load_ps(wb);
+            }
+            wv = _mm256_max_pd(_mm256_cvtps_pd(w4), _mm256_set1_pd(0.05));
+        }
+        if (c < 4) wv = _mm256_and_pd(wv, _mm256_load_pd(reinterpret_cast<const double*>(kLaneMask[c])));
+        return wv;
     }
-    _mm256_storeu_pd(rx, vx);
-    _mm256_storeu_pd(ry, vy);
-    _mm256_storeu_pd(rz, vz);
-    alignas(32) double t0[4], t1[4], t2[4], t3[4];
-    _mm256_store_pd(t0, d0);
-    _mm256_store_pd(t1, d1);
-    _mm256_store_pd(t2, d2);
-    _mm256_store_pd(t3, d3);
-    for (int r = 0; r <= kDeg; ++r) {
-        a[r][0] = t0[r];
-        if (r >= 1) a[r][1] = t1[r];
-        if (r >= 2) a[r][2] = t2[r];
-        if (r >= 3) a[r][3] = t3[r];
+};
+
+/// Basis values and normal-equation sums of the cnt points of span s, AVX2 + FMA, 4 points in the
+/// lanes (chosen at run time; the plain path is basisSpan + spanSums): the basis values as
+/// basisSpan (the same operations), stored blocked (Nb: per block of 4 points n0[4] n1[4] n2[4]
+/// n3[4], for spanDeviationsBlockedFma), then a[r][k] += sum w N_r N_{r-k} and r*[r] += sum w N_r p*
+/// summed per lane and the lanes added at the end (another order than spanSums: rounds
+/// differently in the last bits; PreprocessReference compares the resampling within a bound).
+/// Two loops (the matrix, then the right-hand sides from the stored w N) so that the sums stay in
+/// registers. Wb: scratch of the same size as the span's Nb.
+__attribute__((noinline, target("avx2,fma"))) void spanFitFma(std::size_t cnt, std::size_t avail, const double* u,
+                                                              const double* U, int s, const Vec3* p, const float* w,
+                                                              double* Nb,
+                                                              double* Wb, double (*a)[kDeg + 1], double* rx,
+                                                              double* ry, double* rz) {
+    const SpanKnots kn(U, s);
+    typedef double V4 __attribute__((vector_size(32)));
+    __m256d a00 = _mm256_setzero_pd(), a10 = a00, a11 = a00, a20 = a00, a21 = a00, a22 = a00, a30 = a00,
+            a31 = a00, a32 = a00, a33 = a00;
+    FitBlock blk;
+    for (std::size_t i = 0; i < cnt; i += 4) {
+        const __m256d wv = blk.load(cnt, avail, i, u, p, w);
+        V4 x, v0, v1, v2, v3;
+        std::memcpy(&x, blk.pu, sizeof(V4));
+        basisKnots(kn, x, v0, v1, v2, v3);
+        const __m256d n0 = __m256d(v0), n1 = __m256d(v1), n2 = __m256d(v2), n3 = __m256d(v3);
+        double* nb = Nb + 4 * i;
+        _mm256_storeu_pd(nb, n0);
+        _mm256_storeu_pd(nb + 4, n1);
+        _mm256_storeu_pd(nb + 8, n2);
+        _mm256_storeu_pd(nb + 12, n3);
+        const __m256d w0 = _mm256_mul_pd(wv, n0), w1 = _mm256_mul_pd(wv, n1), w2 = _mm256_mul_pd(wv, n2),
+                      w3 = _mm256_mul_pd(wv, n3);
+        double* wb = Wb + 4 * i;
+        _mm256_storeu_pd(wb, w0);
+        _mm256_storeu_pd(wb + 4, w1);
+        _mm256_storeu_pd(wb + 8, w2);
+        _mm256_storeu_pd(wb + 12, w3);
+        a00 = _mm256_fmadd_pd(w0, n0, a00);
+        a10 = _mm256_fmadd_pd(w1, n1, a10);
+        a11 = _mm256_fmadd_pd(w1, n0, a11);
+        a20 = _mm256_fmadd_pd(w2, n2, a20);
+        a21 = _mm256_fmadd_pd(w2, n1, a21);
+        a22 = _mm256_fmadd_pd(w2, n0, a22);
+        a30 = _mm256_fmadd_pd(w3, n3, a30);
+        a31 = _mm256_fmadd_pd(w3, n2, a31);
+        a32 = _mm256_fmadd_pd(w3, n1, a32);
+        a33 = _mm256_fmadd_pd(w3, n0, a33);
     }
+    a[0][0] += hsum4(a00);
+    a[1][0] += hsum4(a10);
+    a[1][1] += hsum4(a11);
+    a[2][0] += hsum4(a20);
+    a[2][1] += hsum4(a21);
+    a[2][2] += hsum4(a22);
+    a[3][0] += hsum4(a30);
+    a[3][1] += hsum4(a31);
+    a[3][2] += hsum4(a32);
+    a[3][3] += hsum4(a33);
+    __m256d x0 = _mm256_setzero_pd(), x1 = x0, x2 = x0, x3 = x0, y0 = x0, y1 = x0, y2 = x0, y3 = x0, z0 = x0,
+            z1 = x0, z2 = x0, z3 = x0;
+    for (std::size_t i = 0; i < cnt; i += 4) {
+        blk.load(cnt, avail, i, u, p, nullptr);
+        __m256d px, py, pz;
+        loadXyz4(blk.pp, px, py, pz);
+        const double* wb = Wb + 4 * i;
+        const __m256d w0 = _mm256_loadu_pd(wb), w1 = _mm256_loadu_pd(wb + 4), w2 = _mm256_loadu_pd(wb + 8),
+                      w3 = _mm256_loadu_pd(wb + 12);
+        x0 = _mm256_fmadd_pd(w0, px, x0);
+        x1 = _mm256_fmadd_pd(w1, px, x1);
+        x2 = _mm256_fmadd_pd(w2, px, x2);
+        x3 = _mm256_fmadd_pd(w3, px, x3);
+        y0 = _mm256_fmadd_pd(w0, py, y0);
+        y1 = _mm256_fmadd_pd(w1, py, y1);
+        y2 = _mm256_fmadd_pd(w2, py, y2);
+        y3 = _mm256_fmadd_pd(w3, py, y3);
+        z0 = _mm256_fmadd_pd(w0, pz, z0);
+        z1 = _mm256_fmadd_pd(w1, pz, z1);
+        z2 = _mm256_fmadd_pd(w2, pz, z2);
+        z3 = _mm256_fmadd_pd(w3, pz, z3);
+    }
+    rx[0] += hsum4(x0), rx[1] += hsum4(x1), rx[2] += hsum4(x2), rx[3] += hsum4(x3);
+    ry[0] += hsum4(y0), ry[1] += hsum4(y1), ry[2] += hsum4(y2), ry[3] += hsum4(y3);
+    rz[0] += hsum4(z0), rz[1] += hsum4(z1), rz[2] += hsum4(z2), rz[3] += hsum4(z3);
+}
+
+/// The largest squared deviation |c_i - p_i|^2 of the cnt points of one span from the curve (AVX2
+/// + FMA): the basis values blocked as spanFitFma stores them, the span's 4 poles P (12 doubles)
+/// broadcast, 4 points at a time; c = n0 P0, then + n1 P1, + n2 P2, + n3 P3 fused, d2 = (dx^2 +
+/// dy^2) + dz^2 (the order of the Eigen expression of the plain kernel, products fused); the padded lanes of a partial block count 0.
+/// A NaN d2 is passed over, as by std::max(m, d2).
+__attribute__((noinline, target("avx2,fma"))) double spanDeviationsBlockedFma(std::size_t cnt, std::size_t avail,
+                                                                             const double* Nb,
+                                                                             const double* P, const double* u,
+                                                                             const Vec3* p) {
+    __m256d mx = _mm256_setzero_pd();
+    FitBlock blk;
+    for (std::size_t i = 0; i < cnt; i += 4) {
+        blk.load(cnt, avail, i, u, p, nullptr);
+        const double* nb = Nb + 4 * i;
+        const __m256d n0 = _mm256_loadu_pd(nb), n1 = _mm256_loadu_pd(nb + 4), n2 = _mm256_loadu_pd(nb + 8),
+                      n3 = _mm256_loadu_pd(nb + 12);
+        __m256d q[3];
+        loadXyz4(blk.pp, q[0], q[1], q[2]);
+        __m256d dc[3];
+        for (int c = 0; c < 3; ++c) {
+            __m256d v = _mm256_mul_pd(n0, _mm256_broadcast_sd(P + c));
+            v = _mm256_fmadd_pd(n1, _mm256_broadcast_sd(P + 3 + c), v);
+            v = _mm256_fmadd_pd(n2, _mm256_broadcast_sd(P + 6 + c), v);
+            v = _mm256_fmadd_pd(n3, _mm256_broadcast_sd(P + 9 + c), v);
+            dc[c] = _mm256_sub_pd(v, q[c]);
+        }
+        __m256d dd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dc[0], dc[0]), _mm256_mul_pd(dc[1], dc[1])),
+                                   _mm256_mul_pd(dc[2], dc[2]));
+        if (cnt - i < 4)  // the lanes past the span: 0
+            dd = _mm256_and_pd(dd, _mm256_load_pd(reinterpret_cast<const double*>(kLaneMask[cnt - i])));
+        mx = _mm256_max_pd(dd, mx);  // mx where dd is NaN
+    }
+    alignas(32) double m4[4];
+    _mm256_store_pd(m4, mx);
+    return std::max(std::max(m4[0], m4[1]), std::max(m4[2], m4[3]));
 }
 #endif
 
 /// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
 /// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
-void solveFit(FitBuffers& f, const Vec3* p, const float* w) {
+void solveFit(FitBuffers& f, const Vec3* p, const float* w, bool fma) {
     const int n = int(f.U.size()) - kDeg - 1;
     const int bw = kDeg + 1;
     f.A.assign(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
@@ -278,8 +430,9 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w) {
             rz[r] = q.z();
         }
 #ifdef QS_HAVE_FMA_PATH
-        if (haveAvx2Fma())
-            spanSumsFma(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
+        if (fma)  // the basis values too (blocked at nOff; evalBasis only found the spans)
+            spanFitFma(i1 - i0, f.spanRuns.back().end - i0, f.u.data() + i0, f.U.data(), s, p + i0, w ? w + i0 : nullptr, f.N.data() + sr.nOff,
+                       f.Wn.data() + sr.nOff, a, rx, ry, rz);
         else
 #endif
             spanSums(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
@@ -402,61 +555,6 @@ QS_SIMD_CLONES void deviations(std::size_t m, const int* __restrict span, const 
     }
 }
 
-#ifdef QS_HAVE_FMA_PATH
-/// The squared deviations of the cnt points of one span from the curve, AVX2 + FMA (chosen at run
-/// time): the span's 4 poles P (12 doubles, xyz each) are the same for all its points, so 4 points
-/// go at a time with the points in the lanes (basis values and points transposed, pole
-/// coordinates broadcast), c = n0 P0, then + n1 P1, + n2 P2, + n3 P3 fused, d2 = (dx^2 + dy^2) +
-/// dz^2; the rest one by one with the same operations. Rounds differently from the plain kernel
-/// in the last bits (PreprocessReference compares the resampling within a bound). Returns the
-/// largest d2 of the span (0 when empty; a NaN d2 is passed over, as by std::max(m, d2)).
-__attribute__((noinline, target("avx2,fma"))) double spanDeviationsFma(std::size_t cnt, const double* __restrict N,
-                                                                     const double* __restrict P,
-                                                                     const double* __restrict p,
-                                                                     double* __restrict d2) {
-    std::size_t i = 0;
-    __m256d mx = _mm256_setzero_pd();
-    for (; i + 4 <= cnt; i += 4) {
-        const double* Ni = N + 4 * i;
-        const __m256d r0 = _mm256_loadu_pd(Ni), r1 = _mm256_loadu_pd(Ni + 4), r2 = _mm256_loadu_pd(Ni + 8),
-                      r3 = _mm256_loadu_pd(Ni + 12);
-        const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-        const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-        const __m256d n0 = _mm256_permute2f128_pd(t0, t2, 0x20), n1 = _mm256_permute2f128_pd(t1, t3, 0x20);
-        const __m256d n2 = _mm256_permute2f128_pd(t0, t2, 0x31), n3 = _mm256_permute2f128_pd(t1, t3, 0x31);
-        const double* q = p + 3 * i;
-        __m256d dc[3];
-        for (int c = 0; c < 3; ++c) {
-            __m256d v = _mm256_mul_pd(n0, _mm256_broadcast_sd(P + c));
-            v = _mm256_fmadd_pd(n1, _mm256_broadcast_sd(P + 3 + c), v);
-            v = _mm256_fmadd_pd(n2, _mm256_broadcast_sd(P + 6 + c), v);
-            v = _mm256_fmadd_pd(n3, _mm256_broadcast_sd(P + 9 + c), v);
-            dc[c] = _mm256_sub_pd(v, _mm256_setr_pd(q[c], q[3 + c], q[6 + c], q[9 + c]));
-        }
-        const __m256d dd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dc[0], dc[0]), _mm256_mul_pd(dc[1], dc[1])),
-                                         _mm256_mul_pd(dc[2], dc[2]));
-        _mm256_storeu_pd(d2 + i, dd);
-        mx = _mm256_max_pd(dd, mx);  // mx where dd is NaN
-    }
-    alignas(32) double m4[4];
-    _mm256_store_pd(m4, mx);
-    double best = std::max(std::max(m4[0], m4[1]), std::max(m4[2], m4[3]));
-    for (; i < cnt; ++i) {
-        const double* Ni = N + 4 * i;
-        double dc[3];
-        for (int c = 0; c < 3; ++c) {
-            double v = Ni[0] * P[c];
-            v = __builtin_fma(Ni[1], P[3 + c], v);
-            v = __builtin_fma(Ni[2], P[6 + c], v);
-            v = __builtin_fma(Ni[3], P[9 + c], v);
-            dc[c] = v - p[3 * i + std::size_t(c)];
-        }
-        d2[i] = (dc[0] * dc[0] + dc[1] * dc[1]) + dc[2] * dc[2];
-        best = std::max(best, d2[i]);
-    }
-    return best;
-}
-#endif
 
 /// Fits the run and refines the knots; on success f holds the curve (polys built).
 RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp, FitBuffers& f) {
@@ -494,20 +592,19 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         f.U.insert(f.U.end(), f.interior.begin(), f.interior.end());
         f.U.insert(f.U.end(), kDeg + 1, 1.0);
         const int n = int(f.U.size()) - kDeg - 1;
-        evalBasis(f, m, n, !fma);
-        solveFit(f, p, w);
+        evalBasis(f, m, n, fma);
+        solveFit(f, p, w, fma);
         // Largest deviation per span, from the basis values already at hand: the points of a
         // span are consecutive (spanRuns), each span occurs once.
         f.spanErr.assign(std::size_t(n), 0.0);
         f.spanCount.assign(std::size_t(n), 0);
         double maxDev2 = 0;
-        f.d2.resize(m);
 #ifdef QS_HAVE_FMA_PATH
         if (fma) {
             for (const SpanRun& sr : f.spanRuns) {
-                const double e = spanDeviationsFma(sr.end - sr.begin, f.N.data() + 4 * sr.begin,
-                                                   f.P[std::size_t(sr.span - kDeg)].data(), p[sr.begin].data(),
-                                                   f.d2.data() + sr.begin);
+                const double e = spanDeviationsBlockedFma(sr.end - sr.begin, m - sr.begin, f.N.data() + sr.nOff,
+                                                          f.P[std::size_t(sr.span - kDeg)].data(),
+                                                          f.u.data() + sr.begin, p + sr.begin);
                 f.spanErr[std::size_t(sr.span)] = e;
                 f.spanCount[std::size_t(sr.span)] = int(sr.end - sr.begin);
                 maxDev2 = std::max(maxDev2, e);
@@ -515,6 +612,7 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
         } else
 #endif
         {
+            f.d2.resize(m);
             if (m > 0) deviations(m, f.span.data(), f.N.data(), f.P.data()->data(), f.P.size(), p->data(), f.d2.data());
             for (const SpanRun& sr : f.spanRuns) {
                 double e = 0.0;

@@ -20,12 +20,13 @@ struct SpanPoly {
 struct SpanRun {
     int span = 0;
     std::size_t begin = 0, end = 0;
+    std::size_t nOff = 0;  // its basis values in FitBuffers::N (4 per point, or blocked: spanFitFma)
 };
 
 /// Buffers of the resampling, reused between runs and lines.
 struct FitBuffers {
     std::vector<SpanRun> spanRuns;  // of the current round (evalBasis)
-    std::vector<double> u, N, U, A, interior, add, spanErr, cum, tgt, tk, d2, inv, invSeg, wBase, wSlope;
+    std::vector<double> u, N, Wn, U, A, interior, add, spanErr, cum, tgt, tk, d2, inv, invSeg, wBase, wSlope;
     std::vector<float> wOut;
     std::vector<int> span, spanCount;
     std::vector<std::size_t> kStart;  // sampling: first sample of each table interval
