@@ -301,15 +301,65 @@ QS_SIMD_CLONES void applyMoves(std::size_t n, const float* __restrict cx, const 
     }
 }
 
+#ifdef QS_HAVE_FMA_PATH
+/// applyMoves with AVX2 (chosen with the FMA kernels; no FMA used: the same operations, the same
+/// values), 4 points at a time with the moves transposed to packed xyz (the clone's stores of
+/// packed xyz were its cost), returning the largest displacement min(|d|, tol) directly.
+__attribute__((noinline, target("avx2,fma"))) double applyMovesAvx2(std::size_t n, const float* cx, const float* cy,
+                                                                    const float* cz, const float* ox, const float* oy,
+                                                                    const float* oz, double tol, double* xyz) {
+    const __m256d vt = _mm256_set1_pd(tol), one = _mm256_set1_pd(1.0);
+    __m256d best = _mm256_setzero_pd();
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const __m256d dx = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cx + i)), _mm256_cvtps_pd(_mm_loadu_ps(ox + i)));
+        const __m256d dy = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cy + i)), _mm256_cvtps_pd(_mm_loadu_ps(oy + i)));
+        const __m256d dz = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cz + i)), _mm256_cvtps_pd(_mm_loadu_ps(oz + i)));
+        const __m256d dn = _mm256_sqrt_pd(
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
+        const __m256d f = _mm256_blendv_pd(one, _mm256_div_pd(vt, dn), _mm256_cmp_pd(dn, vt, _CMP_GT_OQ));
+        best = _mm256_max_pd(_mm256_min_pd(vt, dn), best);  // disp = tol < dn ? tol : dn; NaN passed over
+        const __m256d mx = _mm256_mul_pd(dx, f), my = _mm256_mul_pd(dy, f), mz = _mm256_mul_pd(dz, f);
+        // (x0..x3) (y..) (z..) -> x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+        const __m256d a = _mm256_unpacklo_pd(mx, my);      // x0 y0 | x2 y2
+        const __m256d b = _mm256_unpackhi_pd(my, mz);      // y1 z1 | y3 z3
+        const __m256d c = _mm256_shuffle_pd(mz, mx, 0xA);  // z0 x1 | z2 x3
+        double* q = xyz + 3 * i;
+        _mm256_storeu_pd(q, _mm256_add_pd(_mm256_loadu_pd(q), _mm256_permute2f128_pd(a, c, 0x20)));
+        _mm256_storeu_pd(q + 4, _mm256_add_pd(_mm256_loadu_pd(q + 4), _mm256_permute2f128_pd(b, a, 0x30)));
+        _mm256_storeu_pd(q + 8, _mm256_add_pd(_mm256_loadu_pd(q + 8), _mm256_permute2f128_pd(c, b, 0x31)));
+    }
+    alignas(32) double b4[4];
+    _mm256_store_pd(b4, best);
+    double maxD = std::max(std::max(b4[0], b4[1]), std::max(b4[2], b4[3]));
+    for (; i < n; ++i) {
+        const double dx = double(cx[i]) - double(ox[i]), dy = double(cy[i]) - double(oy[i]),
+                     dz = double(cz[i]) - double(oz[i]);
+        const double dn = std::sqrt((dx * dx + dy * dy) + dz * dz);
+        const double f = dn > tol ? tol / dn : 1.0;
+        xyz[3 * i] += dx * f;
+        xyz[3 * i + 1] += dy * f;
+        xyz[3 * i + 2] += dz * f;
+        maxD = std::max(maxD, tol < dn ? tol : dn);
+    }
+    return maxD;
+}
+#endif
+
 double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
               SmoothBuffers& s, const float* const* pf) {
     const std::size_t n = p.size();
     s.resize(n);
     static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
-    if (n > 0 && pf) {  // the float copy the weights step made of the same points
-        std::memcpy(s.ox.data(), pf[0], n * sizeof(float));
-        std::memcpy(s.oy.data(), pf[1], n * sizeof(float));
-        std::memcpy(s.oz.data(), pf[2], n * sizeof(float));
+    // o: the input positions (read only); the weights step's float copy of the same points when
+    // there is one (not copied), else narrowed here. c: the current positions.
+    const float* ox = s.ox.data();
+    const float* oy = s.oy.data();
+    const float* oz = s.oz.data();
+    if (n > 0 && pf) {
+        ox = pf[0];
+        oy = pf[1];
+        oz = pf[2];
         std::memcpy(s.cx.data(), pf[0], n * sizeof(float));
         std::memcpy(s.cy.data(), pf[1], n * sizeof(float));
         std::memcpy(s.cz.data(), pf[2], n * sizeof(float));
@@ -347,16 +397,18 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
         // positions of every point.
         for (const auto& [b, e] : runs) {
             if (e - b < 3) continue;
-            moveClipped(e - b, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, s.ox.data() + b, s.oy.data() + b,
-                        s.oz.data() + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b, s.ax.data() + b,
+            moveClipped(e - b, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, ox + b, oy + b, oz + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b, s.ax.data() + b,
                         s.ay.data() + b, s.az.data() + b, s.as.data() + b, s.aw.data() + b, tol);
             moved = true;
         }
     }
     if (!moved) return 0.0;
+#ifdef QS_HAVE_FMA_PATH
+    if (haveAvx2Fma()) return applyMovesAvx2(n, s.cx.data(), s.cy.data(), s.cz.data(), ox, oy, oz, sp.toleranceMm,
+                                             p.data()->data());
+#endif
     s.disp.resize(n);
-    applyMoves(n, s.cx.data(), s.cy.data(), s.cz.data(), s.ox.data(), s.oy.data(), s.oz.data(), sp.toleranceMm,
-               p.data()->data(), s.disp.data());
+    applyMoves(n, s.cx.data(), s.cy.data(), s.cz.data(), ox, oy, oz, sp.toleranceMm, p.data()->data(), s.disp.data());
     double maxD = 0;
     for (std::size_t i = 0; i < n; ++i) maxD = std::max(maxD, s.disp[i]);
     return maxD;
