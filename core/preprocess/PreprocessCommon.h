@@ -55,18 +55,4 @@ inline void require(bool ok, const std::string& what) {
     if (!ok) throw InvalidArgument("preprocess: " + what);
 }
 
-/// Runs [begin, end) of the n points split where consecutive points are farther apart than gap;
-/// seg2[i] = |p[i+1] - p[i]|^2 (n - 1 values).
-inline void splitRuns(const std::vector<double>& seg2, std::size_t n, double gap, std::vector<Run>& runs) {
-    runs.clear();
-    const double gap2 = gap * gap;
-    std::size_t b = 0;
-    for (std::size_t i = 1; i <= n; ++i) {
-        if (i == n || seg2[i - 1] > gap2) {
-            if (i > b) runs.emplace_back(b, i);
-            b = i;
-        }
-    }
-}
-
 }  // namespace qs::pre

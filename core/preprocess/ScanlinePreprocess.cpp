@@ -14,6 +14,10 @@
 #include <limits>
 #include <string>
 
+#ifdef QS_HAVE_FMA_PATH  // PreprocessCommon.h
+#include <immintrin.h>
+#endif
+
 namespace qs {
 
 using pre::computeWeights;
@@ -28,7 +32,6 @@ using pre::RunFit;
 using pre::sampleRun;
 using pre::smooth;
 using pre::SmoothBuffers;
-using pre::splitRuns;
 
 namespace {
 
@@ -68,6 +71,36 @@ QS_SIMD_CLONES std::size_t spikeCandidate(std::size_t n, const double* seg2, dou
     return n;
 }
 
+/// The first k < n with seg2[k] > gap2, or n; in blocks of 64 with a vectorised count (as
+/// spikeCandidate).
+QS_SIMD_CLONES std::size_t firstAbove(std::size_t n, const double* seg2, double gap2) {
+    std::size_t k0 = 0;
+    for (; k0 + 64 <= n; k0 += 64) {
+        unsigned c = 0;
+        for (std::size_t k = k0; k < k0 + 64; ++k) c += seg2[k] > gap2 ? 1u : 0u;
+        if (c != 0) break;
+    }
+    for (std::size_t k = k0; k < n; ++k)
+        if (seg2[k] > gap2) return k;
+    return n;
+}
+
+/// Runs [begin, end) of the n points split where consecutive points are farther apart than gap;
+/// seg2[i] = |p[i+1] - p[i]|^2 (n - 1 values). The splits found by firstAbove (usually none).
+void splitRuns(const std::vector<double>& seg2, std::size_t n, double gap, std::vector<Run>& runs) {
+    runs.clear();
+    const double gap2 = gap * gap;
+    const std::size_t segs = n > 0 ? n - 1 : 0;
+    std::size_t b = 0;
+    for (std::size_t k = 0; k < segs; ++k) {
+        k += firstAbove(segs - k, seg2.data() + k, gap2);
+        if (k >= segs) break;
+        runs.emplace_back(b, k + 1);  // split between points k and k + 1
+        b = k + 1;
+    }
+    if (n > b) runs.emplace_back(b, n);
+}
+
 /// seg2[i] = |p[i+1] - p[i]|^2 for the n segments of the packed xyz points, (dx^2 + dy^2) + dz^2
 /// as Eigen's squaredNorm, element-wise (vectorised in the clones).
 QS_SIMD_CLONES void segmentSquares(std::size_t n, const double* __restrict xyz, double* __restrict seg2) {
@@ -77,6 +110,53 @@ QS_SIMD_CLONES void segmentSquares(std::size_t n, const double* __restrict xyz, 
         seg2[i] = (dx * dx + dy * dy) + dz * dz;
     }
 }
+
+#ifdef QS_HAVE_FMA_PATH
+/// x, y, z of 4 packed xyz points (12 doubles) into one vector each.
+__attribute__((always_inline, target("avx2,fma"))) inline void loadXyz4(const double* q, __m256d& x, __m256d& y,
+                                                                         __m256d& z) {
+    const __m256d l0 = _mm256_loadu_pd(q), l1 = _mm256_loadu_pd(q + 4), l2 = _mm256_loadu_pd(q + 8);
+    const __m256d a = _mm256_permute2f128_pd(l0, l1, 0x30);  // x0 y0 | x2 y2
+    const __m256d b = _mm256_permute2f128_pd(l1, l2, 0x30);  // y1 z1 | y3 z3
+    const __m256d c = _mm256_permute2f128_pd(l0, l2, 0x21);  // z0 x1 | z2 x3
+    x = _mm256_blend_pd(a, c, 0xA);
+    y = _mm256_shuffle_pd(a, b, 0x5);
+    z = _mm256_blend_pd(c, b, 0xA);
+}
+
+/// (v1, v2, v3, w0) from v = (v0 .. v3) and the next block w.
+__attribute__((always_inline, target("avx2,fma"))) inline __m256d shiftIn(__m256d v, __m256d w) {
+    return _mm256_permute4x64_pd(_mm256_blend_pd(v, w, 0x1), 0x39);
+}
+
+/// segmentSquares with AVX2 (chosen with the FMA kernels; no FMA: the same operations and
+/// values), 4 segments at a time: the points transposed once (the next block's first point
+/// shifted in), not loaded twice.
+__attribute__((noinline, target("avx2,fma"))) void segmentSquaresAvx2(std::size_t n, const double* xyz,
+                                                                      double* seg2) {
+    std::size_t i = 0;
+    if (n >= 8) {
+        __m256d x, y, z;
+        loadXyz4(xyz, x, y, z);
+        for (; i + 8 <= n + 1; i += 4) {  // points i .. i + 7 exist
+            __m256d nx, ny, nz;
+            loadXyz4(xyz + 3 * (i + 4), nx, ny, nz);
+            const __m256d dx = _mm256_sub_pd(shiftIn(x, nx), x), dy = _mm256_sub_pd(shiftIn(y, ny), y),
+                          dz = _mm256_sub_pd(shiftIn(z, nz), z);
+            _mm256_storeu_pd(seg2 + i, _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                                     _mm256_mul_pd(dz, dz)));
+            x = nx;
+            y = ny;
+            z = nz;
+        }
+    }
+    for (; i < n; ++i) {
+        const double dx = xyz[3 * i + 3] - xyz[3 * i], dy = xyz[3 * i + 4] - xyz[3 * i + 1],
+                     dz = xyz[3 * i + 5] - xyz[3 * i + 2];
+        seg2[i] = (dx * dx + dy * dy) + dz * dz;
+    }
+}
+#endif
 
 /// out[k] = float(xyz[k]) for the 3n coordinates of n packed points (the cast of each point).
 QS_SIMD_CLONES void narrowAll(std::size_t n, const double* __restrict xyz, float* __restrict out) {
@@ -209,7 +289,14 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     std::vector<double>& seg2 = ws.seg2;
     auto segments = [&]() {
         seg2.resize(p.size() > 0 ? p.size() - 1 : 0);
-        if (!seg2.empty()) segmentSquares(seg2.size(), p.data()->data(), seg2.data());
+        if (seg2.empty()) return;
+#ifdef QS_HAVE_FMA_PATH
+        if (pre::haveAvx2Fma()) {
+            segmentSquaresAvx2(seg2.size(), p.data()->data(), seg2.data());
+            return;
+        }
+#endif
+        segmentSquares(seg2.size(), p.data()->data(), seg2.data());
     };
     segments();
 
