@@ -37,14 +37,28 @@ QS_SIMD_CLONES void loadFinite(std::size_t m, const float* __restrict xyz, float
     }
 }
 
-/// The neighbour line's points into nx/ny/nz (non-finite -> kFarMm).
-void loadNeighbour(const Scanline& l, WeightBuffers& b) {
+/// The float copy of line l's points (LineCopy): a cached one when its raw copy equals them, else
+/// the least recently used slot refilled (the up to three lines of one call never evict each other).
+const LineCopy& lineCopy(const Scanline& l, WeightBuffers& b) {
     static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed xyz points");
     const std::size_t m = l.points.size();
-    b.nx.resize(m);
-    b.ny.resize(m);
-    b.nz.resize(m);
-    if (m > 0) loadFinite(m, l.points.data()->data(), b.nx.data(), b.ny.data(), b.nz.data());
+    LineCopy* slot = &b.copies[0];
+    for (LineCopy& c : b.copies) {
+        if (c.data == l.points.data() && c.raw.size() == m &&
+            (m == 0 || std::memcmp(c.raw.data(), l.points.data(), m * sizeof(Eigen::Vector3f)) == 0)) {
+            c.used = ++b.clock;
+            return c;
+        }
+        if (c.used < slot->used) slot = &c;
+    }
+    slot->data = l.points.data();
+    slot->raw.assign(l.points.begin(), l.points.end());
+    slot->x.resize(m);
+    slot->y.resize(m);
+    slot->z.resize(m);
+    if (m > 0) loadFinite(m, l.points.data()->data(), slot->x.data(), slot->y.data(), slot->z.data());
+    slot->used = ++b.clock;
+    return *slot;
 }
 
 /// Nearest point of the loaded neighbour line for every point of the line, tracked along it: the
@@ -60,19 +74,19 @@ void loadNeighbour(const Scanline& l, WeightBuffers& b) {
 /// (the same comparisons on the same floats: (dx^2 + dy^2) + dz^2 per lane, no contraction) the
 /// block is taken at once, otherwise one point goes through the walk below and the block is
 /// retried. One predictable branch per 8 points instead of several per point.
-QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, std::size_t count, std::size_t srcCount,
+QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, std::size_t count, std::size_t srcCount,
                                  const std::size_t* src, int window, float sign, float* sx, float* sy, float* sz) {
-    const std::size_t m = wb.nx.size();
+    const std::size_t m = nb.x.size();
     if (m == 0 || count == 0) return;
-    const float* X = wb.nx.data();
-    const float* Y = wb.ny.data();
-    const float* Z = wb.nz.data();
+    const float* X = nb.x.data();
+    const float* Y = nb.y.data();
+    const float* Z = nb.z.data();
     std::size_t c = srcCount > 1 ? std::size_t(std::llround(double(src[0]) * double(m - 1) / double(srcCount - 1))) : 0;
     c = std::min(c, m - 1);
 #ifdef QS_WALK_VECTOR
-    const float* PX = wb.x.data();
-    const float* PY = wb.y.data();
-    const float* PZ = wb.z.data();
+    const float* PX = wb.ownX;
+    const float* PY = wb.ownY;
+    const float* PZ = wb.ownZ;
     const V8 far = V8{} + kFarMm, sgn = V8{} + sign;
 #endif
     for (std::size_t i = 0; i < count; ++i) {
@@ -126,7 +140,7 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, std::size_t count, std
         }
         if (i >= count) break;
 #endif
-        const float px = wb.x[i], py = wb.y[i], pz = wb.z[i];
+        const float px = wb.ownX[i], py = wb.ownY[i], pz = wb.ownZ[i];
         auto dist = [&](std::size_t j) {
             const float dx = X[j] - px, dy = Y[j] - py, dz = Z[j] - pz;
             return dx * dx + dy * dy + dz * dz;
@@ -235,11 +249,22 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
                     const std::vector<Run>& runs, const WeightParams& wp, const Scanline* prev, const Scanline* next,
                     std::vector<float>& w, WeightBuffers& wb) {
     const std::size_t n = p.size();
-    wb.x.resize(n);
-    wb.y.resize(n);
-    wb.z.resize(n);
     static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
-    if (n > 0) narrowXyz(n, p.data()->data(), wb.x.data(), wb.y.data(), wb.z.data());
+    if (n == line.points.size()) {  // no point dropped: p = the line's points, all finite
+        const LineCopy& own = lineCopy(line, wb);
+        wb.ownX = own.x.data();
+        wb.ownY = own.y.data();
+        wb.ownZ = own.z.data();
+    } else {
+        wb.x.resize(n);
+        wb.y.resize(n);
+        wb.z.resize(n);
+        if (n > 0) narrowXyz(n, p.data()->data(), wb.x.data(), wb.y.data(), wb.z.data());
+        wb.ownX = wb.x.data();
+        wb.ownY = wb.y.data();
+        wb.ownZ = wb.z.data();
+    }
+    wb.ownCount = n;
     WeightConsts k;
     k.ox = float(line.laserOrigin.x());
     k.oy = float(line.laserOrigin.y());
@@ -266,23 +291,19 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
     wb.sz.assign(n, 0.0f);
     {
         const std::size_t srcCount = line.points.size();
-        if (havePrev) {
-            loadNeighbour(*prev, wb);
-            nearestAlong(wb, n, srcCount, src.data(), wp.neighbourWindow, -1.0f, wb.sx.data(), wb.sy.data(),
-                         wb.sz.data());
-        }
-        if (haveNext) {
-            loadNeighbour(*next, wb);
-            nearestAlong(wb, n, srcCount, src.data(), wp.neighbourWindow, 1.0f, wb.sx.data(), wb.sy.data(),
-                         wb.sz.data());
-        }
+        if (havePrev)
+            nearestAlong(wb, lineCopy(*prev, wb), n, srcCount, src.data(), wp.neighbourWindow, -1.0f, wb.sx.data(),
+                         wb.sy.data(), wb.sz.data());
+        if (haveNext)
+            nearestAlong(wb, lineCopy(*next, wb), n, srcCount, src.data(), wp.neighbourWindow, 1.0f, wb.sx.data(),
+                         wb.sy.data(), wb.sz.data());
     }
     w.resize(n);
     const bool pw = wp.viewExponent != 1.0 || wp.laserExponent != 1.0 || (quality && wp.qualityExponent != 1.0);
     const float ve = float(wp.viewExponent), le = float(wp.laserExponent), qe = float(wp.qualityExponent);
-    const float* X = wb.x.data();
-    const float* Y = wb.y.data();
-    const float* Z = wb.z.data();
+    const float* X = wb.ownX;
+    const float* Y = wb.ownY;
+    const float* Z = wb.ownZ;
     auto kernel = [&](std::size_t cnt, std::size_t ia, std::size_t i, std::size_t ib) {
         (pw ? weightKernel<true> : weightKernel<false>)(cnt, X + ia, Y + ia, Z + ia, X + i, Y + i, Z + i, X + ib,
                                                         Y + ib, Z + ib, wb.sx.data() + i, wb.sy.data() + i,

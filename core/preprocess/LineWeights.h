@@ -5,13 +5,34 @@
 #include "core/preprocess/PreprocessCommon.h"
 #include "core/preprocess/ScanlinePreprocess.h"
 
+#include <cstdint>
+
 namespace qs::pre {
 
-/// Float structure-of-arrays buffers of the weights: the line's points, the across-line
-/// direction per point, and the finite points of a neighbouring line (non-finite cells moved far
-/// away, so that the nearest-point walk passes over them without a test).
+/// The float structure-of-arrays copy of one scanline's points (a point with a non-finite
+/// coordinate moved far away, so that the nearest-point walk passes over it without a test), kept
+/// between calls: consecutive lines of a stream are each other's neighbours, so each line is
+/// copied once instead of three times (as itself, as the next line's previous one and the previous
+/// line's next one). A copy is reused only for the same point array (address and count) with the
+/// same contents (compared with a raw copy kept for that: a line rewritten in place is copied
+/// again).
+struct LineCopy {
+    const Eigen::Vector3f* data = nullptr;
+    std::vector<Eigen::Vector3f> raw;
+    std::vector<float> x, y, z;
+    std::uint64_t used = 0;
+};
+
+/// Float structure-of-arrays buffers of the weights: the line's points (own*: a cached copy or
+/// x, y, z), the across-line direction per point, the cached line copies.
 struct WeightBuffers {
-    std::vector<float> x, y, z, sx, sy, sz, q, nx, ny, nz;
+    std::vector<float> x, y, z, sx, sy, sz, q;
+    const float* ownX = nullptr;
+    const float* ownY = nullptr;
+    const float* ownZ = nullptr;
+    std::size_t ownCount = 0;  // points behind own* (the compacted points of the last call)
+    LineCopy copies[3];
+    std::uint64_t clock = 0;
 };
 
 /// Quality weight per compacted point (docs/preprocess.md): viewing and projection cosines,

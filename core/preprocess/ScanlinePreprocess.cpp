@@ -369,8 +369,8 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     if (params.smoothing.enabled) {
         // The weights step's float copy of p (made just above, p unchanged since) saves the
         // smoothing its own double -> float pass.
-        const float* pf[3] = {ws.weights.x.data(), ws.weights.y.data(), ws.weights.z.data()};
-        const bool haveF = params.weights.enabled && ws.weights.x.size() == p.size();
+        const float* pf[3] = {ws.weights.ownX, ws.weights.ownY, ws.weights.ownZ};
+        const bool haveF = params.weights.enabled && ws.weights.ownCount == p.size();
         res.maxDisplacementMm = smooth(p, runs, params.smoothing, spacing, ws.smooth, haveF ? pf : nullptr);
     }
 
