@@ -52,7 +52,8 @@ const LineCopy& lineCopy(const Scanline& l, WeightBuffers& b) {
         if (c.used < slot->used) slot = &c;
     }
     slot->data = l.points.data();
-    slot->raw.assign(l.points.begin(), l.points.end());
+    slot->raw.resize(m);  // Vector3f: no initialisation
+    if (m > 0) std::memcpy(static_cast<void*>(slot->raw.data()), l.points.data(), m * sizeof(Eigen::Vector3f));
     slot->x.resize(m);
     slot->y.resize(m);
     slot->z.resize(m);
