@@ -9,6 +9,10 @@
 #include <limits>
 #include <string>
 
+#ifdef QS_HAVE_FMA_PATH  // PreprocessCommon.h
+#include <immintrin.h>
+#endif
+
 namespace qs::pre {
 
 /// 3-point Gauss-Legendre on [t0, t1] of |C'(t)| of one span (exact for polynomials of degree 5).
@@ -114,6 +118,42 @@ QS_SIMD_CLONES void evalSamples(std::size_t cnt, const SpanPoly& q, const double
         u[i] = u0 + ti * du;
     }
 }
+
+#ifdef QS_HAVE_FMA_PATH
+/// evalSamples with AVX2 + FMA (chosen at run time): Horner's steps fused, the three coordinates
+/// transposed to packed xyz by three in-lane shuffles and three lane permutes. Rounds fewer times
+/// than SpanPoly::at (PreprocessReference compares the resampling within a bound).
+__attribute__((noinline, target("avx2,fma"))) void evalSamplesFma(std::size_t cnt, const SpanPoly& q,
+                                                                  const double* t, double* xyz, double* u) {
+    const __m256d ax = _mm256_set1_pd(q.a.x()), ay = _mm256_set1_pd(q.a.y()), az = _mm256_set1_pd(q.a.z());
+    const __m256d bx = _mm256_set1_pd(q.b.x()), by = _mm256_set1_pd(q.b.y()), bz = _mm256_set1_pd(q.b.z());
+    const __m256d cx = _mm256_set1_pd(q.c.x()), cy = _mm256_set1_pd(q.c.y()), cz = _mm256_set1_pd(q.c.z());
+    const __m256d dx = _mm256_set1_pd(q.d.x()), dy = _mm256_set1_pd(q.d.y()), dz = _mm256_set1_pd(q.d.z());
+    const __m256d u0 = _mm256_set1_pd(q.u0), du = _mm256_set1_pd(q.u1 - q.u0);
+    std::size_t i = 0;
+    for (; i + 4 <= cnt; i += 4) {
+        const __m256d ti = _mm256_loadu_pd(t + i);
+        const __m256d x = _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, dx, cx), bx), ax);
+        const __m256d y = _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, dy, cy), by), ay);
+        const __m256d z = _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, dz, cz), bz), az);
+        const __m256d a = _mm256_unpacklo_pd(x, y);      // x0 y0 | x2 y2
+        const __m256d b = _mm256_unpackhi_pd(y, z);      // y1 z1 | y3 z3
+        const __m256d c = _mm256_shuffle_pd(z, x, 0xA);  // z0 x1 | z2 x3
+        double* o = xyz + 3 * i;
+        _mm256_storeu_pd(o, _mm256_permute2f128_pd(a, c, 0x20));
+        _mm256_storeu_pd(o + 4, _mm256_permute2f128_pd(b, a, 0x30));
+        _mm256_storeu_pd(o + 8, _mm256_permute2f128_pd(c, b, 0x31));
+        _mm256_storeu_pd(u + i, _mm256_fmadd_pd(ti, du, u0));
+    }
+    for (; i < cnt; ++i) {
+        const double ti = t[i];
+        for (int d = 0; d < 3; ++d)
+            xyz[3 * i + std::size_t(d)] =
+                __builtin_fma(ti, __builtin_fma(ti, __builtin_fma(ti, q.d[d], q.c[d]), q.b[d]), q.a[d]);
+        u[i] = __builtin_fma(ti, q.u1 - q.u0, q.u0);
+    }
+}
+#endif
 
 /// Samples the fitted run at `count` equally spaced coordinates (arc length, or fan angle when
 /// `angle`), appending points and their interpolated weights. Coordinates are tabulated at
@@ -230,6 +270,9 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
                 f.tk[k] = std::clamp(t, ta, ta + 1.0 / kSub);
             }
         }
+#ifdef QS_HAVE_FMA_PATH
+    const bool fma = haveAvx2Fma();
+#endif
     // The points, and (for the weights) the u of the samples into tgt: span by span (the samples
     // of one span are consecutive), 4 at a time; one by one into organized cells.
     for (std::size_t s = 0; s < S; ++s) {
@@ -238,7 +281,12 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
         const SpanPoly& q = f.polys[s];
         if (!cells) {
             static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
-            evalSamples(k1 - k0, q, f.tk.data() + k0, outP[outBase + k0].data(), f.tgt.data() + k0);
+#ifdef QS_HAVE_FMA_PATH
+            if (fma)
+                evalSamplesFma(k1 - k0, q, f.tk.data() + k0, outP[outBase + k0].data(), f.tgt.data() + k0);
+            else
+#endif
+                evalSamples(k1 - k0, q, f.tk.data() + k0, outP[outBase + k0].data(), f.tgt.data() + k0);
         } else {
             for (std::size_t k = k0; k < k1; ++k) {
                 const double t = f.tk[k];

@@ -28,7 +28,11 @@ QS_SIMD_CLONES void interiorTangents(std::size_t n, const float* __restrict cx, 
     }
 }
 
-/// c += normal part of the weighted mean offset, clipped to tol from the input o.
+/// c += normal part of the weighted mean offset, clipped to tol from the input o. FromInput (the
+/// first iteration): the current positions are o itself, so c is written without being read (no
+/// copy of o into c needed); else c is updated in place. (One restrict pointer per array: an
+/// in-place call with separate in and out pointers would be versioned to a scalar loop.)
+template <bool FromInput>
 QS_SIMD_CLONES void moveClipped(std::size_t n, float* __restrict cx, float* __restrict cy, float* __restrict cz,
                                 const float* __restrict ox, const float* __restrict oy, const float* __restrict oz,
                                 const float* __restrict tx, const float* __restrict ty, const float* __restrict tz,
@@ -37,9 +41,9 @@ QS_SIMD_CLONES void moveClipped(std::size_t n, float* __restrict cx, float* __re
     const float tol2 = tol * tol;
     for (std::size_t i = 0; i < n; ++i) {
         const float inv = 1.0f / aw[i];
-        const float dx = cx[i] + (ax[i] - as[i] * tx[i]) * inv - ox[i];
-        const float dy = cy[i] + (ay[i] - as[i] * ty[i]) * inv - oy[i];
-        const float dz = cz[i] + (az[i] - as[i] * tz[i]) * inv - oz[i];
+        const float dx = (FromInput ? ox[i] : cx[i]) + (ax[i] - as[i] * tx[i]) * inv - ox[i];
+        const float dy = (FromInput ? oy[i] : cy[i]) + (ay[i] - as[i] * ty[i]) * inv - oy[i];
+        const float dz = (FromInput ? oz[i] : cz[i]) + (az[i] - as[i] * tz[i]) * inv - oz[i];
         const float d2 = dx * dx + dy * dy + dz * dz;
         const float f = d2 > tol2 ? tol / std::sqrt(d2) : 1.0f;
         cx[i] = ox[i] + dx * f;
@@ -74,13 +78,13 @@ inline void addPair(PairSums& a, float cx, float cy, float cz, float jx, float j
 
 /// Window sums of point i of the run [b, e) over the offsets +1, -1, +2, -2, ... +-r that stay
 /// inside the run (the run ends; the order is that of the vector kernel).
-inline void windowPoint(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t i, std::size_t r, float iSR,
-                        float iR) {
+inline void windowPoint(SmoothBuffers& s, const float* X, const float* Y, const float* Z, std::size_t b,
+                        std::size_t e, std::size_t i, std::size_t r, float iSR, float iR) {
     PairSums a;
-    const float cx = s.cx[i], cy = s.cy[i], cz = s.cz[i], tx = s.tx[i], ty = s.ty[i], tz = s.tz[i];
+    const float cx = X[i], cy = Y[i], cz = Z[i], tx = s.tx[i], ty = s.ty[i], tz = s.tz[i];
     for (std::size_t k = 1; k <= r; ++k) {
-        if (i + k < e) addPair(a, cx, cy, cz, s.cx[i + k], s.cy[i + k], s.cz[i + k], tx, ty, tz, iSR, iR);
-        if (i >= b + k) addPair(a, cx, cy, cz, s.cx[i - k], s.cy[i - k], s.cz[i - k], tx, ty, tz, iSR, iR);
+        if (i + k < e) addPair(a, cx, cy, cz, X[i + k], Y[i + k], Z[i + k], tx, ty, tz, iSR, iR);
+        if (i >= b + k) addPair(a, cx, cy, cz, X[i - k], Y[i - k], Z[i - k], tx, ty, tz, iSR, iR);
     }
     s.ax[i] = a.x;
     s.ay[i] = a.y;
@@ -243,7 +247,8 @@ WindowKernel fmaKernelFor(std::size_t r) {
 
 /// Window sums of every point of the run [b, e): the interior by the vector kernel, the rest
 /// (run ends, remainder) point by point in the same order.
-void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, float iSR, float iR) {
+void windowSums(SmoothBuffers& s, const float* X, const float* Y, const float* Z, std::size_t b, std::size_t e,
+                std::size_t r, float iSR, float iR) {
     std::size_t lo = b, hi = b;  // [lo, hi): done by the vector kernel
 #ifdef QS_SMOOTH_VECTOR
     if (e - b > 2 * r) {
@@ -256,18 +261,18 @@ void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, f
             const double rho = double(iSR) / double(iR);
             const float tScale = float(std::sqrt(std::fabs(rho)));
             const WindowKernel kernel = rho < 0 ? fmaKernelFor<true>(r) : fmaKernelFor<false>(r);
-            hi = lo + kernel(cnt, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.tx.data() + lo,
+            hi = lo + kernel(cnt, r, X + lo, Y + lo, Z + lo, s.tx.data() + lo,
                              s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo,
                              s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, tScale, iR);
         } else
 #endif
-            hi = lo + windowInterior(cnt, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.tx.data() + lo,
+            hi = lo + windowInterior(cnt, r, X + lo, Y + lo, Z + lo, s.tx.data() + lo,
                                      s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo,
                                      s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, iSR, iR);
     }
 #endif
-    for (std::size_t i = b; i < lo; ++i) windowPoint(s, b, e, i, r, iSR, iR);
-    for (std::size_t i = hi; i < e; ++i) windowPoint(s, b, e, i, r, iSR, iR);
+    for (std::size_t i = b; i < lo; ++i) windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
+    for (std::size_t i = hi; i < e; ++i) windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
 }
 
 /// The n packed double xyz points into the float input o and the current positions c.
@@ -360,9 +365,6 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
         ox = pf[0];
         oy = pf[1];
         oz = pf[2];
-        std::memcpy(s.cx.data(), pf[0], n * sizeof(float));
-        std::memcpy(s.cy.data(), pf[1], n * sizeof(float));
-        std::memcpy(s.cz.data(), pf[2], n * sizeof(float));
     } else if (n > 0) {
         narrowPoints(n, p.data()->data(), s.ox.data(), s.oy.data(), s.oz.data(), s.cx.data(), s.cy.data(),
                      s.cz.data());
@@ -375,30 +377,39 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
     const float tol = float(sp.toleranceMm);
     bool moved = false;
     for (int it = 0; it < sp.iterations; ++it) {
+        // The current positions: o in the first iteration (c is written by its moves), then c.
+        const float* X = it == 0 ? ox : s.cx.data();
+        const float* Y = it == 0 ? oy : s.cy.data();
+        const float* Z = it == 0 ? oz : s.cz.data();
         for (const auto& [b, e] : runs) {
-            if (e - b < 3) continue;
+            if (e - b < 3) {  // not moved: c = o
+                if (it == 0)
+                    for (std::size_t i = b; i < e; ++i) s.cx[i] = ox[i], s.cy[i] = oy[i], s.cz[i] = oz[i];
+                continue;
+            }
             // Unit tangents from the neighbours (one-sided at the run ends).
             const std::size_t m = e - b;
-            interiorTangents(m, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, s.tx.data() + b, s.ty.data() + b,
-                             s.tz.data() + b);
+            interiorTangents(m, X + b, Y + b, Z + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b);
             for (std::size_t i : {b, e - 1}) {
                 const std::size_t ip = std::min(e - 1, i + 1), im = i > b ? i - 1 : b;
-                const float x = s.cx[ip] - s.cx[im], y = s.cy[ip] - s.cy[im], z = s.cz[ip] - s.cz[im];
+                const float x = X[ip] - X[im], y = Y[ip] - Y[im], z = Z[ip] - Z[im];
                 const float len = std::sqrt(x * x + y * y + z * z);
                 const float inv = len > 0 ? 1.0f / len : 0.0f;
                 s.tx[i] = x * inv;
                 s.ty[i] = y * inv;
                 s.tz[i] = z * inv;
             }
-            windowSums(s, b, e, std::size_t(r), iSR, iRf);
+            windowSums(s, X, Y, Z, b, e, std::size_t(r), iSR, iRf);
         }
         // Move along the normal component of the weighted mean offset, clipped to the
         // tolerance from the input position. Jacobi update: the window loops above used the old
         // positions of every point.
         for (const auto& [b, e] : runs) {
             if (e - b < 3) continue;
-            moveClipped(e - b, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, ox + b, oy + b, oz + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b, s.ax.data() + b,
-                        s.ay.data() + b, s.az.data() + b, s.as.data() + b, s.aw.data() + b, tol);
+            (it == 0 ? moveClipped<true> : moveClipped<false>)(
+                e - b, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, ox + b, oy + b, oz + b, s.tx.data() + b,
+                s.ty.data() + b, s.tz.data() + b, s.ax.data() + b, s.ay.data() + b, s.az.data() + b, s.as.data() + b,
+                s.aw.data() + b, tol);
             moved = true;
         }
     }

@@ -22,14 +22,18 @@ typedef int I8 __attribute__((vector_size(32)));
 #define QS_STORE8(ptr, v) std::memcpy((ptr), &(v), sizeof(V8))
 #endif
 
-/// m packed xyz points into x/y/z, a point with a non-finite coordinate -> kFarMm. Finite as
+/// m packed xyz points into x/y/z, a point with a non-finite coordinate -> kFarMm, and their raw
+/// copy into raw (in the same pass: a memcpy of its own would be a rep movsb). Finite as
 /// |v| <= FLT_MAX (false for NaN and inf, like std::isfinite) with & instead of &&, so that the
 /// loop vectorises (the same values: selects only).
 QS_SIMD_CLONES void loadFinite(std::size_t m, const float* __restrict xyz, float* __restrict x,
-                               float* __restrict y, float* __restrict z) {
+                               float* __restrict y, float* __restrict z, float* __restrict raw) {
     const float big = std::numeric_limits<float>::max();
     for (std::size_t j = 0; j < m; ++j) {
         const float px = xyz[3 * j], py = xyz[3 * j + 1], pz = xyz[3 * j + 2];
+        raw[3 * j] = px;
+        raw[3 * j + 1] = py;
+        raw[3 * j + 2] = pz;
         const bool ok = (std::fabs(px) <= big) & (std::fabs(py) <= big) & (std::fabs(pz) <= big);
         x[j] = ok ? px : kFarMm;
         y[j] = ok ? py : kFarMm;
@@ -42,22 +46,22 @@ QS_SIMD_CLONES void loadFinite(std::size_t m, const float* __restrict xyz, float
 const LineCopy& lineCopy(const Scanline& l, WeightBuffers& b) {
     static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed xyz points");
     const std::size_t m = l.points.size();
+    const float* xyz = m > 0 ? l.points.data()->data() : nullptr;
     LineCopy* slot = &b.copies[0];
     for (LineCopy& c : b.copies) {
-        if (c.data == l.points.data() && c.raw.size() == m &&
-            (m == 0 || std::memcmp(c.raw.data(), l.points.data(), m * sizeof(Eigen::Vector3f)) == 0)) {
+        if (c.data == l.points.data() && c.raw.size() == 3 * m &&
+            (m == 0 || std::memcmp(c.raw.data(), xyz, 3 * m * sizeof(float)) == 0)) {
             c.used = ++b.clock;
             return c;
         }
         if (c.used < slot->used) slot = &c;
     }
     slot->data = l.points.data();
-    slot->raw.resize(m);  // Vector3f: no initialisation
-    if (m > 0) std::memcpy(static_cast<void*>(slot->raw.data()), l.points.data(), m * sizeof(Eigen::Vector3f));
+    slot->raw.resize(3 * m);
     slot->x.resize(m);
     slot->y.resize(m);
     slot->z.resize(m);
-    if (m > 0) loadFinite(m, l.points.data()->data(), slot->x.data(), slot->y.data(), slot->z.data());
+    if (m > 0) loadFinite(m, xyz, slot->x.data(), slot->y.data(), slot->z.data(), slot->raw.data());
     slot->used = ++b.clock;
     return *slot;
 }

@@ -18,7 +18,7 @@ namespace qs::pre {
 /// again).
 struct LineCopy {
     const Eigen::Vector3f* data = nullptr;
-    std::vector<Eigen::Vector3f> raw;
+    std::vector<float> raw;  // 3 per point, packed xyz
     std::vector<float> x, y, z;
     std::uint64_t used = 0;
 };
