@@ -15,14 +15,18 @@
 
 namespace qs::pre {
 
-/// 3-point Gauss-Legendre on [t0, t1] of |C'(t)| of one span (exact for polynomials of degree 5).
-inline double spanLength(const SpanPoly& q, double t0, double t1) {
-    static constexpr double x[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
-    static constexpr double wt[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
-    const double h = 0.5 * (t1 - t0), c = 0.5 * (t1 + t0);
-    double s = 0;
-    for (int k = 0; k < 3; ++k) s += wt[k] * q.deriv(c + h * x[k]).norm();
-    return s * h;
+/// |C'(t)| of one span at the cnt parameters t (SpanPoly::deriv and norm(): b + t (2 c + (t 3) d),
+/// sqrt((x^2 + y^2) + z^2), the same operations, so the same values), 4 at a time in the clones.
+QS_SIMD_CLONES void derivNorms(std::size_t cnt, const SpanPoly& q, const double* __restrict t,
+                               double* __restrict out) {
+    const double bx = q.b.x(), by = q.b.y(), bz = q.b.z();
+    const double cx = 2.0 * q.c.x(), cy = 2.0 * q.c.y(), cz = 2.0 * q.c.z();
+    const double dx = q.d.x(), dy = q.d.y(), dz = q.d.z();
+    for (std::size_t i = 0; i < cnt; ++i) {
+        const double ti = t[i], t3 = ti * 3.0;
+        const double x = bx + ti * (cx + t3 * dx), y = by + ti * (cy + t3 * dy), z = bz + ti * (cz + t3 * dz);
+        out[i] = std::sqrt((x * x + y * y) + z * z);
+    }
 }
 
 /// inv[i] = 1 / max(1e-300, u[i + 1] - u[i]) for the n intervals of u (4 wide in the avx2 clone).
@@ -188,12 +192,28 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
         }
     }
     if (!angle) {
+        // The arc length of every sub-interval [t0, t1] by 3-point Gauss-Legendre on |C'(t)| (exact
+        // for polynomials of degree 5): the 3 kSub parameters are the same in every span, so they
+        // are evaluated in one vectorised call per span, then summed point by point in order.
+        static constexpr double gx[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+        static constexpr double gw[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+        double tq[3 * kSub], hk[kSub], nq[3 * kSub];
+        for (int k = 0; k < kSub; ++k) {
+            const double t0 = double(k) / kSub, t1 = double(k + 1) / kSub;
+            const double h = 0.5 * (t1 - t0), c = 0.5 * (t1 + t0);
+            hk[k] = h;
+            for (int g = 0; g < 3; ++g) tq[3 * k + g] = c + h * gx[g];
+        }
         f.cum[0] = 0;
-        for (std::size_t s = 0; s < S; ++s)
+        for (std::size_t s = 0; s < S; ++s) {
+            derivNorms(3 * kSub, f.polys[s], tq, nq);
             for (int k = 0; k < kSub; ++k) {
                 const std::size_t j = s * kSub + std::size_t(k);
-                f.cum[j + 1] = f.cum[j] + spanLength(f.polys[s], double(k) / kSub, double(k + 1) / kSub);
+                double len = 0;
+                for (int g = 0; g < 3; ++g) len += gw[g] * nq[3 * k + g];
+                f.cum[j + 1] = f.cum[j] + len * hk[k];
             }
+        }
     }
     const double c0 = f.cum[0], total = f.cum[T - 1] - c0;
     // spacing: mm (arc length) or degrees (fan angle, tabulated in radians); 0 = keep the count.
