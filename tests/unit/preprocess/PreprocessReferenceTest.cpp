@@ -210,6 +210,32 @@ TEST(PreprocessReference, NeighbourWalkDensitiesMatchReference) {
     }
 }
 
+/// The weights step keeps float copies of the lines between calls (a stream converts each line
+/// once). A line rewritten in place (same point array, same count, new contents) must be read
+/// again: every call agrees with a fresh preprocessor and the reference, also when the line itself
+/// or a neighbour changed since the last call.
+TEST(PreprocessReference, CachedLineCopiesFollowInPlaceEdits) {
+    ScanPass pass = spherePass(3, 2048, 0.02, 31);
+    for (int steps : {0, 4}) {
+        const PreprocessParams pp = benchParams(steps);
+        ScanlinePreprocessor pre(pp);
+        ref::ReferencePreprocessor refPre(pp);
+        for (int round = 0; round < 4; ++round) {
+            Scanline& edited = pass.lines[std::size_t(round % 3)];
+            const Eigen::Vector3f* before = edited.points.data();
+            for (std::size_t i = 0; i < edited.points.size(); i += 7) edited.points[i].z() += 0.05f * float(round + 1);
+            if (round == 3) edited.points[100] = Eigen::Vector3f::Constant(std::nanf(""));  // an empty cell appears
+            ASSERT_EQ(edited.points.data(), before) << "edited in place";
+            const PreprocessResult& got = pre.process(pass.lines[1], &pass.lines[0], &pass.lines[2]);
+            ASSERT_TRUE(sameResult(got, refPre.process(pass.lines[1], &pass.lines[0], &pass.lines[2], false), tolFor(pp)))
+                << "steps " << steps << ", round " << round;
+            ScanlinePreprocessor fresh(pp);
+            ASSERT_TRUE(sameResult(got, fresh.process(pass.lines[1], &pass.lines[0], &pass.lines[2]), kExact))
+                << "steps " << steps << ", round " << round << ": cached copies differ from fresh ones";
+        }
+    }
+}
+
 TEST(PreprocessReference, OptionsMatchReference) {
     ScanPass pass = spherePass(4, 1500, 0.03, 5);
     // Extraction quality, spikes, a gap (two runs) and NaN cells.
