@@ -442,6 +442,7 @@ __attribute__((noinline, target("avx2,fma"))) double spanDeviationsBlockedFma(st
 /// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
 /// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
 void solveFit(FitBuffers& f, const Vec3* p, const float* w, bool fma) {
+    (void)fma;  // without QS_HAVE_FMA_PATH only the plain kernels exist
     const int n = int(f.U.size()) - kDeg - 1;
     const int bw = kDeg + 1;
     f.A.assign(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
@@ -449,7 +450,8 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, bool fma) {
     double* A = f.A.data();
     // The points of one span add to the same 10 matrix and 4 right-hand-side entries: they are
     // summed in registers over the span (loaded at its first point, stored after its last), the
-    // same additions in the same order as entry by entry in memory (spanSums: 4 rows per vector).
+    // same additions in the same order as entry by entry in memory (spanSums: 4 rows per vector;
+    // spanFitFma: per lane, the lanes added at the end).
     for (const SpanRun& sr : f.spanRuns) {  // the points [i0, i1) of span s (evalBasis)
         const int s = sr.span;
         const std::size_t i0 = sr.begin, i1 = sr.end;
