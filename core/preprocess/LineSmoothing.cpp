@@ -28,7 +28,11 @@ QS_SIMD_CLONES void interiorTangents(std::size_t n, const float* __restrict cx, 
     }
 }
 
-/// c += normal part of the weighted mean offset, clipped to tol from the input o.
+/// c += normal part of the weighted mean offset, clipped to tol from the input o. FromInput (the
+/// first iteration): the current positions are o itself, so c is written without being read (no
+/// copy of o into c needed); else c is updated in place. (One restrict pointer per array: an
+/// in-place call with separate in and out pointers would be versioned to a scalar loop.)
+template <bool FromInput>
 QS_SIMD_CLONES void moveClipped(std::size_t n, float* __restrict cx, float* __restrict cy, float* __restrict cz,
                                 const float* __restrict ox, const float* __restrict oy, const float* __restrict oz,
                                 const float* __restrict tx, const float* __restrict ty, const float* __restrict tz,
@@ -37,9 +41,9 @@ QS_SIMD_CLONES void moveClipped(std::size_t n, float* __restrict cx, float* __re
     const float tol2 = tol * tol;
     for (std::size_t i = 0; i < n; ++i) {
         const float inv = 1.0f / aw[i];
-        const float dx = cx[i] + (ax[i] - as[i] * tx[i]) * inv - ox[i];
-        const float dy = cy[i] + (ay[i] - as[i] * ty[i]) * inv - oy[i];
-        const float dz = cz[i] + (az[i] - as[i] * tz[i]) * inv - oz[i];
+        const float dx = (FromInput ? ox[i] : cx[i]) + (ax[i] - as[i] * tx[i]) * inv - ox[i];
+        const float dy = (FromInput ? oy[i] : cy[i]) + (ay[i] - as[i] * ty[i]) * inv - oy[i];
+        const float dz = (FromInput ? oz[i] : cz[i]) + (az[i] - as[i] * tz[i]) * inv - oz[i];
         const float d2 = dx * dx + dy * dy + dz * dz;
         const float f = d2 > tol2 ? tol / std::sqrt(d2) : 1.0f;
         cx[i] = ox[i] + dx * f;
@@ -74,13 +78,13 @@ inline void addPair(PairSums& a, float cx, float cy, float cz, float jx, float j
 
 /// Window sums of point i of the run [b, e) over the offsets +1, -1, +2, -2, ... +-r that stay
 /// inside the run (the run ends; the order is that of the vector kernel).
-inline void windowPoint(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t i, std::size_t r, float iSR,
-                        float iR) {
+inline void windowPoint(SmoothBuffers& s, const float* X, const float* Y, const float* Z, std::size_t b,
+                        std::size_t e, std::size_t i, std::size_t r, float iSR, float iR) {
     PairSums a;
-    const float cx = s.cx[i], cy = s.cy[i], cz = s.cz[i], tx = s.tx[i], ty = s.ty[i], tz = s.tz[i];
+    const float cx = X[i], cy = Y[i], cz = Z[i], tx = s.tx[i], ty = s.ty[i], tz = s.tz[i];
     for (std::size_t k = 1; k <= r; ++k) {
-        if (i + k < e) addPair(a, cx, cy, cz, s.cx[i + k], s.cy[i + k], s.cz[i + k], tx, ty, tz, iSR, iR);
-        if (i >= b + k) addPair(a, cx, cy, cz, s.cx[i - k], s.cy[i - k], s.cz[i - k], tx, ty, tz, iSR, iR);
+        if (i + k < e) addPair(a, cx, cy, cz, X[i + k], Y[i + k], Z[i + k], tx, ty, tz, iSR, iR);
+        if (i >= b + k) addPair(a, cx, cy, cz, X[i - k], Y[i - k], Z[i - k], tx, ty, tz, iSR, iR);
     }
     s.ax[i] = a.x;
     s.ay[i] = a.y;
@@ -150,45 +154,65 @@ QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const fl
 #endif
 
 #ifdef QS_HAVE_FMA_PATH
-/// One pair term of windowInteriorFma for 8 points (partners at c[j .. j + 8)).
+/// One pair term of windowInteriorFma for 8 points (partners at c_j = c[j .. j + 8)): n = c - c_j
+/// (= -d, so that the partner is a memory operand of the subtraction), q = d2 + rho sd^2 with
+/// rho = iSR / iR and the tangent pre-scaled by sqrt|rho| (sd' = n . t', q = d2 +- sd'^2), y =
+/// q iR + 1 (= sd^2 iSR + d2 iR + 1, the y of addPair), wj = 1 / (y^2 + 1); the sums of wj n
+/// (= -sum wj d) and of wj. 17 vector operations per pair (29 in the plain kernel); the tangential
+/// sum, sum wj sd = t . sum wj d, is formed once per point afterwards.
+template <bool NegRho>
 __attribute__((always_inline, target("avx2,fma"))) inline void fmaPair(
-    std::ptrdiff_t j, const float* cxp, const float* cyp, const float* czp, const __m256& cx, const __m256& cy,
-    const __m256& cz, const __m256& tx, const __m256& ty, const __m256& tz, const __m256& vSR, const __m256& vR,
-    __m256& ax, __m256& ay, __m256& az, __m256& as, __m256& aw) {
-    const __m256 one = _mm256_set1_ps(1.0f);
-    const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(cxp + j), cx);
-    const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(cyp + j), cy);
-    const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(czp + j), cz);
-    const __m256 sd = _mm256_fmadd_ps(dz, tz, _mm256_fmadd_ps(dy, ty, _mm256_mul_ps(dx, tx)));
-    const __m256 d2 = _mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx)));
-    const __m256 y = _mm256_fmadd_ps(_mm256_mul_ps(sd, sd), vSR, _mm256_fmadd_ps(d2, vR, one));
+    const float* cxj, const float* cyj, const float* czj, const __m256& cx, const __m256& cy, const __m256& cz,
+    const __m256& tx, const __m256& ty, const __m256& tz, const __m256& vR, const __m256& one, __m256& ax,
+    __m256& ay, __m256& az, __m256& aw) {
+    const __m256 nx = _mm256_sub_ps(cx, _mm256_loadu_ps(cxj));
+    const __m256 ny = _mm256_sub_ps(cy, _mm256_loadu_ps(cyj));
+    const __m256 nz = _mm256_sub_ps(cz, _mm256_loadu_ps(czj));
+    const __m256 sd = _mm256_fmadd_ps(nz, tz, _mm256_fmadd_ps(ny, ty, _mm256_mul_ps(nx, tx)));
+    const __m256 d2 = _mm256_fmadd_ps(nz, nz, _mm256_fmadd_ps(ny, ny, _mm256_mul_ps(nx, nx)));
+    const __m256 q = NegRho ? _mm256_fnmadd_ps(sd, sd, d2) : _mm256_fmadd_ps(sd, sd, d2);
+    const __m256 y = _mm256_fmadd_ps(q, vR, one);
     const __m256 wj = _mm256_div_ps(one, _mm256_fmadd_ps(y, y, one));
-    ax = _mm256_fmadd_ps(wj, dx, ax);
-    ay = _mm256_fmadd_ps(wj, dy, ay);
-    az = _mm256_fmadd_ps(wj, dz, az);
-    as = _mm256_fmadd_ps(wj, sd, as);
+    ax = _mm256_fmadd_ps(wj, nx, ax);
+    ay = _mm256_fmadd_ps(wj, ny, ay);
+    az = _mm256_fmadd_ps(wj, nz, az);
     aw = _mm256_add_ps(aw, wj);
 }
 
 /// windowInterior with AVX2 + FMA (x86-64-v3; chosen at run time when the CPU has both, as
-/// target_clones dispatches on one feature only): the same expression with the products fused
-/// into the additions (sd, d2, y, y^2 + 1 and the sums), 19 vector operations per pair instead
-/// of 29. Rounds fewer times than the plain kernel, so its values differ in the last bits
-/// (PreprocessReference compares within a tolerance).
+/// target_clones dispatches on one feature only). R = the window radius as a constant (0: the
+/// runtime r), so that the partner offsets are immediate displacements of the loads and the loop
+/// over them is unrolled. The same sums in another form (fmaPair): rounds differently from the
+/// plain kernel in the last bits (PreprocessReference compares within a tolerance).
+template <int R, bool NegRho>
 __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
     std::size_t n, std::size_t r, const float* cxp, const float* cyp, const float* czp, const float* txp,
-    const float* typ, const float* tzp, float* axp, float* ayp, float* azp, float* asp, float* awp, float iSR,
+    const float* typ, const float* tzp, float* axp, float* ayp, float* azp, float* asp, float* awp, float tScale,
     float iR) {
-    const __m256 vSR = _mm256_set1_ps(iSR), vR = _mm256_set1_ps(iR);
+    const __m256 vR = _mm256_set1_ps(iR), one = _mm256_set1_ps(1.0f), vS = _mm256_set1_ps(tScale);
+    const std::ptrdiff_t rr = R > 0 ? R : std::ptrdiff_t(r);
     std::size_t i = 0;
     for (; i + 8 <= n; i += 8) {
         const __m256 cx = _mm256_loadu_ps(cxp + i), cy = _mm256_loadu_ps(cyp + i), cz = _mm256_loadu_ps(czp + i);
-        const __m256 tx = _mm256_loadu_ps(txp + i), ty = _mm256_loadu_ps(typ + i), tz = _mm256_loadu_ps(tzp + i);
-        __m256 ax = _mm256_setzero_ps(), ay = ax, az = ax, as = ax, aw = _mm256_set1_ps(0.5f);
-        for (std::ptrdiff_t k = 1; k <= std::ptrdiff_t(r); ++k) {  // the order of windowInterior: +1, -1, +2, -2, ...
-            fmaPair(std::ptrdiff_t(i) + k, cxp, cyp, czp, cx, cy, cz, tx, ty, tz, vSR, vR, ax, ay, az, as, aw);
-            fmaPair(std::ptrdiff_t(i) - k, cxp, cyp, czp, cx, cy, cz, tx, ty, tz, vSR, vR, ax, ay, az, as, aw);
+        const __m256 sx = _mm256_mul_ps(_mm256_loadu_ps(txp + i), vS);
+        const __m256 sy = _mm256_mul_ps(_mm256_loadu_ps(typ + i), vS);
+        const __m256 sz = _mm256_mul_ps(_mm256_loadu_ps(tzp + i), vS);
+        __m256 ax = _mm256_setzero_ps(), ay = ax, az = ax, aw = _mm256_set1_ps(0.5f);
+        const float* jx = cxp + i;
+        const float* jy = cyp + i;
+        const float* jz = czp + i;
+        for (std::ptrdiff_t k = 1; k <= rr; ++k) {  // the order of windowInterior: +1, -1, +2, -2, ...
+            fmaPair<NegRho>(jx + k, jy + k, jz + k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
+            fmaPair<NegRho>(jx - k, jy - k, jz - k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
         }
+        // a = sum wj d = -(sum wj n); as = t . a
+        const __m256 zero = _mm256_setzero_ps();
+        ax = _mm256_sub_ps(zero, ax);
+        ay = _mm256_sub_ps(zero, ay);
+        az = _mm256_sub_ps(zero, az);
+        const __m256 as = _mm256_fmadd_ps(az, _mm256_loadu_ps(tzp + i),
+                                          _mm256_fmadd_ps(ay, _mm256_loadu_ps(typ + i),
+                                                          _mm256_mul_ps(ax, _mm256_loadu_ps(txp + i))));
         _mm256_storeu_ps(axp + i, ax);
         _mm256_storeu_ps(ayp + i, ay);
         _mm256_storeu_ps(azp + i, az);
@@ -198,26 +222,57 @@ __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
     return i;
 }
 
+using WindowKernel = std::size_t (*)(std::size_t, std::size_t, const float*, const float*, const float*,
+                                     const float*, const float*, const float*, float*, float*, float*, float*,
+                                     float*, float, float);
+
+/// The FMA kernel for radius r (unrolled up to 10) and the sign of rho.
+template <bool NegRho>
+WindowKernel fmaKernelFor(std::size_t r) {
+    switch (r) {
+        case 1: return &windowInteriorFma<1, NegRho>;
+        case 2: return &windowInteriorFma<2, NegRho>;
+        case 3: return &windowInteriorFma<3, NegRho>;
+        case 4: return &windowInteriorFma<4, NegRho>;
+        case 5: return &windowInteriorFma<5, NegRho>;
+        case 6: return &windowInteriorFma<6, NegRho>;
+        case 7: return &windowInteriorFma<7, NegRho>;
+        case 8: return &windowInteriorFma<8, NegRho>;
+        case 9: return &windowInteriorFma<9, NegRho>;
+        case 10: return &windowInteriorFma<10, NegRho>;
+        default: return &windowInteriorFma<0, NegRho>;
+    }
+}
 #endif
 
 /// Window sums of every point of the run [b, e): the interior by the vector kernel, the rest
 /// (run ends, remainder) point by point in the same order.
-void windowSums(SmoothBuffers& s, std::size_t b, std::size_t e, std::size_t r, float iSR, float iR) {
+void windowSums(SmoothBuffers& s, const float* X, const float* Y, const float* Z, std::size_t b, std::size_t e,
+                std::size_t r, float iSR, float iR) {
     std::size_t lo = b, hi = b;  // [lo, hi): done by the vector kernel
 #ifdef QS_SMOOTH_VECTOR
     if (e - b > 2 * r) {
         lo = b + r;
-        auto* kernel = &windowInterior;
+        const std::size_t cnt = e - b - 2 * r;
 #ifdef QS_HAVE_FMA_PATH
-        if (haveAvx2Fma()) kernel = &windowInteriorFma;
+        if (haveAvx2Fma()) {
+            // y = sd^2 iSR + d2 iR + 1 = (d2 + rho sd^2) iR + 1, rho = iSR / iR: the tangent scaled
+            // by sqrt|rho| (iR > 0 always: rangeSigma is finite).
+            const double rho = double(iSR) / double(iR);
+            const float tScale = float(std::sqrt(std::fabs(rho)));
+            const WindowKernel kernel = rho < 0 ? fmaKernelFor<true>(r) : fmaKernelFor<false>(r);
+            hi = lo + kernel(cnt, r, X + lo, Y + lo, Z + lo, s.tx.data() + lo,
+                             s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo,
+                             s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, tScale, iR);
+        } else
 #endif
-        hi = lo + kernel(e - b - 2 * r, r, s.cx.data() + lo, s.cy.data() + lo, s.cz.data() + lo, s.tx.data() + lo,
-                         s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo, s.az.data() + lo,
-                         s.as.data() + lo, s.aw.data() + lo, iSR, iR);
+            hi = lo + windowInterior(cnt, r, X + lo, Y + lo, Z + lo, s.tx.data() + lo,
+                                     s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo,
+                                     s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, iSR, iR);
     }
 #endif
-    for (std::size_t i = b; i < lo; ++i) windowPoint(s, b, e, i, r, iSR, iR);
-    for (std::size_t i = hi; i < e; ++i) windowPoint(s, b, e, i, r, iSR, iR);
+    for (std::size_t i = b; i < lo; ++i) windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
+    for (std::size_t i = hi; i < e; ++i) windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
 }
 
 /// The n packed double xyz points into the float input o and the current positions c.
@@ -251,18 +306,65 @@ QS_SIMD_CLONES void applyMoves(std::size_t n, const float* __restrict cx, const 
     }
 }
 
+#ifdef QS_HAVE_FMA_PATH
+/// applyMoves with AVX2 (chosen with the FMA kernels; no FMA used: the same operations, the same
+/// values), 4 points at a time with the moves transposed to packed xyz (the clone's stores of
+/// packed xyz were its cost), returning the largest displacement min(|d|, tol) directly.
+__attribute__((noinline, target("avx2,fma"))) double applyMovesAvx2(std::size_t n, const float* cx, const float* cy,
+                                                                    const float* cz, const float* ox, const float* oy,
+                                                                    const float* oz, double tol, double* xyz) {
+    const __m256d vt = _mm256_set1_pd(tol), one = _mm256_set1_pd(1.0);
+    __m256d best = _mm256_setzero_pd();
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const __m256d dx = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cx + i)), _mm256_cvtps_pd(_mm_loadu_ps(ox + i)));
+        const __m256d dy = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cy + i)), _mm256_cvtps_pd(_mm_loadu_ps(oy + i)));
+        const __m256d dz = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cz + i)), _mm256_cvtps_pd(_mm_loadu_ps(oz + i)));
+        const __m256d dn = _mm256_sqrt_pd(
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
+        const __m256d f = _mm256_blendv_pd(one, _mm256_div_pd(vt, dn), _mm256_cmp_pd(dn, vt, _CMP_GT_OQ));
+        best = _mm256_max_pd(_mm256_min_pd(vt, dn), best);  // disp = tol < dn ? tol : dn; NaN passed over
+        const __m256d mx = _mm256_mul_pd(dx, f), my = _mm256_mul_pd(dy, f), mz = _mm256_mul_pd(dz, f);
+        // (x0..x3) (y..) (z..) -> x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+        const __m256d a = _mm256_unpacklo_pd(mx, my);      // x0 y0 | x2 y2
+        const __m256d b = _mm256_unpackhi_pd(my, mz);      // y1 z1 | y3 z3
+        const __m256d c = _mm256_shuffle_pd(mz, mx, 0xA);  // z0 x1 | z2 x3
+        double* q = xyz + 3 * i;
+        _mm256_storeu_pd(q, _mm256_add_pd(_mm256_loadu_pd(q), _mm256_permute2f128_pd(a, c, 0x20)));
+        _mm256_storeu_pd(q + 4, _mm256_add_pd(_mm256_loadu_pd(q + 4), _mm256_permute2f128_pd(b, a, 0x30)));
+        _mm256_storeu_pd(q + 8, _mm256_add_pd(_mm256_loadu_pd(q + 8), _mm256_permute2f128_pd(c, b, 0x31)));
+    }
+    alignas(32) double b4[4];
+    _mm256_store_pd(b4, best);
+    double maxD = std::max(std::max(b4[0], b4[1]), std::max(b4[2], b4[3]));
+    for (; i < n; ++i) {
+        const double dx = double(cx[i]) - double(ox[i]), dy = double(cy[i]) - double(oy[i]),
+                     dz = double(cz[i]) - double(oz[i]);
+        const double dn = std::sqrt((dx * dx + dy * dy) + dz * dz);
+        const double f = dn > tol ? tol / dn : 1.0;
+        xyz[3 * i] += dx * f;
+        xyz[3 * i + 1] += dy * f;
+        xyz[3 * i + 2] += dz * f;
+        maxD = std::max(maxD, tol < dn ? tol : dn);
+    }
+    return maxD;
+}
+#endif
+
 double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoothingParams& sp, double spacing,
               SmoothBuffers& s, const float* const* pf) {
     const std::size_t n = p.size();
     s.resize(n);
     static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
-    if (n > 0 && pf) {  // the float copy the weights step made of the same points
-        std::memcpy(s.ox.data(), pf[0], n * sizeof(float));
-        std::memcpy(s.oy.data(), pf[1], n * sizeof(float));
-        std::memcpy(s.oz.data(), pf[2], n * sizeof(float));
-        std::memcpy(s.cx.data(), pf[0], n * sizeof(float));
-        std::memcpy(s.cy.data(), pf[1], n * sizeof(float));
-        std::memcpy(s.cz.data(), pf[2], n * sizeof(float));
+    // o: the input positions (read only); the weights step's float copy of the same points when
+    // there is one (not copied), else narrowed here. c: the current positions.
+    const float* ox = s.ox.data();
+    const float* oy = s.oy.data();
+    const float* oz = s.oz.data();
+    if (n > 0 && pf) {
+        ox = pf[0];
+        oy = pf[1];
+        oz = pf[2];
     } else if (n > 0) {
         narrowPoints(n, p.data()->data(), s.ox.data(), s.oy.data(), s.oz.data(), s.cx.data(), s.cy.data(),
                      s.cz.data());
@@ -275,38 +377,49 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
     const float tol = float(sp.toleranceMm);
     bool moved = false;
     for (int it = 0; it < sp.iterations; ++it) {
+        // The current positions: o in the first iteration (c is written by its moves), then c.
+        const float* X = it == 0 ? ox : s.cx.data();
+        const float* Y = it == 0 ? oy : s.cy.data();
+        const float* Z = it == 0 ? oz : s.cz.data();
         for (const auto& [b, e] : runs) {
-            if (e - b < 3) continue;
+            if (e - b < 3) {  // not moved: c = o
+                if (it == 0)
+                    for (std::size_t i = b; i < e; ++i) s.cx[i] = ox[i], s.cy[i] = oy[i], s.cz[i] = oz[i];
+                continue;
+            }
             // Unit tangents from the neighbours (one-sided at the run ends).
             const std::size_t m = e - b;
-            interiorTangents(m, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, s.tx.data() + b, s.ty.data() + b,
-                             s.tz.data() + b);
+            interiorTangents(m, X + b, Y + b, Z + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b);
             for (std::size_t i : {b, e - 1}) {
                 const std::size_t ip = std::min(e - 1, i + 1), im = i > b ? i - 1 : b;
-                const float x = s.cx[ip] - s.cx[im], y = s.cy[ip] - s.cy[im], z = s.cz[ip] - s.cz[im];
+                const float x = X[ip] - X[im], y = Y[ip] - Y[im], z = Z[ip] - Z[im];
                 const float len = std::sqrt(x * x + y * y + z * z);
                 const float inv = len > 0 ? 1.0f / len : 0.0f;
                 s.tx[i] = x * inv;
                 s.ty[i] = y * inv;
                 s.tz[i] = z * inv;
             }
-            windowSums(s, b, e, std::size_t(r), iSR, iRf);
+            windowSums(s, X, Y, Z, b, e, std::size_t(r), iSR, iRf);
         }
         // Move along the normal component of the weighted mean offset, clipped to the
         // tolerance from the input position. Jacobi update: the window loops above used the old
         // positions of every point.
         for (const auto& [b, e] : runs) {
             if (e - b < 3) continue;
-            moveClipped(e - b, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, s.ox.data() + b, s.oy.data() + b,
-                        s.oz.data() + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b, s.ax.data() + b,
-                        s.ay.data() + b, s.az.data() + b, s.as.data() + b, s.aw.data() + b, tol);
+            (it == 0 ? moveClipped<true> : moveClipped<false>)(
+                e - b, s.cx.data() + b, s.cy.data() + b, s.cz.data() + b, ox + b, oy + b, oz + b, s.tx.data() + b,
+                s.ty.data() + b, s.tz.data() + b, s.ax.data() + b, s.ay.data() + b, s.az.data() + b, s.as.data() + b,
+                s.aw.data() + b, tol);
             moved = true;
         }
     }
     if (!moved) return 0.0;
+#ifdef QS_HAVE_FMA_PATH
+    if (haveAvx2Fma()) return applyMovesAvx2(n, s.cx.data(), s.cy.data(), s.cz.data(), ox, oy, oz, sp.toleranceMm,
+                                             p.data()->data());
+#endif
     s.disp.resize(n);
-    applyMoves(n, s.cx.data(), s.cy.data(), s.cz.data(), s.ox.data(), s.oy.data(), s.oz.data(), sp.toleranceMm,
-               p.data()->data(), s.disp.data());
+    applyMoves(n, s.cx.data(), s.cy.data(), s.cz.data(), ox, oy, oz, sp.toleranceMm, p.data()->data(), s.disp.data());
     double maxD = 0;
     for (std::size_t i = 0; i < n; ++i) maxD = std::max(maxD, s.disp[i]);
     return maxD;
