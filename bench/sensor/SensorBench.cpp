@@ -1,5 +1,6 @@
 // Sensor hot paths: stripe extraction at 1280 x 960, simulated profiles against a 1 M-triangle
 // mesh, triangulation.
+#include "bench/sensor/WavyMesh.h"
 #include "core/scene/MeshShape.h"
 #include "core/scene/PlaneShape.h"
 #include "core/scene/ProfileRayCaster.h"
@@ -19,27 +20,8 @@ using namespace qs::hw;
 
 namespace {
 
-/// A wavy height field of about `triangles` triangles over 200 x 200 mm, 20 mm high on average.
-std::shared_ptr<const MeshShape> wavyMesh(int triangles) {
-    const int n = int(std::sqrt(triangles / 2.0));
-    TriangleMesh m;
-    m.vertices.reserve(std::size_t(n + 1) * (n + 1));
-    for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i) {
-            const double x = -100 + 200.0 * i / n, y = -100 + 200.0 * j / n;
-            m.vertices.emplace_back(float(x), float(y), float(20 + 8 * std::sin(x / 13) * std::cos(y / 17)));
-        }
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-            const std::uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-            m.faces.push_back({a, b, d});
-            m.faces.push_back({a, d, c});
-        }
-    return std::make_shared<MeshShape>(std::move(m));
-}
-
 const std::shared_ptr<const MeshShape>& millionTriangles() {
-    static const auto mesh = wavyMesh(1000000);
+    static const auto mesh = qs::bench::wavyMesh(1000000);
     return mesh;
 }
 
@@ -204,7 +186,7 @@ BENCHMARK(BM_Bvh2048Rays1MTriangles)->Unit(benchmark::kMicrosecond);
 
 void BM_BvhBuild1MTriangles(benchmark::State& state) {
     for (auto _ : state) {
-        auto m = wavyMesh(1000000);
+        auto m = qs::bench::wavyMesh(1000000);
         benchmark::DoNotOptimize(m.get());
     }
 }
