@@ -50,9 +50,16 @@ double median(std::vector<double> v) {
 
 struct Hash {
     std::uint64_t h = 1469598103934665603ULL;
+    // FNV-1a over 8-byte words (the tail bytewise): cheap next to the stages it checks.
     void bytes(const void* p, std::size_t n) {
         const auto* c = static_cast<const unsigned char*>(p);
-        for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ULL;
+        std::size_t i = 0;
+        for (; i + 8 <= n; i += 8) {
+            std::uint64_t w;
+            std::memcpy(&w, c + i, 8);
+            h = (h ^ w) * 1099511628211ULL;
+        }
+        for (; i < n; ++i) h = (h ^ c[i]) * 1099511628211ULL;
     }
     template <class T>
     void value(const T& v) {

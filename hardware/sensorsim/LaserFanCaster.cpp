@@ -19,6 +19,9 @@ struct LaserFanCaster::Frame {
     Eigen::Isometry3d s2m;
     Eigen::Vector3d originS, dS, lS, camS;
     double a0, a1;
+    /// No lens distortion: the pixel is f * X / Z + c, the values CameraIntrinsics::project()
+    /// computes then (its distortion terms add exact zeros), without its calls.
+    bool pinhole;
 };
 
 LaserFanCaster::Frame LaserFanCaster::frame(const StagePose& pose) const {
@@ -31,6 +34,7 @@ LaserFanCaster::Frame LaserFanCaster::frame(const StagePose& pose) const {
     fr.camS = m2s * m_cameraCentreMachine;
     fr.a0 = m_geom.fanMinDeg;
     fr.a1 = m_geom.fanMaxDeg;
+    fr.pinhole = !m_truth.intrinsics.hasDistortion();
     return fr;
 }
 
@@ -42,8 +46,8 @@ double rayAngleDeg(double a0, double a1, int i, int rays) {
 }
 }  // namespace
 
-bool LaserFanCaster::prepare(const Frame& fr, double aDeg, const Ray& ray, const RayHit& h, FanHit& f, Ray& vis,
-                             double& visMax) const {
+bool LaserFanCaster::prepare(const Frame& fr, double aDeg, const Ray& ray, const RayHit& h, double reflectance, FanHit& f,
+                             Ray& vis, double& visMax) const {
     const CameraIntrinsics& K = m_truth.intrinsics;
     // Camera visibility: facing the camera, inside the image, nothing in between.
     const Eigen::Vector3d toCam = fr.camS - h.point;
@@ -54,7 +58,14 @@ bool LaserFanCaster::prepare(const Frame& fr, double aDeg, const Ray& ray, const
     if (nrm.dot(ray.direction) > 0) nrm = -nrm;
     if (nrm.dot(toCamU) <= 1e-6) return false;
     const Eigen::Vector3d pm = fr.s2m * h.point;
-    const Eigen::Vector2d px = K.project(m_machineToCamera * pm);
+    const Eigen::Vector3d pc = m_machineToCamera * pm;
+    Eigen::Vector2d px;
+    if (!fr.pinhole) {
+        px = K.project(pc);
+    } else {
+        if (!(pc.z() > 0.0)) return false;  // project() gives NaN: not in the image
+        px = Eigen::Vector2d(K.fx * (pc.x() / pc.z()) + K.cx, K.fy * (pc.y() / pc.z()) + K.cy);
+    }
     if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= K.widthPx - 1.0 && px.y() <= K.heightPx - 1.0)) return false;
     vis = Ray{h.point + kVisEps * toCamU, toCamU};
     visMax = dist - 2 * kVisEps;
@@ -62,7 +73,7 @@ bool LaserFanCaster::prepare(const Frame& fr, double aDeg, const Ray& ray, const
     f.pointMachine = pm;
     f.pixel = px;
     const double cosInc = -nrm.dot(ray.direction) / ray.direction.norm();
-    f.brightness = std::max(0.0, cosInc) * m_scene->object(std::size_t(h.objectIndex)).reflectance;
+    f.brightness = std::max(0.0, cosInc) * reflectance;
     f.objectIndex = h.objectIndex;
     return true;
 }
@@ -82,7 +93,7 @@ int LaserFanCaster::castPerRay(const StagePose& pose, int rays, std::vector<FanH
         FanHit f;
         Ray vis;
         double visMax = 0;
-        if (!prepare(fr, aDeg, ray, h, f, vis, visMax)) continue;
+        if (!prepare(fr, aDeg, ray, h, m_scene->object(std::size_t(h.objectIndex)).reflectance, f, vis, visMax)) continue;
         if (m_scene->occluded(vis, 0.0, visMax)) continue;
         out.push_back(f);
     }
@@ -90,8 +101,10 @@ int LaserFanCaster::castPerRay(const StagePose& pose, int rays, std::vector<FanH
 }
 
 int LaserFanCaster::cast(const StagePose& pose, int rays, std::vector<FanHit>& out) const {
-    out.clear();
-    if (rays <= 0) return 0;
+    if (rays <= 0) {
+        out.clear();
+        return 0;
+    }
     const Frame fr = frame(pose);
     // The fan angles do not depend on the pose: their cosines and sines are computed once per
     // ray count (the same values castPerRay() computes per ray).
@@ -106,25 +119,35 @@ int LaserFanCaster::cast(const StagePose& pose, int rays, std::vector<FanHit>& o
     for (int i = 0; i < rays; ++i)
         m_dirs[std::size_t(i)] = m_cosSin[std::size_t(i)].x() * fr.dS + m_cosSin[std::size_t(i)].y() * fr.lS;
     const int hits = castFan(*m_scene, fr.originS, m_dirs, 1e-6, 1e7, m_hits, m_ws);
-    m_candidates.clear();
+    m_reflectance.resize(m_scene->size());
+    for (std::size_t j = 0; j < m_scene->size(); ++j) m_reflectance[j] = m_scene->object(j).reflectance;
+    // The candidates go straight into `out` (kept at its size between calls, so no element is
+    // constructed again), the occluded ones are squeezed out at the end.
+    out.resize(std::size_t(rays));
     m_visRays.clear();
     m_visMax.clear();
+    std::size_t count = 0;
     for (int i = 0; i < rays; ++i) {
         const RayHit& h = m_hits[std::size_t(i)];
         if (!h.hit()) continue;
-        FanHit f;
         Ray vis;
         double visMax = 0;
-        if (!prepare(fr, rayAngleDeg(fr.a0, fr.a1, i, rays), Ray{fr.originS, m_dirs[std::size_t(i)]}, h, f, vis, visMax))
+        if (!prepare(fr, rayAngleDeg(fr.a0, fr.a1, i, rays), Ray{fr.originS, m_dirs[std::size_t(i)]}, h,
+                     m_reflectance[std::size_t(h.objectIndex)], out[count], vis, visMax))
             continue;
-        m_candidates.push_back(f);
+        ++count;
         m_visRays.push_back(vis);
         m_visMax.push_back(visMax);
     }
-    m_visMin.assign(m_visRays.size(), 0.0);
+    m_visMin.assign(count, 0.0);
     occludedTowards(*m_scene, fr.camS, m_visRays, m_visMin, m_visMax, m_occluded, m_ws);
-    for (std::size_t k = 0; k < m_candidates.size(); ++k)
-        if (!m_occluded[k]) out.push_back(m_candidates[k]);
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+        if (m_occluded[k]) continue;
+        if (kept != k) out[kept] = out[k];
+        ++kept;
+    }
+    out.resize(kept);
     return hits;
 }
 

@@ -40,8 +40,9 @@ public:
 private:
     struct Frame;
     Frame frame(const StagePose& pose) const;
-    /// Facing / in-image tests; fills `f` and the visibility ray. False when not visible.
-    bool prepare(const Frame& fr, double aDeg, const Ray& ray, const RayHit& h, FanHit& f, Ray& vis,
+    /// Facing / in-image tests; fills `f` (the hit object's `reflectance` given) and the
+    /// visibility ray. False when not visible.
+    bool prepare(const Frame& fr, double aDeg, const Ray& ray, const RayHit& h, double reflectance, FanHit& f, Ray& vis,
                  double& visMax) const;
 
     mutable ProfileRayCasterWorkspace m_ws;
@@ -51,7 +52,7 @@ private:
     mutable std::vector<Ray> m_visRays;
     mutable std::vector<double> m_visMin, m_visMax;
     mutable std::vector<char> m_occluded;
-    mutable std::vector<FanHit> m_candidates;
+    mutable std::vector<double> m_reflectance;  // per scene object
 
     std::shared_ptr<const Scene> m_scene;
     SensorCalibration m_truth;

@@ -15,7 +15,7 @@ namespace qs::hw {
 struct SimulatedLineSensor::Impl {
     Impl(const std::shared_ptr<const Scene>& scene, const SimSensorConfig& c, const SensorCalibration& nominal)
         : caster(scene, c.truth), renderer(scene, c.truth, c.image), extractor(c.extraction), triangulator(nominal),
-          rng(c.seed) {}
+          rng(c.seed), lateral(triangulator.geometry().lateral()) {}
 
     bool capture(const SimSensorConfig& c, const StagePose& pose, LineProfile& out) {
         std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -23,27 +23,23 @@ struct SimulatedLineSensor::Impl {
         if (c.mode == SimOutputMode::Profiles) {
             caster.cast(pose, c.raysPerProfile, hits);
             std::normal_distribution<double> gauss(0.0, c.pixelNoisePx > 0.0 ? c.pixelNoisePx : 1.0);
-            stripe.points.clear();
             const bool perColumn = c.extraction.direction == ScanDirection::PerColumn;
+            const SensorGeometry& g = triangulator.geometry();
+            // One pass: stripe point (pixel + noise across the line, peak, quality), then the
+            // triangulation in double from that pixel and SensorGeometry::toPlane() with its
+            // lateral axis computed once (the same values, the same random draws in the same order).
+            out.points.clear();
+            out.points.reserve(hits.size());
             for (const FanHit& h : hits) {
                 if (c.pointDropout > 0.0 && uni(rng) < c.pointDropout) continue;
-                StripePoint s;
-                s.u = float(h.pixel.x());
-                s.v = float(h.pixel.y());
-                if (c.pixelNoisePx > 0.0) (perColumn ? s.v : s.u) += float(gauss(rng));
-                s.peak = float(std::min(255.0, c.image.stripePeak * h.brightness));
-                s.widthPx = float(2.355 * c.image.blurSigmaPx);
-                s.quality = std::min(1.0f, s.peak / float(c.extraction.qualityPeak));
-                stripe.points.push_back(s);
-            }
-            // Keep exact sub-pixel positions: triangulate in double from the pixel directly.
-            out.points.clear();
-            out.points.reserve(stripe.points.size());
-            for (const StripePoint& s : stripe.points) {
+                float u = float(h.pixel.x()), v = float(h.pixel.y());
+                if (c.pixelNoisePx > 0.0) (perColumn ? v : u) += float(gauss(rng));
+                const float peak = float(std::min(255.0, c.image.stripePeak * h.brightness));
+                const float quality = std::min(1.0f, peak / float(c.extraction.qualityPeak));
                 Eigen::Vector3d pm;
-                if (!triangulator.pixelToMachine(s.u, s.v, pm)) continue;
-                const Eigen::Vector2d pl = triangulator.geometry().toPlane(pm);
-                out.points.push_back({float(pl.x()), float(pl.y()), s.peak, s.quality});
+                if (!triangulator.pixelToMachine(u, v, pm)) continue;
+                const Eigen::Vector3d w = pm - g.laserOrigin;
+                out.points.push_back({float(w.dot(lateral)), float(w.dot(g.fanDirection)), peak, quality});
             }
         } else {
             if (background.empty()) renderer.renderBackground(background, rng);
@@ -63,6 +59,7 @@ struct SimulatedLineSensor::Impl {
     LineExtractor extractor;
     Triangulator triangulator;
     std::mt19937_64 rng;
+    Eigen::Vector3d lateral;  // triangulator.geometry().lateral(), once
     std::vector<FanHit> hits;
     ExtractionResult stripe;
     cv::Mat image, background;
