@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace qs {
@@ -33,6 +34,8 @@ struct Packet {
 constexpr std::size_t kGroup = 32;  // packets per shared traversal (bits of a 64-bit mask)
 
 typedef double V4d __attribute__((vector_size(32)));
+typedef float V4f __attribute__((vector_size(16)));  // the fan's 4-ray tests (SSE2 lanes)
+typedef int V4i __attribute__((vector_size(16)));
 
 /// Half-spaces n.p - off + delta >= 0 (four planes through the target, one per vector lane) and
 /// depth <= zFar.
@@ -152,6 +155,33 @@ QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTr
 
 }  // namespace
 
+namespace {
+
+/// Whether `pose` is exactly the identity (then a local ray is the stage ray, bit for bit, as
+/// Scene's transform by the identity gives it).
+bool isIdentity(const Eigen::Isometry3d& pose) {
+    const Eigen::Matrix4d& m = pose.matrix();
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            if (m(r, c) != (r == c ? 1.0 : 0.0)) return false;
+    return true;
+}
+
+/// Bounds of a packet's (or group's) rays in the gnomonic coordinates seen from the target.
+struct ProjBounds {
+    double xLo = 1e300, xHi = -1e300, yLo = 1e300, yHi = -1e300, zFar = -1e300, big = 0.0;
+    void add(const ProjBounds& b) {
+        xLo = std::min(xLo, b.xLo);
+        xHi = std::max(xHi, b.xHi);
+        yLo = std::min(yLo, b.yLo);
+        yHi = std::max(yHi, b.yHi);
+        zFar = std::max(zFar, b.zFar);
+        big = std::max(big, b.big);
+    }
+};
+
+}  // namespace
+
 int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3d>& dirs,
             double tMin, double tMax, std::vector<RayHit>& hits, ProfileRayCasterWorkspace& ws) {
     const std::size_t n = dirs.size();
@@ -212,10 +242,12 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         while (i < n && ws.key[i] <= x) ++i;
         return i;
     };
-    std::vector<double> best(n, tMax);
+    std::vector<double>& best = ws.best;
+    best.assign(n, tMax);
     for (std::size_t j = 0; j < scene.size(); ++j) {
         const SceneObject& ob = scene.object(j);
         const Eigen::Isometry3d inv = ob.pose.inverse();  // as in Scene::add, so local rays are bit-identical
+        const bool identity = isIdentity(ob.pose);
         auto record = [&](std::size_t i, const RayHit& h) {
             best[i] = h.t;
             hits[i].t = h.t;
@@ -255,17 +287,31 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
                 return s - r <= m && s + r >= -m;
             },
             ws.tris);
-        // Per-ray state of the float closest-hit search, as Bvh::intersect() keeps it.
-        ws.floatRays.resize(n);
-        ws.bestT.resize(n);
+        // Per-ray state of the float closest-hit search, as Bvh::intersect() keeps it: the rays
+        // as the traversal converts them (one origin; directions as float arrays, padded by a
+        // lane group so the 4-ray tests below may read past the last ray).
+        constexpr std::size_t kLanes = 4;
+        const Bvh::FloatRay o = Bvh::toFloat(Ray{ol, Eigen::Vector3d::UnitZ()});
+        ws.dirX.resize(n + kLanes);
+        ws.dirY.resize(n + kLanes);
+        ws.dirZ.resize(n + kLanes);
+        ws.bestT.resize(n + kLanes);
         ws.bestU.resize(n);
         ws.bestV.resize(n);
         ws.bestTri.assign(n, -1);
         for (std::size_t i = 0; i < n; ++i) {
-            ws.floatRays[i] = Bvh::toFloat(Ray{ol, inv.linear() * dirs[i]});
+            const Eigen::Vector3d d = identity ? dirs[i] : Eigen::Vector3d(inv.linear() * dirs[i]);
+            ws.dirX[i] = static_cast<float>(d.x());
+            ws.dirY[i] = static_cast<float>(d.y());
+            ws.dirZ[i] = static_cast<float>(d.z());
             ws.bestT[i] = static_cast<float>(std::min(best[i], double(std::numeric_limits<float>::max())));
         }
+        for (std::size_t k = n; k < n + kLanes; ++k) ws.dirX[k] = ws.dirY[k] = ws.dirZ[k] = ws.bestT[k] = 0.0f;
         const float tMinF = static_cast<float>(tMin);
+        const float* dX = ws.dirX.data();
+        const float* dY = ws.dirY.data();
+        const float* dZ = ws.dirZ.data();
+        float* bestT = ws.bestT.data();
         const Bvh::StoredTriangle* st = bvh.storedTriangles();
         for (std::size_t c = 0; c < ws.tris.size(); ++c) {
             const std::uint32_t t = ws.tris[c];
@@ -290,15 +336,48 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
                 lo = lowerBound(aLo - margin);
                 hi = upperBound(aHi + margin);
             }
-            for (std::size_t i = lo; i < hi; ++i) {
-                float tt, u, v;
-                if (!bvh.testTriangle(ws.floatRays[i], t, tMinF, ws.bestT[i], tt, u, v)) continue;
-                // The traversal's rule: exact float ties go to the lower stored index.
-                if (!(tt < ws.bestT[i] || (ws.bestTri[i] >= 0 && t < ws.bestTri[i]))) continue;
-                ws.bestT[i] = tt;
-                ws.bestTri[i] = t;
-                ws.bestU[i] = u;
-                ws.bestV[i] = v;
+            if (lo >= hi) continue;
+            // Bvh::testTriangle() on rays lo..hi, 4 at a time and branch-free (the same float
+            // operations in SSE2 vectors of 4 floats, so the same values). The rays
+            // share their origin, so s = o - v0, q = s x e1 and e2.q are the triangle's.
+            const float e1x = tr.e1[0], e1y = tr.e1[1], e1z = tr.e1[2];
+            const float e2x = tr.e2[0], e2y = tr.e2[1], e2z = tr.e2[2];
+            const float sx = o.o[0] - tr.v0[0], sy = o.o[1] - tr.v0[1], sz = o.o[2] - tr.v0[2];
+            const float qx = sy * e1z - sz * e1y;
+            const float qy = sz * e1x - sx * e1z;
+            const float qz = sx * e1y - sy * e1x;
+            const float tNum = e2x * qx + e2y * qy + e2z * qz;
+            constexpr float eps = Bvh::kBaryEps;
+            const V4f tMinV = {tMinF, tMinF, tMinF, tMinF};
+            for (std::size_t i0 = lo; i0 < hi; i0 += kLanes) {
+                V4f dx, dy, dz, bt;
+                std::memcpy(&dx, dX + i0, sizeof dx);
+                std::memcpy(&dy, dY + i0, sizeof dy);
+                std::memcpy(&dz, dZ + i0, sizeof dz);
+                std::memcpy(&bt, bestT + i0, sizeof bt);
+                const V4f px = dy * e2z - dz * e2y;
+                const V4f py = dz * e2x - dx * e2z;
+                const V4f pz = dx * e2y - dy * e2x;
+                const V4f det = e1x * px + e1y * py + e1z * pz;
+                const V4f invDet = 1.0f / det;
+                const V4f u = (sx * px + sy * py + sz * pz) * invDet;
+                const V4f v = (dx * qx + dy * qy + dz * qz) * invDet;
+                const V4f tv = tNum * invDet;
+                const V4f absDet = reinterpret_cast<V4f>(reinterpret_cast<V4i>(det) & 0x7fffffff);
+                const V4i ok = ~(absDet < 1e-20f) & ~(u < -eps) & ~(u > 1.0f + eps) & ~(v < -eps) & ~(u + v > 1.0f + eps) &
+                               ~(tv <= tMinV) & ~(tv > bt);
+                if (!(ok[0] | ok[1] | ok[2] | ok[3])) continue;
+                const std::size_t lanes = std::min(kLanes, hi - i0);
+                for (std::size_t k = 0; k < lanes; ++k) {
+                    if (!ok[k]) continue;
+                    const std::size_t i = i0 + k;
+                    // The traversal's rule: exact float ties go to the lower stored index.
+                    if (!(tv[k] < bestT[i] || (ws.bestTri[i] >= 0 && t < ws.bestTri[i]))) continue;
+                    bestT[i] = tv[k];
+                    ws.bestTri[i] = t;
+                    ws.bestU[i] = u[k];
+                    ws.bestV[i] = v[k];
+                }
             }
         }
         // Neighbouring rays mostly hit the same triangle: its normals (mesh and stage frame) are
@@ -314,7 +393,8 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
                 stageNormal = (ob.pose.linear() * meshNormal).normalized();
             }
             RayHit h;
-            bvh.fillHit(Ray{ol, inv.linear() * dirs[i]}, tri, ws.bestT[i], ws.bestU[i], ws.bestV[i], meshNormal, h);
+            bvh.fillHit(Ray{ol, identity ? dirs[i] : Eigen::Vector3d(inv.linear() * dirs[i])}, tri, ws.bestT[i], ws.bestU[i],
+                        ws.bestV[i], meshNormal, h);
             best[i] = h.t;
             hits[i].t = h.t;
             hits[i].point = origin + h.t * dirs[i];
@@ -334,21 +414,38 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
     occluded.assign(n, 0);
     if (n == 0) return;
     // Cone axis from the target towards the rays' origins.
-    Eigen::Vector3d axis = Eigen::Vector3d::Zero();
-    for (const Ray& r : rays) axis -= r.direction.normalized();
+    double ax0 = 0.0, ax1 = 0.0, ax2 = 0.0;
+    for (const Ray& r : rays) {
+        const Eigen::Vector3d& d = r.direction;
+        const double il = 1.0 / std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
+        ax0 -= d.x() * il;
+        ax1 -= d.y() * il;
+        ax2 -= d.z() * il;
+    }
+    Eigen::Vector3d axis(ax0, ax1, ax2);
     std::vector<char>& slow = ws.slow;
     slow.assign(n, 0);
+    // dev2: the largest squared distance of a fast ray's end from the target, a bound on how far
+    // the rays' lines pass from it (mm; rigid transforms keep it, the round-off is in `dev`).
+    double dev2 = 0.0;
     if (axis.norm() < 1e-6) {
         std::fill(slow.begin(), slow.end(), 1);
     } else {
         axis.normalize();
         const double cos80 = std::cos(80.0 * 3.14159265358979323846 / 180.0);
         for (std::size_t i = 0; i < n; ++i) {
-            const double len = rays[i].direction.norm();
-            const Eigen::Vector3d end = rays[i].origin + tMax[i] * rays[i].direction;
-            const double miss = 1e-3 + 1e-6 * len * tMax[i];  // how far from the target the ray may end
-            slow[i] = !(-rays[i].direction.dot(axis) > cos80 * len) || !((end - target).squaredNorm() <= miss * miss) ||
-                      !(tMin[i] >= 0.0);
+            const Eigen::Vector3d& o = rays[i].origin;
+            const Eigen::Vector3d& d = rays[i].direction;
+            const double len = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
+            const double t = tMax[i];
+            const double ex = o.x() + t * d.x() - target.x(), ey = o.y() + t * d.y() - target.y(),
+                         ez = o.z() + t * d.z() - target.z();
+            const double end2 = ex * ex + ey * ey + ez * ez;
+            const double miss = 1e-3 + 1e-6 * len * t;  // how far from the target the ray may end
+            const bool s = !(-(d.x() * axis.x() + d.y() * axis.y() + d.z() * axis.z()) > cos80 * len) ||
+                           !(end2 <= miss * miss) || !(tMin[i] >= 0.0);
+            slow[i] = s;
+            if (!s) dev2 = std::max(dev2, end2);
         }
     }
     for (std::size_t i = 0; i < n; ++i)
@@ -364,35 +461,18 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
             continue;
         }
         const Bvh& bvh = mesh->bvh();
+        const bool identity = isIdentity(ob.pose);
         const Eigen::Vector3d cl = inv * target, az = inv.linear() * axis;
         const Eigen::Vector3d ax = az.unitOrthogonal(), ay = az.cross(ax);
         ws.live.clear();
         for (std::size_t i = 0; i < n; ++i)
             if (!slow[i] && !occluded[i]) ws.live.push_back(std::uint32_t(i));
         if (ws.live.empty()) continue;
-        // Gnomonic coordinates seen from the target: (q - C).(ax, ay) / (q - C).az.
         const std::size_t nLive = ws.live.size();
-        std::vector<Eigen::Vector2d>& proj = ws.proj;
-        std::vector<double>& farZ = ws.farZ;
-        proj.resize(nLive);
-        farZ.resize(nLive);
-        ws.floatRays.resize(nLive);
-        // dev: how far the rays' lines pass from the target, mm (plus float round-off), from the
-        // largest |q x d|^2 / |d|^2 and the largest |origin|^2 (one square root each at the end).
-        double dev2 = 0.0, origin2 = 0.0;
-        for (std::size_t k = 0; k < nLive; ++k) {
-            const std::size_t i = ws.live[k];
-            const Ray local{inv * rays[i].origin, inv.linear() * rays[i].direction};
-            ws.floatRays[k] = Bvh::toFloat(local);
-            const Eigen::Vector3d q = local.origin - cl;
-            const double z = q.dot(az);
-            farZ[k] = tMin[i] == 0.0 ? z : z + std::fabs(tMin[i]) * local.direction.norm();
-            dev2 = std::max(dev2, q.cross(local.direction).squaredNorm() / local.direction.squaredNorm());
-            origin2 = std::max(origin2, local.origin.squaredNorm());
-            const double iz = 1.0 / z;
-            proj[k] = Eigen::Vector2d(q.dot(ax) * iz, q.dot(ay) * iz);
-        }
-        const double dev = std::sqrt(dev2) + 1e-6 * (std::sqrt(origin2) + cl.norm());
+        // The rays' largest |origin| (mesh frame) for the float round-off of the frustum bounds.
+        double origin2 = 0.0;
+        for (std::size_t k = 0; k < nLive; ++k) origin2 = std::max(origin2, rays[ws.live[k]].origin.squaredNorm());
+        const double dev = std::sqrt(dev2) + 1e-6 * (std::sqrt(origin2) + inv.translation().norm() + cl.norm());
         const Aabb rootBox = bvh.bounds();
         const double mz0 = 1e-5 * ((rootBox.centre() - cl).norm() + rootBox.extent().norm() + cl.norm() + 1.0);
         const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, keep
@@ -407,62 +487,77 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         vf.azOff = az.dot(cl);
         vf.zNear = zNear;
         vf.mz0 = mz0;
+        const double c0 = cl.x(), c1 = cl.y(), c2 = cl.z();
+        // Frustum with its apex at C from a packet's (group's) bounds: a point p of ray k's segment
+        // (depth z = (p - C).az >= 0) has |(p - C).ax - proj_k.x z| <= 2 dev sqrt(1 + proj_k.x^2)
+        // (the functional vanishes on the line through C and the ray's origin), so
+        // x >= xLo z - delta, x <= xHi z + delta.
+        auto makeFrustum = [&](const ProjBounds& b, Frustum& fr) {
+            fr.delta = 4.0 * dev * (1.0 + b.big) + 1e-9;
+            fr.zFar = b.zFar + mz0;
+            fr.width = std::max(b.xHi - b.xLo, b.yHi - b.yLo) * std::max(b.zFar, 0.0);
+            const Eigen::Vector3d planes[4] = {ax - b.xLo * az, b.xHi * az - ax, ay - b.yLo * az, b.yHi * az - ay};
+            for (int f = 0; f < 4; ++f) {
+                fr.off[f] = planes[f].dot(cl);
+                fr.n0[f] = planes[f][0];
+                fr.n1[f] = planes[f][1];
+                fr.n2[f] = planes[f][2];
+                fr.a0[f] = std::fabs(planes[f][0]);
+                fr.a1[f] = std::fabs(planes[f][1]);
+                fr.a2[f] = std::fabs(planes[f][2]);
+                fr.l1[f] = (fr.a0[f] + fr.a1[f]) + fr.a2[f];
+            }
+        };
         // Groups of kGroup packets share one traversal: big nodes are tested against the group's
         // frustum only (while every packet is still active), small ones against each packet's.
         for (std::size_t g0 = 0; g0 < nLive; g0 += kPacket * kGroup) {
             const std::size_t groupEnd = std::min(nLive, g0 + kPacket * kGroup);
             const std::size_t packets = (groupEnd - g0 + kPacket - 1) / kPacket;
-            for (std::size_t pi = 0; pi <= packets; ++pi) {
-                // Frustum pi < packets: one packet; pi == packets: the whole group.
-                const std::size_t p0 = pi < packets ? g0 + pi * kPacket : g0;
-                const std::size_t p1 = pi < packets ? std::min(groupEnd, p0 + kPacket) : groupEnd;
-                double xLo = 1e300, xHi = -1e300, yLo = 1e300, yHi = -1e300, zFar = -1e300, big = 0.0;
-                for (std::size_t k = p0; k < p1; ++k) {
-                    xLo = std::min(xLo, proj[k].x());
-                    xHi = std::max(xHi, proj[k].x());
-                    yLo = std::min(yLo, proj[k].y());
-                    yHi = std::max(yHi, proj[k].y());
-                    zFar = std::max(zFar, farZ[k]);
-                    big = std::max(big, proj[k].cwiseAbs().maxCoeff());
-                }
-                // Frustum with its apex at C: a point p of ray k's segment (depth z = (p - C).az >= 0)
-                // has |(p - C).ax - proj_k.x z| <= 2 dev sqrt(1 + proj_k.x^2) (the functional vanishes
-                // on the line through C and the ray's origin), so x >= xLo z - delta, x <= xHi z + delta.
-                Frustum& fr = frusta[pi];
-                fr.delta = 4.0 * dev * (1.0 + big) + 1e-9;
-                fr.zFar = zFar + mz0;
-                fr.width = std::max(xHi - xLo, yHi - yLo) * std::max(zFar, 0.0);
-                const Eigen::Vector3d planes[4] = {ax - xLo * az, xHi * az - ax, ay - yLo * az, yHi * az - ay};
-                for (int f = 0; f < 4; ++f) {
-                    fr.off[f] = planes[f].dot(cl);
-                    fr.n0[f] = planes[f][0];
-                    fr.n1[f] = planes[f][1];
-                    fr.n2[f] = planes[f][2];
-                    fr.a0[f] = std::fabs(planes[f][0]);
-                    fr.a1[f] = std::fabs(planes[f][1]);
-                    fr.a2[f] = std::fabs(planes[f][2]);
-                    fr.l1[f] = (fr.a0[f] + fr.a1[f]) + fr.a2[f];
-                }
-                if (pi == packets) break;
+            ProjBounds group;
+            for (std::size_t pi = 0; pi < packets; ++pi) {
+                const std::size_t p0 = g0 + pi * kPacket;
+                const std::size_t cnt = std::min(groupEnd, p0 + kPacket) - p0;
                 Packet& pk = packs[pi];
-                const std::size_t cnt = p1 - p0;
                 pk.count = cnt;
+                ProjBounds b;
                 for (std::size_t k = 0; k < kPacket; ++k) {
                     const bool on = k < cnt;
-                    const Bvh::FloatRay& r = ws.floatRays[on ? p0 + k : p0];
-                    pk.ox[k] = r.o[0];
-                    pk.oy[k] = r.o[1];
-                    pk.oz[k] = r.o[2];
-                    pk.dx[k] = r.d[0];
-                    pk.dy[k] = r.d[1];
-                    pk.dz[k] = r.d[2];
                     const std::size_t i = ws.live[on ? p0 + k : p0];
+                    // The local ray as Scene::occluded() computes it, in float as Bvh::occluded() converts it.
+                    Eigen::Vector3d o = rays[i].origin, d = rays[i].direction;
+                    if (!identity) {
+                        o = inv * rays[i].origin;
+                        d = inv.linear() * rays[i].direction;
+                    }
+                    pk.ox[k] = static_cast<float>(o.x());
+                    pk.oy[k] = static_cast<float>(o.y());
+                    pk.oz[k] = static_cast<float>(o.z());
+                    pk.dx[k] = static_cast<float>(d.x());
+                    pk.dy[k] = static_cast<float>(d.y());
+                    pk.dz[k] = static_cast<float>(d.z());
                     // Unused lanes get an empty range: t <= +inf always holds.
                     pk.tMin[k] = on ? static_cast<float>(tMin[i]) : std::numeric_limits<float>::infinity();
                     pk.tMax[k] = static_cast<float>(std::min(tMax[i], double(std::numeric_limits<float>::max())));
                     pk.hit[k] = 0;
+                    if (!on) continue;
+                    // Gnomonic coordinates seen from the target: (q - C).(ax, ay) / (q - C).az.
+                    const double q0 = o.x() - c0, q1 = o.y() - c1, q2 = o.z() - c2;
+                    const double z = q0 * az.x() + q1 * az.y() + q2 * az.z();
+                    const double farZ = tMin[i] == 0.0 ? z : z + std::fabs(tMin[i]) * d.norm();
+                    const double iz = 1.0 / z;
+                    const double px = (q0 * ax.x() + q1 * ax.y() + q2 * ax.z()) * iz;
+                    const double py = (q0 * ay.x() + q1 * ay.y() + q2 * ay.z()) * iz;
+                    b.xLo = std::min(b.xLo, px);
+                    b.xHi = std::max(b.xHi, px);
+                    b.yLo = std::min(b.yLo, py);
+                    b.yHi = std::max(b.yHi, py);
+                    b.zFar = std::max(b.zFar, farZ);
+                    b.big = std::max(b.big, std::max(std::fabs(px), std::fabs(py)));
                 }
+                makeFrustum(b, frusta[pi]);
+                group.add(b);
             }
+            makeFrustum(group, frusta[packets]);
             traverseGroup(bvh.nodes(), bvh.storedTriangles(), packs, frusta, packets, vf);
             for (std::size_t pi = 0; pi < packets; ++pi) {
                 const Packet& pk = packs[pi];

@@ -35,7 +35,8 @@ struct ProfileRayCasterWorkspace {
     std::vector<std::uint32_t> tris;
     std::vector<double> key;
     std::vector<std::uint32_t> keyTable;
-    std::vector<Bvh::FloatRay> floatRays;
+    std::vector<float> dirX, dirY, dirZ;  // the fan rays' float directions (mesh frame), padded
+    std::vector<double> best;
     std::vector<float> bestT, bestU, bestV;
     std::vector<std::int64_t> bestTri;
     std::vector<std::uint32_t> live;
