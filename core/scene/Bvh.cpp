@@ -320,17 +320,10 @@ void Bvh::fillHit(const Ray& ray, std::uint32_t tri, float tBest, float bestU, f
 
 void Bvh::fillHit(const Ray& ray, std::uint32_t tri, float tBest, float bestU, float bestV, const Eigen::Vector3d& normal,
                   RayHit& hit) const {
-    const Tri& tr = m_tris[tri];
-    const Eigen::Vector3d e1(tr.e1[0], tr.e1[1], tr.e1[2]);
-    const Eigen::Vector3d e2(tr.e2[0], tr.e2[1], tr.e2[2]);
-    const Eigen::Vector3d v0(tr.v0[0], tr.v0[1], tr.v0[2]);
-    // Recompute t in double from the barycentrics for a precise point on the triangle.
-    const Eigen::Vector3d p = v0 + double(bestU) * e1 + double(bestV) * e2;
+    // Recompute t in double from the barycentrics for a precise point on the triangle: the exact
+    // ray/plane intersection (the float t is only accurate to ~1e-7 relative).
+    const double t = hitT(ray.origin, ray.direction, tri, tBest, bestU, bestV, normal);
     hit.normal = normal;
-    // Exact ray/plane intersection in double (the float t is only accurate to ~1e-7 relative).
-    const double denom = normal.dot(ray.direction);
-    double t = double(tBest);
-    if (std::fabs(denom) > 1e-12) t = normal.dot(p - ray.origin) / denom;
     hit.t = t;
     hit.point = ray.origin + t * ray.direction;
     hit.primitiveIndex = m_triIndex[tri];

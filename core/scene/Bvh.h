@@ -117,6 +117,23 @@ public:
     /// (batched callers whose consecutive rays hit the same triangle); the same values.
     void fillHit(const Ray& ray, std::uint32_t tri, float tBest, float u, float v, const Eigen::Vector3d& normal,
                  RayHit& hit) const;
+    /// The (double) t fillHit() reports for ray (o, d) on stored triangle `tri` (unit normal
+    /// `normal`) found at float t `tBest` with barycentrics (u, v): the exact ray/plane
+    /// intersection in double through the barycentric point (inline for batched callers).
+    double hitT(const Eigen::Vector3d& o, const Eigen::Vector3d& d, std::uint32_t tri, float tBest, float u, float v,
+                const Eigen::Vector3d& normal) const {
+        const Tri& tr = m_tris[tri];
+        // p = v0 + u e1 + v e2 (double), then n.(p - o) / n.d, the operations of Eigen's expressions.
+        const double du = double(u), dv = double(v);
+        const double px = (double(tr.v0[0]) + du * double(tr.e1[0])) + dv * double(tr.e2[0]);
+        const double py = (double(tr.v0[1]) + du * double(tr.e1[1])) + dv * double(tr.e2[1]);
+        const double pz = (double(tr.v0[2]) + du * double(tr.e1[2])) + dv * double(tr.e2[2]);
+        const double denom = (normal.x() * d.x() + normal.y() * d.y()) + normal.z() * d.z();
+        if (!(std::fabs(denom) > 1e-12)) return double(tBest);
+        return ((normal.x() * (px - o.x()) + normal.y() * (py - o.y())) + normal.z() * (pz - o.z())) / denom;
+    }
+    /// Original face index of stored triangle `tri`.
+    std::int64_t faceIndex(std::uint32_t tri) const { return m_triIndex[tri]; }
     /// The unit geometric normal (winding e1 x e2, mesh frame) fillHit() reports for stored
     /// triangle `tri`; +z for a degenerate triangle.
     Eigen::Vector3d triangleNormal(std::uint32_t tri) const;

@@ -392,15 +392,16 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
                 meshNormal = bvh.triangleNormal(tri);
                 stageNormal = (ob.pose.linear() * meshNormal).normalized();
             }
-            RayHit h;
-            bvh.fillHit(Ray{ol, identity ? dirs[i] : Eigen::Vector3d(inv.linear() * dirs[i])}, tri, ws.bestT[i], ws.bestU[i],
-                        ws.bestV[i], meshNormal, h);
-            best[i] = h.t;
-            hits[i].t = h.t;
-            hits[i].point = origin + h.t * dirs[i];
-            hits[i].normal = stageNormal;
-            hits[i].primitiveIndex = h.primitiveIndex;
-            hits[i].objectIndex = static_cast<int>(j);
+            // Bvh::fillHit()'s t (the same operations, inline), the point in the stage frame.
+            const double th = bvh.hitT(ol, identity ? dirs[i] : Eigen::Vector3d(inv.linear() * dirs[i]), tri, ws.bestT[i],
+                                       ws.bestU[i], ws.bestV[i], meshNormal);
+            best[i] = th;
+            RayHit& out = hits[i];
+            out.t = th;
+            out.point = origin + th * dirs[i];
+            out.normal = stageNormal;
+            out.primitiveIndex = bvh.faceIndex(tri);
+            out.objectIndex = static_cast<int>(j);
         }
     }
     for (const RayHit& h : hits) count += h.hit();
