@@ -37,13 +37,15 @@ typedef double V4d __attribute__((vector_size(32)));
 typedef float V4f __attribute__((vector_size(16)));  // the fan's 4-ray tests (SSE2 lanes)
 typedef int V4i __attribute__((vector_size(16)));
 
-/// Half-spaces n.p - off + delta >= 0 (four planes through the target, one per vector lane) and
-/// depth <= zFar.
+/// Half-spaces n.p - off + lim >= 0 (four planes through the target, one per vector lane) and
+/// depth <= zFar, in float: the node tests only cull, so they may be float as long as their
+/// margins cover the float round-off (`lim` and `zFar` are widened by it; see makeFrustum).
 struct Frustum {
-    V4d n0, n1, n2;  // plane normals: x, y, z components
-    V4d a0, a1, a2;  // their absolute values
-    V4d off, l1;     // n.C and the L1 norm of n
-    double delta = 0.0, zFar = 0.0, width = 0.0;
+    V4f n0, n1, n2;  // plane normals: x, y, z components
+    V4f a0, a1, a2;  // their absolute values
+    V4f off, l1;     // n.C and the L1 norm of n
+    V4f lim;         // -(delta + round-off slack of the plane's sum)
+    float zFar = 0.0f, width = 0.0f;
 };
 
 /// Bvh::testTriangle() for every ray of the packet against one stored triangle, with the same
@@ -75,22 +77,24 @@ inline void testPacket(Packet& p, const Bvh::StoredTriangle& tr) {
 }
 
 /// Does the box (centre c, half extent h, depth zMin, padded by m) meet the frustum? The four
-/// planes' sums are one vector expression (one AVX vector, two SSE2 ones; each lane the scalar
-/// operations), the comparisons scalar (vector compares of this width are not lowered well to SSE2).
-inline bool meets(const Frustum& fr, double c0, double c1, double c2, double h0, double h1, double h2, double zMin,
-                  double m, double azL1) {
-    if (zMin - m * azL1 > fr.zFar) return false;
-    const V4d s = c0 * fr.n0 + c1 * fr.n1 + c2 * fr.n2 - fr.off;
-    const V4d r = h0 * fr.a0 + h1 * fr.a1 + h2 * fr.a2 + m * fr.l1;
-    const V4d sr = s + r;
-    const double lim = -fr.delta;
-    return !(sr[0] < lim) & !(sr[1] < lim) & !(sr[2] < lim) & !(sr[3] < lim);
+/// planes' sums are one 4-float vector expression, the compare one vector compare.
+inline bool meets(const Frustum& fr, float c0, float c1, float c2, float h0, float h1, float h2, float zFarTest, float m) {
+    if (zFarTest > fr.zFar) return false;
+    const V4f s = c0 * fr.n0 + c1 * fr.n1 + c2 * fr.n2 - fr.off;
+    const V4f r = h0 * fr.a0 + h1 * fr.a1 + h2 * fr.a2 + m * fr.l1;
+    const V4i bad = (s + r) < fr.lim;
+#if defined(__SSE__)
+    return __builtin_ia32_movmskps(reinterpret_cast<V4f>(bad)) == 0;
+#else
+    return !(bad[0] | bad[1] | bad[2] | bad[3]);
+#endif
 }
 
-/// Constants of one object's visibility traversal (mesh frame).
+/// Constants of one object's visibility traversal (mesh frame, float).
 struct VisFrame {
-    double az[3], azA[3], azL1, azOff;  // depth axis, |az|, its L1 norm, az.C
-    double zNear, mz0;
+    float az[3], azA[3], azL1, azOff;  // depth axis, |az|, its L1 norm, az.C
+    float zNear, mz0;
+    float zSlack;  // bound on the float round-off of a node's depth zMin
 };
 
 /// One group's traversal: every packet of `packs[0..packets)` (frusta[p]; frusta[packets] bounds
@@ -111,24 +115,25 @@ QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTr
         const Bvh::Node& node = nodes[stack[sp]];
         std::uint64_t mask = stackMask[sp] & ~done;
         if (!mask) continue;
-        const double c0 = 0.5 * (double(node.bmin[0]) + double(node.bmax[0]));
-        const double c1 = 0.5 * (double(node.bmin[1]) + double(node.bmax[1]));
-        const double c2 = 0.5 * (double(node.bmin[2]) + double(node.bmax[2]));
-        const double h0 = 0.5 * (double(node.bmax[0]) - double(node.bmin[0]));
-        const double h1 = 0.5 * (double(node.bmax[1]) - double(node.bmin[1]));
-        const double h2 = 0.5 * (double(node.bmax[2]) - double(node.bmin[2]));
-        const double zc = c0 * vf.az[0] + c1 * vf.az[1] + c2 * vf.az[2] - vf.azOff;
-        const double zMin = zc - (h0 * vf.azA[0] + h1 * vf.azA[1] + h2 * vf.azA[2]);
-        if (zMin > vf.zNear) {  // nearer to the target: no cheap bound, keep
-            const double hSum = h0 + h1 + h2;
-            const double m = 1e-3 * hSum + vf.mz0;
+        const float c0 = 0.5f * (node.bmin[0] + node.bmax[0]);
+        const float c1 = 0.5f * (node.bmin[1] + node.bmax[1]);
+        const float c2 = 0.5f * (node.bmin[2] + node.bmax[2]);
+        const float h0 = 0.5f * (node.bmax[0] - node.bmin[0]);
+        const float h1 = 0.5f * (node.bmax[1] - node.bmin[1]);
+        const float h2 = 0.5f * (node.bmax[2] - node.bmin[2]);
+        const float zc = c0 * vf.az[0] + c1 * vf.az[1] + c2 * vf.az[2] - vf.azOff;
+        const float zMin = zc - (h0 * vf.azA[0] + h1 * vf.azA[1] + h2 * vf.azA[2]);
+        if (zMin - vf.zSlack > vf.zNear) {  // nearer to the target: no cheap bound, keep
+            const float hSum = h0 + h1 + h2;
+            const float m = 1e-3f * hSum + vf.mz0;
+            const float zFarTest = zMin - m * vf.azL1 - vf.zSlack;
             if (mask == full && hSum > groupFr.width) {
-                if (!meets(groupFr, c0, c1, c2, h0, h1, h2, zMin, m, vf.azL1)) continue;
+                if (!meets(groupFr, c0, c1, c2, h0, h1, h2, zFarTest, m)) continue;
             } else {
                 std::uint64_t keep = 0;
                 for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
                     const int p = __builtin_ctzll(bits);
-                    if (meets(frusta[p], c0, c1, c2, h0, h1, h2, zMin, m, vf.azL1)) keep |= std::uint64_t(1) << p;
+                    if (meets(frusta[p], c0, c1, c2, h0, h1, h2, zFarTest, m)) keep |= std::uint64_t(1) << p;
                 }
                 mask = keep;
                 if (!mask) continue;
@@ -481,32 +486,43 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         Frustum frusta[kGroup + 1];
         VisFrame vf;
         for (int k = 0; k < 3; ++k) {
-            vf.az[k] = az[k];
-            vf.azA[k] = std::fabs(az[k]);
+            vf.az[k] = static_cast<float>(az[k]);
+            vf.azA[k] = std::fabs(vf.az[k]);
         }
         vf.azL1 = vf.azA[0] + vf.azA[1] + vf.azA[2];
-        vf.azOff = az.dot(cl);
-        vf.zNear = zNear;
-        vf.mz0 = mz0;
+        vf.azOff = static_cast<float>(az.dot(cl));
+        vf.zNear = static_cast<float>(zNear);
+        vf.mz0 = static_cast<float>(mz0);
+        // Float round-off of the node tests: a sum of products of coordinates (at most `coordMax`
+        // in magnitude: node box centres and extents, the target) with coefficients of L1 norm
+        // l1 errs by less than ~8 ulp(l1 coordMax); 2e-6 l1 coordMax covers it with room to spare.
+        const double coordMax = std::max({rootBox.min.cwiseAbs().maxCoeff(), rootBox.max.cwiseAbs().maxCoeff(),
+                                          cl.cwiseAbs().maxCoeff()}) +
+                                rootBox.extent().maxCoeff() + 1.0;
+        const double slackPerL1 = 2e-6 * coordMax;
+        vf.zSlack = static_cast<float>(slackPerL1 * (double(vf.azL1) + 1.0));
         const double c0 = cl.x(), c1 = cl.y(), c2 = cl.z();
         // Frustum with its apex at C from a packet's (group's) bounds: a point p of ray k's segment
         // (depth z = (p - C).az >= 0) has |(p - C).ax - proj_k.x z| <= 2 dev sqrt(1 + proj_k.x^2)
         // (the functional vanishes on the line through C and the ray's origin), so
-        // x >= xLo z - delta, x <= xHi z + delta.
+        // x >= xLo z - delta, x <= xHi z + delta. Float coefficients, the limits widened by the
+        // round-off slack (the tests only cull).
         auto makeFrustum = [&](const ProjBounds& b, Frustum& fr) {
-            fr.delta = 4.0 * dev * (1.0 + b.big) + 1e-9;
-            fr.zFar = b.zFar + mz0;
-            fr.width = std::max(b.xHi - b.xLo, b.yHi - b.yLo) * std::max(b.zFar, 0.0);
+            const double delta = 4.0 * dev * (1.0 + b.big) + 1e-9;
+            fr.zFar = static_cast<float>(b.zFar + mz0 + vf.zSlack);
+            fr.width = static_cast<float>(std::max(b.xHi - b.xLo, b.yHi - b.yLo) * std::max(b.zFar, 0.0));
             const Eigen::Vector3d planes[4] = {ax - b.xLo * az, b.xHi * az - ax, ay - b.yLo * az, b.yHi * az - ay};
             for (int f = 0; f < 4; ++f) {
-                fr.off[f] = planes[f].dot(cl);
-                fr.n0[f] = planes[f][0];
-                fr.n1[f] = planes[f][1];
-                fr.n2[f] = planes[f][2];
-                fr.a0[f] = std::fabs(planes[f][0]);
-                fr.a1[f] = std::fabs(planes[f][1]);
-                fr.a2[f] = std::fabs(planes[f][2]);
-                fr.l1[f] = (fr.a0[f] + fr.a1[f]) + fr.a2[f];
+                const double l1 = (std::fabs(planes[f][0]) + std::fabs(planes[f][1])) + std::fabs(planes[f][2]);
+                fr.off[f] = static_cast<float>(planes[f].dot(cl));
+                fr.n0[f] = static_cast<float>(planes[f][0]);
+                fr.n1[f] = static_cast<float>(planes[f][1]);
+                fr.n2[f] = static_cast<float>(planes[f][2]);
+                fr.a0[f] = std::fabs(fr.n0[f]);
+                fr.a1[f] = std::fabs(fr.n1[f]);
+                fr.a2[f] = std::fabs(fr.n2[f]);
+                fr.l1[f] = static_cast<float>(l1);
+                fr.lim[f] = static_cast<float>(-(delta + slackPerL1 * (l1 + 1.0)));
             }
         };
         // Groups of kGroup packets share one traversal: big nodes are tested against the group's

@@ -37,7 +37,7 @@ struct SimulatedLineSensor::Impl {
                 const float peak = float(std::min(255.0, c.image.stripePeak * h.brightness));
                 const float quality = std::min(1.0f, peak / float(c.extraction.qualityPeak));
                 Eigen::Vector3d pm;
-                if (!triangulator.pixelToMachine(u, v, pm)) continue;
+                if (!pixelToMachine(u, v, pm)) continue;
                 const Eigen::Vector3d w = pm - g.laserOrigin;
                 out.points.push_back({float(w.dot(lateral)), float(w.dot(g.fanDirection)), peak, quality});
             }
@@ -51,6 +51,19 @@ struct SimulatedLineSensor::Impl {
             }
             triangulator.triangulate(stripe, out);
         }
+        return true;
+    }
+
+    /// Triangulator::pixelToMachine(): for a lens without distortion inline here, with the same
+    /// operations (CameraIntrinsics::normalize() is then one division per axis), else the call.
+    bool pixelToMachine(double u, double v, Eigen::Vector3d& pm) const {
+        const SensorCalibration& cal = triangulator.calibration();
+        const CameraIntrinsics& K = cal.intrinsics;
+        if (K.hasDistortion()) return triangulator.pixelToMachine(u, v, pm);
+        const Eigen::Vector3d dir((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        double t;
+        if (!cal.laserPlaneCamera.intersectRayFromOrigin(dir, t)) return false;
+        pm = cal.cameraToMachine * Eigen::Vector3d(t * dir);
         return true;
     }
 
