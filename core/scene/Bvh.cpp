@@ -177,6 +177,7 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
     }
     m_tris.resize(n);
     m_triIndex = order;
+    double maxEdge2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         const auto& f = mesh.faces[order[i]];
         const Eigen::Vector3f& a = mesh.vertices[f[0]];
@@ -187,7 +188,10 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
             m_tris[i].e1[k] = e1[k];
             m_tris[i].e2[k] = e2[k];
         }
+        const Eigen::Vector3d ea = e1.cast<double>(), eb = e2.cast<double>();
+        maxEdge2 = std::max({maxEdge2, ea.squaredNorm(), eb.squaredNorm(), (eb - ea).squaredNorm()});
     }
+    m_maxEdge = std::sqrt(maxEdge2);
 }
 
 Aabb Bvh::bounds() const {

@@ -143,6 +143,8 @@ public:
     std::size_t triangleCount() const noexcept { return m_tris.size(); }
     /// Depth of the deepest leaf (root = 0).
     int depth() const noexcept { return m_depth; }
+    /// Length of the longest stored edge (double, from the stored floats); 0 when empty.
+    double maxEdgeLength() const noexcept { return m_maxEdge; }
 
     /// A node (32 bytes): padded box, and for a leaf (count > 0) its stored triangles
     /// [leftOrFirst, leftOrFirst + count), for an interior node its children leftOrFirst and
@@ -166,6 +168,7 @@ private:
     std::vector<Tri> m_tris;
     std::vector<std::uint32_t> m_triIndex;  // original face index of each stored triangle
     int m_depth = 0;
+    double m_maxEdge = 0.0;
 };
 
 inline bool Bvh::testTriangle(const FloatRay& r, std::uint32_t i, float tMin, float tBest, float& t, float& u,

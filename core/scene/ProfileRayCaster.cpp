@@ -277,6 +277,9 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         const double m0 = 1e-5 * ((rootBox.centre() - ol).norm() + rootBox.extent().norm() + ol.norm()) + 1e-9;
         const double nAbs[3] = {std::fabs(nl.x()), std::fabs(nl.y()), std::fabs(nl.z())};
         const double sOrigin = ol.dot(nl);
+        // A triangle's round-off margin: 1e-3 of the mesh's longest edge (at least 1e-3 of the
+        // triangle's own, which covers the float test's tolerance) + the absolute slack.
+        const double mTri = 1e-3 * bvh.maxEdgeLength() + m0;
         ws.tris.clear();
         bvh.collectLeafTriangles(
             [&](const float* bmin, const float* bmax) {
@@ -325,19 +328,17 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
             const Eigen::Vector3d ea(tr.e1[0], tr.e1[1], tr.e1[2]), eb(tr.e2[0], tr.e2[1], tr.e2[2]);
             const Eigen::Vector3d q0 = a - ol, q1 = q0 + ea, q2 = q0 + eb;
             const double s0 = q0.dot(nl), s1 = q1.dot(nl), s2 = q2.dot(nl);
-            const double edge2 = std::max({ea.squaredNorm(), eb.squaredNorm(), (eb - ea).squaredNorm()});
-            const double m = 1e-3 * std::sqrt(edge2) + m0;
-            if (std::min({s0, s1, s2}) > m || std::max({s0, s1, s2}) < -m) continue;
+            if (std::min({s0, s1, s2}) > mTri || std::max({s0, s1, s2}) < -mTri) continue;
             const double x[3] = {q0.dot(e1l), q1.dot(e1l), q2.dot(e1l)};
             const double xLo = std::min({x[0], x[1], x[2]}), xHi = std::max({x[0], x[1], x[2]});
-            if (xHi < -m) continue;
+            if (xHi < -mTri) continue;
             std::size_t lo = 0, hi = n;
-            if (xLo > m) {
+            if (xLo > mTri) {
                 const double y[3] = {q0.dot(e2l), q1.dot(e2l), q2.dot(e2l)};
                 const double k0 = y[0] / x[0], k1 = y[1] / x[1], k2 = y[2] / x[2];
                 const double aLo = std::min({k0, k1, k2}), aHi = std::max({k0, k1, k2});
                 // An angle margin of 1e-6 + m / xLo rad, in tan units.
-                const double margin = (1e-6 + m / xLo) * (1.0 + 2.0 * std::max(aLo * aLo, aHi * aHi)) + 1e-12;
+                const double margin = (1e-6 + mTri / xLo) * (1.0 + 2.0 * std::max(aLo * aLo, aHi * aHi)) + 1e-12;
                 lo = lowerBound(aLo - margin);
                 hi = upperBound(aHi + margin);
             }
