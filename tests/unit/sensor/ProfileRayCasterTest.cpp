@@ -136,6 +136,50 @@ TEST(ProfileRayCaster, OccludedTowardsEqualsPerRayOccluded) {
     EXPECT_GT(free, 1000);
 }
 
+// The visibility traversal's node tests are float with a round-off slack: with the geometry 3 m
+// from the origin (float ulp 2.4e-4 mm at the vertices) they must still keep every triangle a ray
+// can hit, so the answers stay those of the per-ray traversal (both outcomes exercised).
+TEST(ProfileRayCaster, OccludedTowardsEqualsPerRayFarFromTheOrigin) {
+    const Eigen::Vector3f shiftF(3000.0f, -2000.0f, 0.0f);
+    const Eigen::Vector3d shift = shiftF.cast<double>();
+    TriangleMesh field = wavyField(120, 13), debris = randomTriangles(400, 17);
+    for (auto& v : field.vertices) v += shiftF;
+    for (auto& v : debris.vertices) v += shiftF;
+    auto scene = std::make_shared<Scene>();
+    scene->add("field", std::make_shared<MeshShape>(std::move(field)));
+    scene->add("debris", std::make_shared<MeshShape>(std::move(debris)));
+    std::mt19937_64 rng(19);
+    std::uniform_real_distribution<double> u(-1, 1);
+    ProfileRayCasterWorkspace ws;
+    int blocked = 0, free = 0;
+    for (int trial = 0; trial < 12; ++trial) {
+        const Eigen::Vector3d cam = shift + Eigen::Vector3d(-120 + 30 * u(rng), 30 * u(rng), 250 + 30 * u(rng));
+        std::vector<Ray> rays;
+        std::vector<double> tMin, tMax;
+        for (int i = 0; i < 1000; ++i) {
+            const Eigen::Vector3d a = shift + Eigen::Vector3d(30 * u(rng), -90 + 0.18 * i, 200);
+            RayHit h;
+            if (!scene->intersect(Ray{a, Eigen::Vector3d(0, 0, -1)}, 0, 1e7, h)) continue;
+            const Eigen::Vector3d toCam = cam - h.point;
+            const double dist = toCam.norm();
+            // Start 1e-3 mm off the surface (4 ulp here), end 1e-4 mm before the camera.
+            rays.push_back(Ray{h.point + 1e-3 * toCam / dist, toCam / dist});
+            tMin.push_back(0.0);
+            tMax.push_back(dist - 1.1e-3);
+        }
+        std::vector<char> occ;
+        occludedTowards(*scene, cam, rays, tMin, tMax, occ, ws);
+        ASSERT_EQ(occ.size(), rays.size());
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const bool ref = scene->occluded(rays[i], tMin[i], tMax[i]);
+            ASSERT_EQ(bool(occ[i]), ref) << "trial " << trial << " ray " << i;
+            (ref ? blocked : free)++;
+        }
+    }
+    EXPECT_GT(blocked, 500);
+    EXPECT_GT(free, 500);
+}
+
 TEST(ProfileRayCaster, LaserFanCasterBatchedEqualsPerRay) {
     const auto scene = testScene();
     const SimSensorConfig cfg = SimSensorConfig::standard(0);
