@@ -177,6 +177,7 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
     }
     m_tris.resize(n);
     m_triIndex = order;
+    double maxEdge2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         const auto& f = mesh.faces[order[i]];
         const Eigen::Vector3f& a = mesh.vertices[f[0]];
@@ -187,7 +188,10 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
             m_tris[i].e1[k] = e1[k];
             m_tris[i].e2[k] = e2[k];
         }
+        const Eigen::Vector3d ea = e1.cast<double>(), eb = e2.cast<double>();
+        maxEdge2 = std::max({maxEdge2, ea.squaredNorm(), eb.squaredNorm(), (eb - ea).squaredNorm()});
     }
+    m_maxEdge = std::sqrt(maxEdge2);
 }
 
 Aabb Bvh::bounds() const {
@@ -320,17 +324,10 @@ void Bvh::fillHit(const Ray& ray, std::uint32_t tri, float tBest, float bestU, f
 
 void Bvh::fillHit(const Ray& ray, std::uint32_t tri, float tBest, float bestU, float bestV, const Eigen::Vector3d& normal,
                   RayHit& hit) const {
-    const Tri& tr = m_tris[tri];
-    const Eigen::Vector3d e1(tr.e1[0], tr.e1[1], tr.e1[2]);
-    const Eigen::Vector3d e2(tr.e2[0], tr.e2[1], tr.e2[2]);
-    const Eigen::Vector3d v0(tr.v0[0], tr.v0[1], tr.v0[2]);
-    // Recompute t in double from the barycentrics for a precise point on the triangle.
-    const Eigen::Vector3d p = v0 + double(bestU) * e1 + double(bestV) * e2;
+    // Recompute t in double from the barycentrics for a precise point on the triangle: the exact
+    // ray/plane intersection (the float t is only accurate to ~1e-7 relative).
+    const double t = hitT(ray.origin, ray.direction, tri, tBest, bestU, bestV, normal);
     hit.normal = normal;
-    // Exact ray/plane intersection in double (the float t is only accurate to ~1e-7 relative).
-    const double denom = normal.dot(ray.direction);
-    double t = double(tBest);
-    if (std::fabs(denom) > 1e-12) t = normal.dot(p - ray.origin) / denom;
     hit.t = t;
     hit.point = ray.origin + t * ray.direction;
     hit.primitiveIndex = m_triIndex[tri];

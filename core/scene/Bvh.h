@@ -117,6 +117,23 @@ public:
     /// (batched callers whose consecutive rays hit the same triangle); the same values.
     void fillHit(const Ray& ray, std::uint32_t tri, float tBest, float u, float v, const Eigen::Vector3d& normal,
                  RayHit& hit) const;
+    /// The (double) t fillHit() reports for ray (o, d) on stored triangle `tri` (unit normal
+    /// `normal`) found at float t `tBest` with barycentrics (u, v): the exact ray/plane
+    /// intersection in double through the barycentric point (inline for batched callers).
+    double hitT(const Eigen::Vector3d& o, const Eigen::Vector3d& d, std::uint32_t tri, float tBest, float u, float v,
+                const Eigen::Vector3d& normal) const {
+        const Tri& tr = m_tris[tri];
+        // p = v0 + u e1 + v e2 (double), then n.(p - o) / n.d, the operations of Eigen's expressions.
+        const double du = double(u), dv = double(v);
+        const double px = (double(tr.v0[0]) + du * double(tr.e1[0])) + dv * double(tr.e2[0]);
+        const double py = (double(tr.v0[1]) + du * double(tr.e1[1])) + dv * double(tr.e2[1]);
+        const double pz = (double(tr.v0[2]) + du * double(tr.e1[2])) + dv * double(tr.e2[2]);
+        const double denom = (normal.x() * d.x() + normal.y() * d.y()) + normal.z() * d.z();
+        if (!(std::fabs(denom) > 1e-12)) return double(tBest);
+        return ((normal.x() * (px - o.x()) + normal.y() * (py - o.y())) + normal.z() * (pz - o.z())) / denom;
+    }
+    /// Original face index of stored triangle `tri`.
+    std::int64_t faceIndex(std::uint32_t tri) const { return m_triIndex[tri]; }
     /// The unit geometric normal (winding e1 x e2, mesh frame) fillHit() reports for stored
     /// triangle `tri`; +z for a degenerate triangle.
     Eigen::Vector3d triangleNormal(std::uint32_t tri) const;
@@ -126,6 +143,8 @@ public:
     std::size_t triangleCount() const noexcept { return m_tris.size(); }
     /// Depth of the deepest leaf (root = 0).
     int depth() const noexcept { return m_depth; }
+    /// Length of the longest stored edge (double, from the stored floats); 0 when empty.
+    double maxEdgeLength() const noexcept { return m_maxEdge; }
 
     /// A node (32 bytes): padded box, and for a leaf (count > 0) its stored triangles
     /// [leftOrFirst, leftOrFirst + count), for an interior node its children leftOrFirst and
@@ -149,6 +168,7 @@ private:
     std::vector<Tri> m_tris;
     std::vector<std::uint32_t> m_triIndex;  // original face index of each stored triangle
     int m_depth = 0;
+    double m_maxEdge = 0.0;
 };
 
 inline bool Bvh::testTriangle(const FloatRay& r, std::uint32_t i, float tMin, float tBest, float& t, float& u,
