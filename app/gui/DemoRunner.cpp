@@ -78,12 +78,13 @@ void DemoRunner::onFinished(int state, const QString& reason) {
     m_window.preview()->resetCamera();
     // The final preview as the operator sees it once the view settled: the idle level of detail
     // (PreviewLod.h), which starts 400 ms after the last snapshot and refines over a few frames.
-    // Waits for the frame that completes it; after 5 s it is saved as it is.
+    // Waits for the frame that completes it (well under a second on an idle machine; a loaded
+    // 2-core machine can take seconds); after 30 s it is saved as it is.
     ui::PreviewView* preview = m_window.preview();
     connect(preview, &ui::PreviewView::frameRendered, this, [this, preview] {
         if (preview->detailComplete()) saveFinalPreview();
     });
-    QTimer::singleShot(5000, this, &DemoRunner::saveFinalPreview);
+    QTimer::singleShot(30000, this, &DemoRunner::saveFinalPreview);
     preview->renderNow();
     // The curvature inspector computes on a worker and signals modelReady.
 }

@@ -34,6 +34,7 @@ TEST(GuiDemo, ScansTheSphereAndSavesTheSettledPreview) {
     ASSERT_EQ(WEXITSTATUS(status), 0) << cmd << " (log: " << dir.string() << ".log)";
 
     const Json demo = Json::parseFile((dir / "demo.json").string());
+    SCOPED_TRACE("demo.json: " + demo.dump(2));
     EXPECT_EQ(demo.at("state").asString(), "completed");
     const Json& final = demo.at("preview_final");
     EXPECT_TRUE(final.at("detail_complete").asBool()) << "the final preview was saved before the view settled";
