@@ -91,12 +91,15 @@ void emitColumnKnotsScalar(const Eigen::Vector3f* pts, const float* quality, con
         // Clamp to [0, 1] (s is finite or infinite, never NaN: a, b and t are finite).
         s = s < 0.0 ? 0.0 : s;
         s = s > 1.0 ? 1.0 : s;
+        // The position in float (s in double, rounded once): see "knot arithmetic" in
+        // ProjectionKernels.h for the bound against the double lerp.
         const Eigen::Vector3f& p0 = pts[i0];
         const Eigen::Vector3f& p1 = pts[i1];
-        const double x = double(p0.x()) + s * (double(p1.x()) - double(p0.x()));
-        const double y = double(p0.y()) + s * (double(p1.y()) - double(p0.y()));
-        const double z = double(p0.z()) + s * (double(p1.z()) - double(p0.z()));
-        out.pos[k] = Eigen::Vector3f(float(x), float(y), float(z));
+        const float sf = float(s);
+        const float x = p0.x() + sf * (p1.x() - p0.x());
+        const float y = p0.y() + sf * (p1.y() - p0.y());
+        const float z = p0.z() + sf * (p1.z() - p0.z());
+        out.pos[k] = Eigen::Vector3f(x, y, z);
         out.wgt[k] = quality ? float(double(quality[i0]) + s * (double(quality[i1]) - double(quality[i0]))) : 1.0f;
         out.val[k] = 1;
     }
@@ -199,8 +202,8 @@ QS_AVX2 void emitColumnKnotsAvx2(const Eigen::Vector3f* pts, const float* qualit
                                  const double* tk, const std::int32_t* seg, int kLo, int kHi, const KnotRow& out) {
     // Four columns at a time. No gathers (slow on the CPUs measured here): the end points of a
     // segment are neighbours in memory, so each column loads (A[i0], A[i1]) and (B[i0], B[i1])
-    // as pairs and its two points as two 4-float loads; s is computed four wide, the position of
-    // each column in one 4-double lerp (x, y, z and a junk lane).
+    // as pairs and its two points as two 4-float loads; s is computed four wide in double, the
+    // position of each column in one 4-float lerp (x, y, z and a junk lane), as the scalar code.
     const float* P = pts[0].data();
     const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
     const __m128i oneI = _mm_set1_epi32(1), zeroI = _mm_setzero_si128();
@@ -228,22 +231,32 @@ QS_AVX2 void emitColumnKnotsAvx2(const Eigen::Vector3f* pts, const float* qualit
         s = _mm256_blendv_pd(s, zero, _mm256_cmp_pd(s, zero, _CMP_LT_OQ));
         s = _mm256_blendv_pd(s, one, _mm256_cmp_pd(s, one, _CMP_GT_OQ));
         const int j[4] = {j0, j1, j2, j3};
-        const __m256d sl[4] = {_mm256_permute4x64_pd(s, 0x00), _mm256_permute4x64_pd(s, 0x55),
-                               _mm256_permute4x64_pd(s, 0xAA), _mm256_permute4x64_pd(s, 0xFF)};
+        const __m128 sf = _mm256_cvtpd_ps(s);
+        const __m128 sl[4] = {_mm_shuffle_ps(sf, sf, 0x00), _mm_shuffle_ps(sf, sf, 0x55), _mm_shuffle_ps(sf, sf, 0xAA),
+                              _mm_shuffle_ps(sf, sf, 0xFF)};
         const __m128i lane[4] = {_mm_shuffle_epi32(valid, 0x00), _mm_shuffle_epi32(valid, 0x55),
                                  _mm_shuffle_epi32(valid, 0xAA), _mm_shuffle_epi32(valid, 0xFF)};
+        __m128 r[4];
         for (int c = 0; c < 4; ++c) {
             const float* q = P + 3 * std::size_t(j[c]);
-            const __m256d p0 = _mm256_cvtps_pd(_mm_loadu_ps(q));  // x0 y0 z0 (x1)
+            const __m128 p0 = _mm_loadu_ps(q);  // x0 y0 z0 (x1)
             // z0 x1 y1 z1 -> x1 y1 z1 (z1): never reads past the last point.
             const __m128 q1 = _mm_loadu_ps(q + 2);
-            const __m256d p1 = _mm256_cvtps_pd(_mm_shuffle_ps(q1, q1, _MM_SHUFFLE(3, 3, 2, 1)));
-            const __m128 r = _mm_and_ps(_mm256_cvtpd_ps(_mm256_add_pd(p0, _mm256_mul_pd(sl[c], _mm256_sub_pd(p1, p0)))),
-                                        _mm_castsi128_ps(lane[c]));
-            float* dst = out.pos[k + c].data();
-            // x, y, z (12 bytes): no store beyond the knot (the next one may be outside the row).
-            _mm_storel_pi(reinterpret_cast<__m64*>(dst), r);
-            _mm_store_ss(dst + 2, _mm_movehl_ps(r, r));
+            const __m128 p1 = _mm_shuffle_ps(q1, q1, _MM_SHUFFLE(3, 3, 2, 1));
+            r[c] = _mm_and_ps(_mm_add_ps(p0, _mm_mul_ps(sl[c], _mm_sub_ps(p1, p0))), _mm_castsi128_ps(lane[c]));
+        }
+        // 16-byte stores: the junk lane lands on the next knot's x, which is written afterwards
+        // (by this block, the next one or the scalar tail, all up to kHi) ...
+        float* dst = out.pos[k].data();
+        _mm_storeu_ps(dst, r[0]);
+        _mm_storeu_ps(dst + 3, r[1]);
+        _mm_storeu_ps(dst + 6, r[2]);
+        if (k + 4 <= kHi) {
+            _mm_storeu_ps(dst + 9, r[3]);
+        } else {
+            // ... except for the row's last knot (x, y, z: the next one may be outside the row).
+            _mm_storel_pi(reinterpret_cast<__m64*>(dst + 9), r[3]);
+            _mm_store_ss(dst + 11, _mm_movehl_ps(r[3], r[3]));
         }
         __m128 w;
         if (quality) {

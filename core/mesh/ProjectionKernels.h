@@ -6,6 +6,15 @@
 /// IEEE double operations in the same order (no FMA contraction: the AVX2 code is compiled
 /// for target "avx2" only), so they give the same bits, and MesherEquivalence compares both
 /// with the reference walk. Internal to core/mesh (QuadMesher.cpp and its tests).
+///
+/// Knot arithmetic: emitColumnKnots computes s in double and the position p0 + s (p1 - p0) in
+/// float (s rounded to float once), where the general walk and the reference lerp in double and
+/// round once. With u = 2^-24 and M = the largest |coordinate| of the two end points, the float
+/// lerp is within 3 u |p1 - p0| + u |p| of the exact point and the double one within u |p|, so the
+/// two differ by at most 8 u M = 4 FLT_EPSILON M per coordinate (6e-5 mm at 250 mm, 2.4e-4 mm at
+/// 1 m): far below the interpolation error the analytic tests bound (chord sag of a sampled
+/// surface, 1e-3 mm and more). MesherEquivalence checks the fast path's knots against that bound;
+/// streaming and batch run the same kernels and stay equal bit for bit.
 
 #include <Eigen/Core>
 

@@ -196,7 +196,7 @@ RefRow referenceRow(const Scanline& line, const ColumnLayout& layout, const Mesh
 }
 
 /// Runs `body` with the scalar projection kernels and, where the CPU has them, the AVX2 ones
-/// (ProjectionKernels.h): both must give the reference's bits.
+/// (ProjectionKernels.h): both must give the reference's knots (within the float lerp's bound).
 template <class F>
 void forEachKernelSet(F body) {
     for (const bool simd : {false, true}) {
@@ -208,7 +208,8 @@ void forEachKernelSet(F body) {
     projection::simdKernelsAllowed() = true;
 }
 
-/// Meshes `pass` with meshPass and with the reference, and compares every knot bit for bit.
+/// Meshes `pass` with meshPass and with the reference, and compares every knot: validity and
+/// weight bit for bit, positions bit for bit or within the float lerp's bound.
 void expectEqualsReference(const ScanPass& pass, const MesherParams& params) {
     const MeshResult r = meshPass(pass, params);
     ASSERT_EQ(r.grid.rows(), int(pass.lines.size()));
@@ -218,20 +219,34 @@ void expectEqualsReference(const ScanPass& pass, const MesherParams& params) {
         EXPECT_EQ(r.layout.tanMin, tMin);
         EXPECT_EQ(r.layout.tanMax, tMax);
     }
-    std::size_t valid = 0;
+    std::size_t valid = 0, inexact = 0;
     for (int row = 0; row < r.grid.rows(); ++row) {
-        const RefRow ref = referenceRow(pass.lines[std::size_t(row)], r.layout, params);
+        const Scanline& line = pass.lines[std::size_t(row)];
+        const RefRow ref = referenceRow(line, r.layout, params);
+        // The fast path lerps positions in float (ProjectionKernels.h, "knot arithmetic"): within
+        // 4 FLT_EPSILON of the line's largest |coordinate| of the reference's double lerp.
+        float m = 0.0f;
+        for (const Eigen::Vector3f& p : line.points)
+            if (p.allFinite()) m = std::max(m, p.cwiseAbs().maxCoeff());
+        const float tol = 4.0f * std::numeric_limits<float>::epsilon() * m;
         for (int c = 0; c < r.grid.cols(); ++c) {
             const std::size_t i = r.grid.index(row, c);
             ASSERT_EQ(r.grid.validity()[i], ref.val[std::size_t(c)]) << "row " << row << " col " << c;
-            ASSERT_EQ(0, std::memcmp(r.grid.positions()[i].data(), ref.pos[std::size_t(c)].data(), sizeof(Eigen::Vector3f)))
-                << "row " << row << " col " << c << ": " << r.grid.positions()[i].transpose() << " vs "
-                << ref.pos[std::size_t(c)].transpose();
+            const Eigen::Vector3f& got = r.grid.positions()[i];
+            const Eigen::Vector3f& want = ref.pos[std::size_t(c)];
+            if (std::memcmp(got.data(), want.data(), sizeof(Eigen::Vector3f)) != 0) {
+                ++inexact;
+                ASSERT_LE((got - want).cwiseAbs().maxCoeff(), tol)
+                    << "row " << row << " col " << c << ": " << got.transpose() << " vs " << want.transpose();
+            }
             ASSERT_EQ(r.grid.weights()[i], ref.wgt[std::size_t(c)]) << "row " << row << " col " << c;
             valid += ref.val[std::size_t(c)];
         }
     }
     EXPECT_EQ(r.grid.validCount(), valid);
+    // The float lerp changes the last bits of about 40 % of the fast path's knots (all within
+    // tol); the validity and weights above pin the owning segment and s of every knot.
+    EXPECT_LE(inexact, valid);
     // Gap ids mark exactly the knots of the reported gaps.
     std::vector<std::size_t> perGap(r.gaps.size(), 0);
     for (std::size_t i = 0; i < r.grid.knotCount(); ++i) {
