@@ -11,9 +11,10 @@
 /// float (s rounded to float once), where the general walk and the reference lerp in double and
 /// round once. With u = 2^-24 and M = the largest |coordinate| of the two end points, the float
 /// lerp is within 3 u |p1 - p0| + u |p| of the exact point and the double one within u |p|, so the
-/// two differ by at most 8 u M = 4 FLT_EPSILON M per coordinate (6e-5 mm at 250 mm, 2.4e-4 mm at
-/// 1 m): far below the interpolation error the analytic tests bound (chord sag of a sampled
-/// surface, 1e-3 mm and more). MesherEquivalence checks the fast path's knots against that bound;
+/// two differ by at most 8 u M = 4 FLT_EPSILON M per coordinate (1.2e-4 mm at 250 mm, 4.8e-4 mm
+/// at 1 m; M is the float position's own ulp scale, so this is a few ulps): far below the chord
+/// sagitta the analytic tests bound (docs/mesher.md, "Interpolation error bound"; 1 mm chords
+/// on a 100 mm sphere sag 1.25e-3 mm). MesherEquivalence checks the fast path's knots against that bound;
 /// streaming and batch run the same kernels and stay equal bit for bit.
 
 #include <Eigen/Core>
