@@ -70,7 +70,10 @@ const LineCopy& lineCopy(const Scanline& l, WeightBuffers& b) {
 /// search starts at the previous answer (the lines run side by side, so it moves by about one
 /// point per step) and walks downhill in distance, bounded by `window` steps, to a local minimum.
 /// sign +1: s += q - p (next line), -1: s += p - q (previous line), so that with both lines
-/// s = q_next - q_prev, and with one the one-sided difference.
+/// s = q_next - q_prev, and with one the one-sided difference. Assign (the first neighbour line):
+/// s = sign (q - p), 0 where only empty cells are within reach, so that s needs no zero fill
+/// (the same values as 0 + sign (q - p) but for the sign of a zero, which the weights only square
+/// or take the absolute value of).
 ///
 /// Fast path, 8 points at a time: the lines run side by side at the same density, so the walk
 /// almost always moves by exactly one point (99.7 % on the bench line). For a block of 8 points
@@ -79,10 +82,15 @@ const LineCopy& lineCopy(const Scanline& l, WeightBuffers& b) {
 /// (the same comparisons on the same floats: (dx^2 + dy^2) + dz^2 per lane, no contraction) the
 /// block is taken at once, otherwise one point goes through the walk below and the block is
 /// retried. One predictable branch per 8 points instead of several per point.
+template <bool Assign>
 QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, std::size_t count, std::size_t srcCount,
                                  const std::size_t* src, int window, float sign, float* sx, float* sy, float* sz) {
     const std::size_t m = nb.x.size();
-    if (m == 0 || count == 0) return;
+    if (m == 0 || count == 0) {
+        if constexpr (Assign)
+            for (std::size_t i = 0; i < count; ++i) sx[i] = sy[i] = sz[i] = 0.0f;
+        return;
+    }
     const float* X = nb.x.data();
     const float* Y = nb.y.data();
     const float* Z = nb.z.data();
@@ -130,13 +138,16 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, st
             static_assert(sizeof q == sizeof ok, "8 lanes of 32 bits");
             std::memcpy(q, &ok, sizeof q);
             if ((q[0] & q[1] & q[2] & q[3]) != ~std::uint64_t(0)) break;
-            V8 ax, ay, az;
-            QS_LOAD8(ax, sx + i);
-            QS_LOAD8(ay, sy + i);
-            QS_LOAD8(az, sz + i);
-            ax += sgn * (qx - px8);
-            ay += sgn * (qy - py8);
-            az += sgn * (qz - pz8);
+            V8 ax = sgn * (qx - px8), ay = sgn * (qy - py8), az = sgn * (qz - pz8);
+            if constexpr (!Assign) {
+                V8 bx, by, bz;
+                QS_LOAD8(bx, sx + i);
+                QS_LOAD8(by, sy + i);
+                QS_LOAD8(bz, sz + i);
+                ax = bx + ax;
+                ay = by + ay;
+                az = bz + az;
+            }
             QS_STORE8(sx + i, ax);
             QS_STORE8(sy + i, ay);
             QS_STORE8(sz + i, az);
@@ -177,10 +188,19 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, st
                 break;
             }
         }
-        if (X[c] == kFarMm) continue;  // only empty cells within reach
-        sx[i] += sign * (X[c] - px);
-        sy[i] += sign * (Y[c] - py);
-        sz[i] += sign * (Z[c] - pz);
+        if (X[c] == kFarMm) {  // only empty cells within reach
+            if constexpr (Assign) sx[i] = sy[i] = sz[i] = 0.0f;
+            continue;
+        }
+        if constexpr (Assign) {
+            sx[i] = sign * (X[c] - px);
+            sy[i] = sign * (Y[c] - py);
+            sz[i] = sign * (Z[c] - pz);
+        } else {
+            sx[i] += sign * (X[c] - px);
+            sy[i] += sign * (Y[c] - py);
+            sz[i] += sign * (Z[c] - pz);
+        }
     }
 }
 
@@ -193,9 +213,69 @@ struct WeightConsts {
     float cosEdgeMin, invEdgeRamp;  // edge term = clamp((cosEdgeMin - cos phi) * invEdgeRamp)
 };
 
-/// Weights of n points, from the chord ends a = p[i-k], b = p[i+k], the point c = p[i], the
-/// across-line directions s (0 where there is none) and the quality q (1 where absent). Cosines
-/// only: one square root per cosine, no angle. Branch-free and element-wise so that it vectorises.
+/// a * b + c: fused (one rounding) in the FMA kernel, else as written (two roundings).
+template <bool Fma>
+__attribute__((always_inline)) inline float madd(float a, float b, float c) {
+    if constexpr (Fma)
+        return std::fma(a, b, c);
+    else
+        return a * b + c;
+}
+
+/// The weight of point i (weightKernel): from the chord ends a = p[i-k], b = p[i+k], the point
+/// c = p[i], the across-line direction s (0 where there is none) and the quality q (1 where
+/// absent). Cosines only: one square root per cosine, no angle. Branch-free and element-wise so
+/// that the loops around it vectorise. Fma: the sums of products fused (madd), which rounds
+/// differently in the last bits (the reference test's weight tolerance); the plain form is the
+/// round-2 code's operation order (bit-identical).
+template <bool Pow, bool Fma>
+__attribute__((always_inline)) inline float weightAt(
+    std::size_t i, const float* __restrict ax, const float* __restrict ay, const float* __restrict az,
+    const float* __restrict cx, const float* __restrict cy, const float* __restrict cz, const float* __restrict bx,
+    const float* __restrict by, const float* __restrict bz, const float* __restrict sx, const float* __restrict sy,
+    const float* __restrict sz, const float* __restrict q, const WeightConsts& k, float ve, float le, float qe) {
+    auto dot = [](float x0, float y0, float z0, float x1, float y1, float z1) {
+        return Fma ? madd<Fma>(z0, z1, madd<Fma>(y0, y1, x0 * x1)) : x0 * x1 + y0 * y1 + z0 * z1;
+    };
+    // a * b - c * d (the cross products): one fused multiply-add on the rounded c * d.
+    auto cross = [](float a, float b, float c, float d) { return Fma ? madd<Fma>(a, b, -(c * d)) : a * b - c * d; };
+    const float tx = bx[i] - ax[i], ty = by[i] - ay[i], tz = bz[i] - az[i];
+    const float tt = dot(tx, ty, tz, tx, ty, tz);
+    // Across the lines, t x s, where s is not parallel to t; else within the laser plane,
+    // t x planeN.
+    const float ux = cross(ty, sz[i], tz, sy[i]), uy = cross(tz, sx[i], tx, sz[i]), uz = cross(tx, sy[i], ty, sx[i]);
+    const float uu = dot(ux, uy, uz, ux, uy, uz);
+    const float ss = dot(sx[i], sy[i], sz[i], sx[i], sy[i], sz[i]);
+    const bool use = uu > 1e-12f * tt * std::max(ss, 1.0f);
+    const float nx = use ? ux : cross(ty, k.pnz, tz, k.pny);
+    const float ny = use ? uy : cross(tz, k.pnx, tx, k.pnz);
+    const float nz = use ? uz : cross(tx, k.pny, ty, k.pnx);
+    const float nn = dot(nx, ny, nz, nx, ny, nz);
+    const float lx = k.ox - cx[i], ly = k.oy - cy[i], lz = k.oz - cz[i];
+    const float ll = dot(lx, ly, lz, lx, ly, lz);
+    const float vx = madd<Fma>(k.vScale, cx[i], k.vx), vy = madd<Fma>(k.vScale, cy[i], k.vy),
+                vz = madd<Fma>(k.vScale, cz[i], k.vz);
+    const float vv = dot(vx, vy, vz, vx, vy, vz);
+    const float dl = dot(nx, ny, nz, lx, ly, lz), dv = dot(nx, ny, nz, vx, vy, vz);
+    const float cl = std::min(1.0f, std::fabs(dl) / std::sqrt(std::max(nn * ll, 1e-30f)));
+    const float cv = std::min(1.0f, std::fabs(dv) / std::sqrt(std::max(nn * vv, 1e-30f)));
+    const float geom = Pow ? std::pow(cv, ve) * std::pow(cl, le) : cv * cl;
+    // Edge term from the cosine of the turning angle between p[i] - p[i-k] and p[i+k] - p[i].
+    const float ex = cx[i] - ax[i], ey = cy[i] - ay[i], ez = cz[i] - az[i];
+    const float fx = bx[i] - cx[i], fy = by[i] - cy[i], fz = bz[i] - cz[i];
+    const float ef = dot(ex, ey, ez, ex, ey, ez) * dot(fx, fy, fz, fx, fy, fz);
+    const float cosRaw = dot(ex, ey, ez, fx, fy, fz) / std::sqrt(std::max(ef, 1e-30f));
+    const float cosPhi = ef > 0.0f ? cosRaw : 1.0f;
+    const float edgeRaw = (k.cosEdgeMin - cosPhi) * k.invEdgeRamp;
+    const float edge = std::min(1.0f, std::max(0.0f, edgeRaw));
+    const float qi = std::min(1.0f, std::max(0.0f, q[i]));
+    const float wg = madd<Fma>(1.0f - geom, edge, geom);
+    const float wi = std::min(1.0f, std::max(0.0f, wg)) * (Pow ? std::pow(qi, qe) : qi);
+    const float nt = std::min(nn, tt);
+    return nt > 0.0f ? wi : 1.0f;  // degenerate chord: keep weight 1
+}
+
+/// Weights of n points (weightAt), the plain form: vectorised in the AVX2 clone.
 template <bool Pow>
 QS_SIMD_CLONES void weightKernel(std::size_t n, const float* __restrict ax, const float* __restrict ay,
                                  const float* __restrict az, const float* __restrict cx, const float* __restrict cy,
@@ -203,42 +283,26 @@ QS_SIMD_CLONES void weightKernel(std::size_t n, const float* __restrict ax, cons
                                  const float* __restrict bz, const float* __restrict sx, const float* __restrict sy,
                                  const float* __restrict sz, const float* __restrict q, float* __restrict w,
                                  WeightConsts k, float ve, float le, float qe) {
-    for (std::size_t i = 0; i < n; ++i) {
-        const float tx = bx[i] - ax[i], ty = by[i] - ay[i], tz = bz[i] - az[i];
-        const float tt = tx * tx + ty * ty + tz * tz;
-        // Across the lines, t x s, where s is not parallel to t; else within the laser plane,
-        // t x planeN.
-        const float ux = ty * sz[i] - tz * sy[i], uy = tz * sx[i] - tx * sz[i], uz = tx * sy[i] - ty * sx[i];
-        const float uu = ux * ux + uy * uy + uz * uz;
-        const float ss = sx[i] * sx[i] + sy[i] * sy[i] + sz[i] * sz[i];
-        const bool use = uu > 1e-12f * tt * std::max(ss, 1.0f);
-        const float nx = use ? ux : ty * k.pnz - tz * k.pny;
-        const float ny = use ? uy : tz * k.pnx - tx * k.pnz;
-        const float nz = use ? uz : tx * k.pny - ty * k.pnx;
-        const float nn = nx * nx + ny * ny + nz * nz;
-        const float lx = k.ox - cx[i], ly = k.oy - cy[i], lz = k.oz - cz[i];
-        const float ll = lx * lx + ly * ly + lz * lz;
-        const float vx = k.vx + k.vScale * cx[i], vy = k.vy + k.vScale * cy[i], vz = k.vz + k.vScale * cz[i];
-        const float vv = vx * vx + vy * vy + vz * vz;
-        const float dl = nx * lx + ny * ly + nz * lz, dv = nx * vx + ny * vy + nz * vz;
-        const float cl = std::min(1.0f, std::fabs(dl) / std::sqrt(std::max(nn * ll, 1e-30f)));
-        const float cv = std::min(1.0f, std::fabs(dv) / std::sqrt(std::max(nn * vv, 1e-30f)));
-        const float geom = Pow ? std::pow(cv, ve) * std::pow(cl, le) : cv * cl;
-        // Edge term from the cosine of the turning angle between p[i] - p[i-k] and p[i+k] - p[i].
-        const float ex = cx[i] - ax[i], ey = cy[i] - ay[i], ez = cz[i] - az[i];
-        const float fx = bx[i] - cx[i], fy = by[i] - cy[i], fz = bz[i] - cz[i];
-        const float ef = (ex * ex + ey * ey + ez * ez) * (fx * fx + fy * fy + fz * fz);
-        const float cosRaw = (ex * fx + ey * fy + ez * fz) / std::sqrt(std::max(ef, 1e-30f));
-        const float cosPhi = ef > 0.0f ? cosRaw : 1.0f;
-        const float edgeRaw = (k.cosEdgeMin - cosPhi) * k.invEdgeRamp;
-        const float edge = std::min(1.0f, std::max(0.0f, edgeRaw));
-        const float qi = std::min(1.0f, std::max(0.0f, q[i]));
-        const float wg = geom + (1.0f - geom) * edge;
-        const float wi = std::min(1.0f, std::max(0.0f, wg)) * (Pow ? std::pow(qi, qe) : qi);
-        const float nt = std::min(nn, tt);
-        w[i] = nt > 0.0f ? wi : 1.0f;  // degenerate chord: keep weight 1
-    }
+    for (std::size_t i = 0; i < n; ++i)
+        w[i] = weightAt<Pow, false>(i, ax, ay, az, cx, cy, cz, bx, by, bz, sx, sy, sz, q, k, ve, le, qe);
 }
+
+#ifdef QS_HAVE_FMA_PATH
+/// weightKernel with AVX2 + FMA (chosen at run time, haveAvx2Fma): the sums of products fused.
+template <bool Pow>
+__attribute__((noinline, target("avx2,fma"))) void weightKernelFma(
+    std::size_t n, const float* __restrict ax, const float* __restrict ay, const float* __restrict az,
+    const float* __restrict cx, const float* __restrict cy, const float* __restrict cz, const float* __restrict bx,
+    const float* __restrict by, const float* __restrict bz, const float* __restrict sx, const float* __restrict sy,
+    const float* __restrict sz, const float* __restrict q, float* __restrict w, WeightConsts k, float ve, float le,
+    float qe) {
+    for (std::size_t i = 0; i < n; ++i)
+        w[i] = weightAt<Pow, true>(i, ax, ay, az, cx, cy, cz, bx, by, bz, sx, sy, sz, q, k, ve, le, qe);
+}
+#else
+template <bool Pow>
+constexpr auto weightKernelFma = weightKernel<Pow>;  // not called: no FMA path in this build
+#endif
 
 /// The n packed double xyz points into float x, y, z (element-wise: vectorised in the clones).
 QS_SIMD_CLONES void narrowXyz(std::size_t n, const double* __restrict xyz, float* __restrict x, float* __restrict y,
@@ -291,17 +355,22 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
     wb.q.resize(n);
     for (std::size_t i = 0; i < n; ++i) wb.q[i] = quality ? line.quality[src[i]] : 1.0f;
     const bool havePrev = prev && !prev->points.empty(), haveNext = next && !next->points.empty();
-    wb.sx.assign(n, 0.0f);
-    wb.sy.assign(n, 0.0f);
-    wb.sz.assign(n, 0.0f);
-    {
+    if (havePrev || haveNext) {  // the first neighbour line assigns s, the second adds to it
+        wb.sx.resize(n);
+        wb.sy.resize(n);
+        wb.sz.resize(n);
         const std::size_t srcCount = line.points.size();
         if (havePrev)
-            nearestAlong(wb, lineCopy(*prev, wb), n, srcCount, src.data(), wp.neighbourWindow, -1.0f, wb.sx.data(),
-                         wb.sy.data(), wb.sz.data());
+            nearestAlong<true>(wb, lineCopy(*prev, wb), n, srcCount, src.data(), wp.neighbourWindow, -1.0f,
+                               wb.sx.data(), wb.sy.data(), wb.sz.data());
         if (haveNext)
-            nearestAlong(wb, lineCopy(*next, wb), n, srcCount, src.data(), wp.neighbourWindow, 1.0f, wb.sx.data(),
-                         wb.sy.data(), wb.sz.data());
+            (havePrev ? nearestAlong<false> : nearestAlong<true>)(wb, lineCopy(*next, wb), n, srcCount, src.data(),
+                                                                 wp.neighbourWindow, 1.0f, wb.sx.data(),
+                                                                 wb.sy.data(), wb.sz.data());
+    } else {
+        wb.sx.assign(n, 0.0f);
+        wb.sy.assign(n, 0.0f);
+        wb.sz.assign(n, 0.0f);
     }
     w.resize(n);
     const bool pw = wp.viewExponent != 1.0 || wp.laserExponent != 1.0 || (quality && wp.qualityExponent != 1.0);
@@ -309,8 +378,13 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
     const float* X = wb.ownX;
     const float* Y = wb.ownY;
     const float* Z = wb.ownZ;
+#ifdef QS_HAVE_FMA_PATH
+    const bool fma = haveAvx2Fma();
+#else
+    constexpr bool fma = false;
+#endif
     auto kernel = [&](std::size_t cnt, std::size_t ia, std::size_t i, std::size_t ib) {
-        (pw ? weightKernel<true> : weightKernel<false>)(cnt, X + ia, Y + ia, Z + ia, X + i, Y + i, Z + i, X + ib,
+        (pw ? (fma ? weightKernelFma<true> : weightKernel<true>) : (fma ? weightKernelFma<false> : weightKernel<false>))(cnt, X + ia, Y + ia, Z + ia, X + i, Y + i, Z + i, X + ib,
                                                         Y + ib, Z + ib, wb.sx.data() + i, wb.sy.data() + i,
                                                         wb.sz.data() + i, wb.q.data() + i, w.data() + i, k, ve, le, qe);
     };

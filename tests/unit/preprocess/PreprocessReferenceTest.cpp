@@ -2,8 +2,9 @@
 // optimisations (ReferencePreprocess.cpp), for every step alone and the whole chain, on simulated
 // lines with neighbours, organized lines with NaN cells, edges, spikes, both resampling modes,
 // the power-law exponents and a reused ScanlinePreprocessor over lines of different lengths.
-// The weights and the outlier removal must be bit-identical (points, weights, removed points, the
-// reported figures). Since round 7 the smoothing sums its pair weights in another (fused, FMA)
+// The outlier removal must be bit-identical (points, removed points, the reported figures), the
+// weights too with the plain kernel, within kFmaWeight (1e-5) with the FMA one (session 5, see
+// tolFor). Since round 7 the smoothing sums its pair weights in another (fused, FMA)
 // order and the resampling multiplies by reciprocals of knot and table intervals instead of
 // dividing point by point; both change the float results in the last bit or two. So:
 // - smoothing alone and resampling alone agree within kStep (1e-4 mm: three float ulps at 256 mm,
@@ -25,6 +26,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -45,6 +47,7 @@ struct Tol {
 constexpr Tol kExact{0.0, 0.0};
 constexpr Tol kStep{1e-4, 1e-5};
 constexpr Tol kChain{1e-2, 5e-2};
+constexpr double kFmaWeight = 1e-5;  // the FMA weight kernel (tolFor)
 
 /// tol = 0: bit-identical; else |a - b| <= tol or both NaN (empty organized cells).
 bool agree(double a, double b, double tol) {
@@ -112,8 +115,23 @@ PreprocessParams benchParams(int steps) {
 /// The bound for these parameters: exact for the weights and outliers, kStep with smoothing or
 /// resampling alone, kChain with both.
 Tol tolFor(const PreprocessParams& pp) {
-    if (pp.smoothing.enabled && pp.resample.enabled) return kChain;
-    return pp.smoothing.enabled || pp.resample.enabled ? kStep : kExact;
+    Tol t = pp.smoothing.enabled && pp.resample.enabled ? kChain
+                                                        : (pp.smoothing.enabled || pp.resample.enabled ? kStep : kExact);
+#ifdef QS_HAVE_FMA_PATH
+    // Since session 5 round 2 the weight kernel fuses its sums of products where the CPU has FMA
+    // (the plain kernel stays bit-identical: PlainKernelsMatchReference): the weights then
+    // differ in their last bits. kFmaWeight = 1e-5 (kStep's weight bound, 170 float ulps at 1;
+    // the weights are in [0, 1]): each cosine takes ~10 roundings of products and sums, now fused,
+    // the cross product t x s cancels where t and s are nearly parallel, and the edge
+    // ramp multiplies the turning cosine's error by 1 / (cos 10 deg - cos 45 deg) = 3.6. Observed,
+    // FMA against the plain kernel: <= 3.6e-7 on the bench sphere, 5.4e-7 with the power-law
+    // exponents, 6.0e-7 on the casting part's edges, 2.1e-6 on the jagged lines of
+    // CachedLineCopiesFollowInPlaceEdits (every 7th point raised by 0.2 mm). A wrong chord end,
+    // neighbour point or normal changes a weight by 1e-3 or more; the plain kernel stays
+    // bit-identical (PlainKernelsMatchReference), the points and removed sets too.
+    if (pp.weights.enabled && pre::haveAvx2Fma()) t.weight = std::max(t.weight, kFmaWeight);
+#endif
+    return t;
 }
 
 /// Every line of the pass through one reused preprocessor and through the reference.
@@ -159,7 +177,7 @@ TEST(PreprocessReference, BenchLineEveryStepAndChainMatchReference) {
     for (int steps = 0; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
 }
 
-/// The plain (non-FMA) smoothing and resampling kernels, which a CPU without AVX2 + FMA runs,
+/// The plain (non-FMA) weight, smoothing and resampling kernels, which a CPU without AVX2 + FMA runs,
 /// against the reference too (on an FMA machine the other tests run the FMA kernels).
 TEST(PreprocessReference, PlainKernelsMatchReference) {
 #ifdef QS_HAVE_FMA_PATH
@@ -169,7 +187,7 @@ TEST(PreprocessReference, PlainKernelsMatchReference) {
     pre::fmaKernelsAllowed() = false;
 #endif
     const ScanPass pass = spherePass(3, 2048, 0.02, 4);
-    for (int steps = 2; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
+    for (int steps = 0; steps <= 4; ++steps) expectPassIdentical(pass, benchParams(steps), false, "steps " + std::to_string(steps));
     PreprocessParams p = benchParams(4);
     p.smoothing.radiusPoints = 9;
     p.resample.mode = ResampleSpacing::ProjectionAngle;
