@@ -261,14 +261,28 @@ void windowSums(SmoothBuffers& s, const float* X, const float* Y, const float* Z
             const double rho = double(iSR) / double(iR);
             const float tScale = float(std::sqrt(std::fabs(rho)));
             const WindowKernel kernel = rho < 0 ? fmaKernelFor<true>(r) : fmaKernelFor<false>(r);
-            hi = lo + kernel(cnt, r, X + lo, Y + lo, Z + lo, s.tx.data() + lo,
-                             s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo,
-                             s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, tScale, iR);
+            auto call = [&](std::size_t at, std::size_t c) {
+                return kernel(c, r, X + at, Y + at, Z + at, s.tx.data() + at, s.ty.data() + at, s.tz.data() + at,
+                              s.ax.data() + at, s.ay.data() + at, s.az.data() + at, s.as.data() + at,
+                              s.aw.data() + at, tScale, iR);
+            };
+            hi = lo + call(lo, cnt);
+            // The remainder (< 8 interior points) as one more block of the last 8 interior points:
+            // the kernel stores each point's sums from that point's inputs alone, so the points
+            // done twice get the same values again (not the scalar windowPoint's, which rounds
+            // without FMA: within the smoothing's reference tolerance).
+            if (hi < lo + cnt && cnt >= 8) hi = lo + cnt - 8 + call(lo + cnt - 8, 8);
         } else
 #endif
-            hi = lo + windowInterior(cnt, r, X + lo, Y + lo, Z + lo, s.tx.data() + lo,
-                                     s.ty.data() + lo, s.tz.data() + lo, s.ax.data() + lo, s.ay.data() + lo,
-                                     s.az.data() + lo, s.as.data() + lo, s.aw.data() + lo, iSR, iR);
+        {
+            auto call = [&](std::size_t at, std::size_t c) {
+                return windowInterior(c, r, X + at, Y + at, Z + at, s.tx.data() + at, s.ty.data() + at,
+                                      s.tz.data() + at, s.ax.data() + at, s.ay.data() + at, s.az.data() + at,
+                                      s.as.data() + at, s.aw.data() + at, iSR, iR);
+            };
+            hi = lo + call(lo, cnt);
+            if (hi < lo + cnt && cnt >= 8) hi = lo + cnt - 8 + call(lo + cnt - 8, 8);  // as above
+        }
     }
 #endif
     for (std::size_t i = b; i < lo; ++i) windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
