@@ -15,6 +15,39 @@
 
 namespace qs::pre {
 
+#ifdef QS_HAVE_FMA_PATH
+/// The sampling's weight walk (sampleRun) 4 samples at a time with AVX2, from sample k and input
+/// index i on, for as long as a block qualifies; returns the next sample and updates i. A block
+/// qualifies when i >= 1, u[i, i + 8) lies before the sentinel (i + 8 <= m), its targets do not
+/// decrease and its last one is below u[i + 7]: then each sample's index, the first j >= i with
+/// u[j] > uk (the scalar walk's answer, as the targets do not decrease), is i plus the count of
+/// u[i + j] <= uk over j < 8 (u does not decrease), and lies in [1, m): the interpolation
+/// wb[j] + (uk - u[j - 1]) ws[j] (gathered; multiply, then add: the same operations) to float.
+__attribute__((noinline, target("avx2"))) std::size_t weightWalkAvx2(std::size_t k, std::size_t count,
+                                                                    const double* tgt, const double* u,
+                                                                    std::size_t m, const double* wb,
+                                                                    const double* ws, float* wo, std::size_t& io) {
+    std::size_t i = io;
+    for (; k + 4 <= count && i >= 1 && i + 8 <= m; k += 4) {
+        const __m256d uk = _mm256_loadu_pd(tgt + k);
+        if (!(tgt[k] <= tgt[k + 1] && tgt[k + 1] <= tgt[k + 2] && tgt[k + 2] <= tgt[k + 3] && tgt[k + 3] < u[i + 7]))
+            break;
+        __m256i cnt = _mm256_setzero_si256();
+        for (int j = 0; j < 8; ++j)  // all-ones (-1) per lane where u[i + j] <= uk
+            cnt = _mm256_sub_epi64(
+                cnt, _mm256_castpd_si256(_mm256_cmp_pd(_mm256_broadcast_sd(u + i + j), uk, _CMP_LE_OQ)));
+        const __m256i idx = _mm256_add_epi64(cnt, _mm256_set1_epi64x(std::int64_t(i)));
+        const __m256d base = _mm256_i64gather_pd(wb, idx, 8), slope = _mm256_i64gather_pd(ws, idx, 8);
+        const __m256d prev = _mm256_i64gather_pd(u - 1, idx, 8);
+        const __m256d w = _mm256_add_pd(base, _mm256_mul_pd(_mm256_sub_pd(uk, prev), slope));
+        _mm_storeu_ps(wo + k, _mm256_cvtpd_ps(w));
+        i = std::size_t(_mm256_extract_epi64(idx, 3));
+    }
+    io = i;
+    return k;
+}
+#endif
+
 /// |C'(t)| of one span at the cnt parameters t (SpanPoly::deriv and norm(): b + t (2 c + (t 3) d),
 /// sqrt((x^2 + y^2) + z^2), the same operations, so the same values), 4 at a time in the clones.
 QS_SIMD_CLONES void derivNorms(std::size_t cnt, const SpanPoly& q, const double* __restrict t,
@@ -342,7 +375,19 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     const double* wb = f.wBase.data();
     const double* ws = f.wSlope.data();
     std::size_t i = 0;
-    for (std::size_t k = 0; k < count; ++k) {
+    std::size_t k = 0;
+#ifdef QS_HAVE_FMA_PATH
+    // The first sample by the scalar walk (i = 0 before it), then blocks of 4 (weightWalkAvx2)
+    // until one does not qualify, one sample by the walk, and the blocks again.
+    const bool vectorWalk = fma && m >= 9 && count >= 5;
+#endif
+    for (; k < count; ++k) {
+#ifdef QS_HAVE_FMA_PATH
+        if (vectorWalk && i >= 1) {
+            k = weightWalkAvx2(k, count, f.tgt.data(), u, m, wb, ws, wo, i);
+            if (k >= count) break;
+        }
+#endif
         const double uk = f.tgt[k];
         // A branch per step, not a branch-free step: that would chain each sample's start to
         // the previous sample's loads and compares (measured slower, as in the neighbour walk).
@@ -353,7 +398,7 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
             wo[k] = float(wb[i] + (uk - u[i - 1]) * ws[i]);
     }
     if (cells)
-        for (std::size_t k = 0; k < count; ++k) outW[cells[k]] = wo[k];
+        for (std::size_t c = 0; c < count; ++c) outW[cells[c]] = wo[c];
 }
 
 }  // namespace qs::pre
