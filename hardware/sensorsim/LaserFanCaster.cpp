@@ -46,7 +46,7 @@ double rayAngleDeg(double a0, double a1, int i, int rays) {
 }
 }  // namespace
 
-bool LaserFanCaster::prepare(const Frame& fr, double aDeg, const Ray& ray, const RayHit& h, double reflectance, FanHit& f,
+[[gnu::always_inline]] inline bool LaserFanCaster::prepare(const Frame& fr, double aDeg, const Ray& ray, const RayHit& h, double reflectance, FanHit& f,
                              Ray& vis, double& visMax) const {
     const CameraIntrinsics& K = m_truth.intrinsics;
     // Camera visibility: facing the camera, inside the image, nothing in between.
@@ -108,10 +108,12 @@ int LaserFanCaster::cast(const StagePose& pose, int rays, std::vector<FanHit>& o
     const Frame fr = frame(pose);
     // The fan angles do not depend on the pose: their cosines and sines are computed once per
     // ray count (the same values castPerRay() computes per ray).
-    if (m_cosSin.size() != std::size_t(rays)) {
+    if (m_cosSin.size() != std::size_t(rays) || m_angleDeg.size() != std::size_t(rays)) {
         m_cosSin.resize(std::size_t(rays));
+        m_angleDeg.resize(std::size_t(rays));
         for (int i = 0; i < rays; ++i) {
-            const double a = rayAngleDeg(fr.a0, fr.a1, i, rays) * (3.14159265358979323846 / 180.0);
+            m_angleDeg[std::size_t(i)] = rayAngleDeg(fr.a0, fr.a1, i, rays);
+            const double a = m_angleDeg[std::size_t(i)] * (3.14159265358979323846 / 180.0);
             m_cosSin[std::size_t(i)] = Eigen::Vector2d(std::cos(a), std::sin(a));
         }
     }
@@ -124,21 +126,20 @@ int LaserFanCaster::cast(const StagePose& pose, int rays, std::vector<FanHit>& o
     // The candidates go straight into `out` (kept at its size between calls, so no element is
     // constructed again), the occluded ones are squeezed out at the end.
     out.resize(std::size_t(rays));
-    m_visRays.clear();
-    m_visMax.clear();
+    // The visibility rays are written in place too (sized once, no push_back per hit).
+    m_visRays.resize(std::size_t(rays));
+    m_visMax.resize(std::size_t(rays));
     std::size_t count = 0;
     for (int i = 0; i < rays; ++i) {
         const RayHit& h = m_hits[std::size_t(i)];
         if (!h.hit()) continue;
-        Ray vis;
-        double visMax = 0;
-        if (!prepare(fr, rayAngleDeg(fr.a0, fr.a1, i, rays), Ray{fr.originS, m_dirs[std::size_t(i)]}, h,
-                     m_reflectance[std::size_t(h.objectIndex)], out[count], vis, visMax))
+        if (!prepare(fr, m_angleDeg[std::size_t(i)], Ray{fr.originS, m_dirs[std::size_t(i)]}, h,
+                     m_reflectance[std::size_t(h.objectIndex)], out[count], m_visRays[count], m_visMax[count]))
             continue;
         ++count;
-        m_visRays.push_back(vis);
-        m_visMax.push_back(visMax);
     }
+    m_visRays.resize(count);
+    m_visMax.resize(count);
     m_visMin.assign(count, 0.0);
     occludedTowards(*m_scene, fr.camS, m_visRays, m_visMin, m_visMax, m_occluded, m_ws);
     std::size_t kept = 0;

@@ -47,6 +47,7 @@ private:
 
     mutable ProfileRayCasterWorkspace m_ws;
     mutable std::vector<Eigen::Vector2d> m_cosSin;  // cos, sin of the fan angles (fixed per ray count)
+    mutable std::vector<double> m_angleDeg;         // the fan angles (deg), with m_cosSin
     mutable std::vector<Eigen::Vector3d> m_dirs;
     mutable std::vector<RayHit> m_hits;
     mutable std::vector<Ray> m_visRays;
