@@ -191,28 +191,40 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
             double tMin, double tMax, std::vector<RayHit>& hits, ProfileRayCasterWorkspace& ws) {
     const std::size_t n = dirs.size();
     hits.assign(n, RayHit{});
+    // The fan frame, the keys and their table (below) from the previous call when the
+    // directions are the same bits (a memcmp of 24 bytes per ray against ~60 instructions per ray).
+    const bool reuse = n >= 2 && ws.keyDirs.size() == n &&
+                       std::memcmp(ws.keyDirs.data(), dirs.data(), n * sizeof(Eigen::Vector3d)) == 0;
     bool fast = n >= 2;
     Eigen::Vector3d nrm = Eigen::Vector3d::Zero(), e1 = nrm, e2 = nrm;
-    if (fast) {
-        const Eigen::Vector3d a = dirs.front().normalized(), b = dirs.back().normalized();
-        nrm = a.cross(b);
-        fast = nrm.norm() > 1e-9;
+    if (reuse) {
+        fast = ws.keyFast;
+        nrm = ws.keyNrm;
+        e1 = ws.keyE1;
+        e2 = ws.keyE2;
+    } else {
         if (fast) {
-            nrm.normalize();
-            e1 = (a + b).normalized();
-            e2 = nrm.cross(e1);
+            const Eigen::Vector3d a = dirs.front().normalized(), b = dirs.back().normalized();
+            nrm = a.cross(b);
+            fast = nrm.norm() > 1e-9;
+            if (fast) {
+                nrm.normalize();
+                e1 = (a + b).normalized();
+                e2 = nrm.cross(e1);
+            }
         }
-    }
-    if (fast) {
-        ws.key.resize(n);
-        for (std::size_t i = 0; i < n && fast; ++i) {
-            const double len = dirs[i].norm();
-            const double x = dirs[i].dot(e1), y = dirs[i].dot(e2);
-            // Key: tan of the angle in the plane (monotone for |angle| < 90 deg, cheaper than atan2).
-            fast = std::fabs(dirs[i].dot(nrm)) <= 1e-9 * len && x > 1e-3 * len;
-            ws.key[i] = fast ? y / x : 0.0;
-            fast = fast && (i == 0 || ws.key[i] >= ws.key[i - 1]);
+        if (fast) {
+            ws.key.resize(n);
+            for (std::size_t i = 0; i < n && fast; ++i) {
+                const double len = dirs[i].norm();
+                const double x = dirs[i].dot(e1), y = dirs[i].dot(e2);
+                // Key: tan of the angle in the plane (monotone for |angle| < 90 deg, cheaper than atan2).
+                fast = std::fabs(dirs[i].dot(nrm)) <= 1e-9 * len && x > 1e-3 * len;
+                ws.key[i] = fast ? y / x : 0.0;
+                fast = fast && (i == 0 || ws.key[i] >= ws.key[i - 1]);
+            }
         }
+        ws.keyDirs.clear();  // invalid until the table below is built
     }
     int count = 0;
     if (!fast) {
@@ -225,11 +237,18 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
     const std::size_t cells = 2 * n;
     const double cellW = keyN > key0 ? (keyN - key0) / double(cells) : 1.0;
     const double invCellW = 1.0 / cellW;
-    ws.keyTable.resize(cells + 1);
-    for (std::size_t c = 0, i = 0; c <= cells; ++c) {
-        const double start = key0 + double(c) * cellW;
-        while (i < n && ws.key[i] < start) ++i;
-        ws.keyTable[c] = std::uint32_t(i);
+    if (!reuse) {
+        ws.keyTable.resize(cells + 1);
+        for (std::size_t c = 0, i = 0; c <= cells; ++c) {
+            const double start = key0 + double(c) * cellW;
+            while (i < n && ws.key[i] < start) ++i;
+            ws.keyTable[c] = std::uint32_t(i);
+        }
+        ws.keyDirs.assign(dirs.begin(), dirs.end());
+        ws.keyFast = true;
+        ws.keyNrm = nrm;
+        ws.keyE1 = e1;
+        ws.keyE2 = e2;
     }
     auto firstCandidate = [&](double x) -> std::size_t {
         // Cell floor(c) - 1; truncation is the floor for c >= 2 (and no std::floor call on SSE2).

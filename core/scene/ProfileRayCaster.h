@@ -35,6 +35,12 @@ struct ProfileRayCasterWorkspace {
     std::vector<std::uint32_t> tris;
     std::vector<double> key;
     std::vector<std::uint32_t> keyTable;
+    /// castFan's fan frame, keys and key table depend on the directions only: they are kept
+    /// with the directions they were computed for and reused while the next call's directions
+    /// are bit-identical (a translation-only stage move keeps them).
+    std::vector<Eigen::Vector3d> keyDirs;
+    Eigen::Vector3d keyNrm = Eigen::Vector3d::Zero(), keyE1 = Eigen::Vector3d::Zero(), keyE2 = Eigen::Vector3d::Zero();
+    bool keyFast = false;
     std::vector<float> dirX, dirY, dirZ;  // the fan rays' float directions (mesh frame), padded
     std::vector<double> best;
     std::vector<float> bestT, bestU, bestV;

@@ -206,6 +206,51 @@ TEST(ProfileRayCaster, LaserFanCasterBatchedEqualsPerRay) {
     EXPECT_GT(total, 10000u);
 }
 
+// castFan keeps its keys with the directions they were computed for: a workspace reused across
+// fans (the same directions from other origins, other directions of the same count, a
+// non-coplanar set of that count, the first fan again) gives what a fresh workspace and the
+// per-ray intersect give (fails when stale keys are reused for other directions).
+TEST(ProfileRayCaster, FanWorkspaceReuseFollowsTheDirections) {
+    const auto scene = testScene();
+    auto fan = [](const Eigen::Vector3d& down, double a0, double a1) {
+        const Eigen::Vector3d lat = down.unitOrthogonal();
+        std::vector<Eigen::Vector3d> dirs;
+        for (int i = 0; i < 512; ++i) {
+            const double a = (a0 + (a1 - a0) * i / 511) * M_PI / 180;
+            dirs.push_back(std::cos(a) * down + std::sin(a) * lat);
+        }
+        return dirs;
+    };
+    const auto dirsA = fan(Eigen::Vector3d(0, 0, -1), -30, 30);
+    const auto dirsB = fan(Eigen::Vector3d(0.2, -0.1, -1).normalized(), -20, 25);
+    auto dirsC = dirsA;  // not coplanar: the per-ray fallback
+    for (std::size_t i = 0; i < dirsC.size(); i += 3) dirsC[i].x() += 0.05;
+    const std::vector<std::pair<Eigen::Vector3d, const std::vector<Eigen::Vector3d>*>> casts = {
+        {{0, 0, 200}, &dirsA}, {{15, -10, 210}, &dirsA}, {{-20, 5, 190}, &dirsB},
+        {{-20, 5, 190}, &dirsC}, {{5, 30, 205}, &dirsA}};
+    ProfileRayCasterWorkspace ws;
+    int total = 0;
+    for (std::size_t c = 0; c < casts.size(); ++c) {
+        const auto& [origin, dirs] = casts[c];
+        std::vector<RayHit> hits, fresh;
+        ProfileRayCasterWorkspace ws1;
+        const int n = castFan(*scene, origin, *dirs, 1e-6, 1e7, hits, ws);
+        EXPECT_EQ(n, castFan(*scene, origin, *dirs, 1e-6, 1e7, fresh, ws1)) << "cast " << c;
+        for (std::size_t i = 0; i < dirs->size(); ++i) {
+            ASSERT_EQ(hits[i].hit(), fresh[i].hit()) << "cast " << c << " ray " << i;
+            RayHit ref;
+            ASSERT_EQ(hits[i].hit(), scene->intersect(Ray{origin, (*dirs)[i]}, 1e-6, 1e7, ref)) << "cast " << c << " ray " << i;
+            if (!hits[i].hit()) continue;
+            EXPECT_EQ(hits[i].t, fresh[i].t) << "cast " << c << " ray " << i;
+            EXPECT_EQ(hits[i].primitiveIndex, fresh[i].primitiveIndex) << "cast " << c << " ray " << i;
+            EXPECT_EQ(hits[i].objectIndex, ref.objectIndex) << "cast " << c << " ray " << i;
+            EXPECT_EQ(hits[i].primitiveIndex, ref.primitiveIndex) << "cast " << c << " ray " << i;
+        }
+        total += n;
+    }
+    EXPECT_GT(total, 2000);
+}
+
 TEST(ProfileRayCaster, NonCoplanarFanFallsBackToPerRay) {
     const auto scene = testScene();
     ProfileRayCasterWorkspace ws;
