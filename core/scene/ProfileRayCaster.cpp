@@ -441,9 +441,11 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
     if (n == 0) return;
     // Cone axis from the target towards the rays' origins.
     double ax0 = 0.0, ax1 = 0.0, ax2 = 0.0;
-    for (const Ray& r : rays) {
-        const Eigen::Vector3d& d = r.direction;
-        const double il = 1.0 / std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
+    ws.rayLen.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d& d = rays[i].direction;
+        ws.rayLen[i] = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
+        const double il = 1.0 / ws.rayLen[i];
         ax0 -= d.x() * il;
         ax1 -= d.y() * il;
         ax2 -= d.z() * il;
@@ -462,7 +464,7 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         for (std::size_t i = 0; i < n; ++i) {
             const Eigen::Vector3d& o = rays[i].origin;
             const Eigen::Vector3d& d = rays[i].direction;
-            const double len = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
+            const double len = ws.rayLen[i];  // the axis loop's square root
             const double t = tMax[i];
             const double ex = o.x() + t * d.x() - target.x(), ey = o.y() + t * d.y() - target.y(),
                          ez = o.z() + t * d.z() - target.z();
