@@ -1,6 +1,8 @@
 // LineResampling: see LineResampling.h.
 #include "core/preprocess/LineResampling.h"
 
+#include "core/preprocess/PreprocessSimd.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -224,23 +226,6 @@ QS_SIMD_CLONES void spanSums(std::size_t cnt, const double* __restrict N, const 
 __attribute__((always_inline, target("avx2,fma"))) inline double hsum4(__m256d v) {
     const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
     return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
-}
-
-/// x, y, z of 4 packed xyz points (12 doubles) into one vector each.
-__attribute__((always_inline, target("avx2,fma"))) inline void loadXyz4(const double* q, __m256d& x, __m256d& y,
-                                                                         __m256d& z) {
-    const __m256d l0 = _mm256_loadu_pd(q), l1 = _mm256_loadu_pd(q + 4), l2 = _mm256_loadu_pd(q + 8);
-    const __m256d a = _mm256_permute2f128_pd(l0, l1, 0x30);  // x0 y0 | x2 y2
-    const __m256d b = _mm256_permute2f128_pd(l1, l2, 0x30);  // y1 z1 | y3 z3
-    const __m256d c = _mm256_permute2f128_pd(l0, l2, 0x21);  // z0 x1 | z2 x3
-    x = _mm256_blend_pd(a, c, 0xA);
-    y = _mm256_shuffle_pd(a, b, 0x5);
-    z = _mm256_blend_pd(c, b, 0xA);
-}
-
-/// (v1, v2, v3, w0) from v = (v0 .. v3) and the next block w.
-__attribute__((always_inline, target("avx2,fma"))) inline __m256d shiftIn(__m256d v, __m256d w) {
-    return _mm256_permute4x64_pd(_mm256_blend_pd(v, w, 0x1), 0x39);
 }
 
 /// chord[i] = |p[i+1] - p[i]| for the n segments of the packed xyz points, AVX2 (chosen with the
