@@ -228,35 +228,6 @@ __attribute__((always_inline, target("avx2,fma"))) inline double hsum4(__m256d v
     return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
 }
 
-/// chord[i] = |p[i+1] - p[i]| for the n segments of the packed xyz points, AVX2 (chosen with the
-/// FMA kernels; no FMA): sqrt((dx^2 + dy^2) + dz^2), the operations of Eigen's norm() on a
-/// Vector3d and IEEE sqrt, so the same values; 4 segments at a time, the points transposed once
-/// (the next block's first point shifted in).
-__attribute__((noinline, target("avx2,fma"))) void chordsAvx2(std::size_t n, const double* xyz, double* chord) {
-    std::size_t i = 0;
-    if (n >= 8) {
-        __m256d x, y, z;
-        loadXyz4(xyz, x, y, z);
-        for (; i + 8 <= n + 1; i += 4) {  // points i .. i + 7 exist
-            __m256d nx, ny, nz;
-            loadXyz4(xyz + 3 * (i + 4), nx, ny, nz);
-            const __m256d dx = _mm256_sub_pd(shiftIn(x, nx), x), dy = _mm256_sub_pd(shiftIn(y, ny), y),
-                          dz = _mm256_sub_pd(shiftIn(z, nz), z);
-            _mm256_storeu_pd(chord + i, _mm256_sqrt_pd(_mm256_add_pd(
-                                            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                            _mm256_mul_pd(dz, dz))));
-            x = nx;
-            y = ny;
-            z = nz;
-        }
-    }
-    for (; i < n; ++i) {
-        const double dx = xyz[3 * i + 3] - xyz[3 * i], dy = xyz[3 * i + 4] - xyz[3 * i + 1],
-                     dz = xyz[3 * i + 5] - xyz[3 * i + 2];
-        chord[i] = std::sqrt((dx * dx + dy * dy) + dz * dz);
-    }
-}
-
 /// Lane masks: kLaneMask[c] keeps the first c of 4 lanes.
 alignas(32) constexpr long long kLaneMask[5][4] = {{0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}, {-1, -1, -1, -1}};
 
@@ -589,7 +560,7 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
 #ifdef QS_HAVE_FMA_PATH
     const bool fma = haveAvx2Fma();
     if (fma) {
-        if (m > 1) chordsAvx2(m - 1, p->data(), f.u.data() + 1);
+        if (m > 1) segmentLengthsAvx2<true>(m - 1, p->data(), f.u.data() + 1);
     } else
 #else
     const bool fma = false;

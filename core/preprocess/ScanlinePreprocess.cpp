@@ -112,39 +112,6 @@ QS_SIMD_CLONES void segmentSquares(std::size_t n, const double* __restrict xyz, 
     }
 }
 
-#ifdef QS_HAVE_FMA_PATH
-using pre::loadXyz4;
-using pre::shiftIn;
-
-/// segmentSquares with AVX2 (chosen with the FMA kernels; no FMA: the same operations and
-/// values), 4 segments at a time: the points transposed once (the next block's first point
-/// shifted in), not loaded twice.
-__attribute__((noinline, target("avx2,fma"))) void segmentSquaresAvx2(std::size_t n, const double* xyz,
-                                                                      double* seg2) {
-    std::size_t i = 0;
-    if (n >= 8) {
-        __m256d x, y, z;
-        loadXyz4(xyz, x, y, z);
-        for (; i + 8 <= n + 1; i += 4) {  // points i .. i + 7 exist
-            __m256d nx, ny, nz;
-            loadXyz4(xyz + 3 * (i + 4), nx, ny, nz);
-            const __m256d dx = _mm256_sub_pd(shiftIn(x, nx), x), dy = _mm256_sub_pd(shiftIn(y, ny), y),
-                          dz = _mm256_sub_pd(shiftIn(z, nz), z);
-            _mm256_storeu_pd(seg2 + i, _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                                     _mm256_mul_pd(dz, dz)));
-            x = nx;
-            y = ny;
-            z = nz;
-        }
-    }
-    for (; i < n; ++i) {
-        const double dx = xyz[3 * i + 3] - xyz[3 * i], dy = xyz[3 * i + 4] - xyz[3 * i + 1],
-                     dz = xyz[3 * i + 5] - xyz[3 * i + 2];
-        seg2[i] = (dx * dx + dy * dy) + dz * dz;
-    }
-}
-#endif
-
 /// out[k] = float(xyz[k]) for the 3n coordinates of n packed points (the cast of each point).
 QS_SIMD_CLONES void narrowAll(std::size_t n, const double* __restrict xyz, float* __restrict out) {
     for (std::size_t k = 0; k < 3 * n; ++k) out[k] = float(xyz[k]);
@@ -279,7 +246,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         if (seg2.empty()) return;
 #ifdef QS_HAVE_FMA_PATH
         if (pre::haveAvx2Fma()) {
-            segmentSquaresAvx2(seg2.size(), p.data()->data(), seg2.data());
+            pre::segmentLengthsAvx2<false>(seg2.size(), p.data()->data(), seg2.data());
             return;
         }
 #endif
