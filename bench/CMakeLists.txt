@@ -8,7 +8,7 @@ function(qs_add_bench name)
   set_property(GLOBAL APPEND PROPERTY QS_BENCHMARKS ${name})
 endfunction()
 
-foreach(topic io mesh nurbs analysis stage sensor preprocess registration merge exchange session ui)
+foreach(topic machine io mesh nurbs analysis stage sensor preprocess registration merge exchange session ui)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${topic}/CMakeLists.txt)
     add_subdirectory(${topic})
   endif()
