@@ -187,6 +187,68 @@ struct ProjBounds {
 
 }  // namespace
 
+namespace {
+
+/// The stored triangles of the leaves whose (padded) boxes pass |c.n - sOrigin| <= h.|n| + m with
+/// m >= 2e-3 |h| + m0 (c, h: box centre and half extent; n: unit plane normal, mesh frame), i.e.
+/// the boxes the plane (widened by m) cuts. In float, on doubled quantities (lo + hi = 2c,
+/// hi - lo = 2h, exact scalings): 2e-3 (h0 + h1 + h2) >= 2e-3 |h| replaces the square root, and
+/// `slack` bounds the float round-off of the sums (a few ulp of the coordinates times |n|_1 <= 2),
+/// so every box the double test with 2e-3 |h| + m0 passes also passes here (a superset of the
+/// candidates; the per-triangle tests after it decide). Children are tested before they are
+/// pushed.
+void straddleLeaves(const Bvh& bvh, const Eigen::Vector3d& nrm, double sOrigin, double m0,
+                    std::vector<std::uint32_t>& out) {
+    out.clear();
+    const std::size_t nodeCount = bvh.nodeCount();
+    if (nodeCount == 0) return;
+    const Bvh::Node* nodes = bvh.nodes();
+    const Aabb root = bvh.bounds();
+    const double coordMax = std::max(root.min.cwiseAbs().maxCoeff(), root.max.cwiseAbs().maxCoeff());
+    const double slack = 1e-6 * (4.0 * coordMax + 2.0 * std::fabs(sOrigin)) + 1e-30;
+    const float n0 = float(nrm.x()), n1 = float(nrm.y()), n2 = float(nrm.z());
+    const float a0 = std::fabs(n0), a1 = std::fabs(n1), a2 = std::fabs(n2);
+    const float so2 = float(2.0 * sOrigin);
+    const float lim2 = float(2.0 * (m0 + slack));
+    auto straddles = [&](const Bvh::Node& b) {
+        const float c0 = b.bmin[0] + b.bmax[0], c1 = b.bmin[1] + b.bmax[1], c2 = b.bmin[2] + b.bmax[2];
+        const float h0 = b.bmax[0] - b.bmin[0], h1 = b.bmax[1] - b.bmin[1], h2 = b.bmax[2] - b.bmin[2];
+        const float s = ((c0 * n0 + c1 * n1) + c2 * n2) - so2;
+        const float r = ((h0 * a0 + h1 * a1) + h2 * a2) + (2e-3f * ((h0 + h1) + h2) + lim2);
+        return std::fabs(s) <= r;
+    };
+    if (!straddles(nodes[0])) return;
+    std::uint32_t stack[128];
+    int sp = 0;
+    std::uint32_t idx = 0;
+    for (;;) {
+        const Bvh::Node& node = nodes[idx];
+        if (node.count > 0) {
+#if defined(__GNUC__)
+            __builtin_prefetch(bvh.storedTriangles() + node.leftOrFirst);
+            __builtin_prefetch(reinterpret_cast<const char*>(bvh.storedTriangles() + node.leftOrFirst) + 64);
+#endif
+            for (std::uint32_t i = node.leftOrFirst; i < node.leftOrFirst + node.count; ++i) out.push_back(i);
+        } else {
+            const std::uint32_t l = node.leftOrFirst;
+            const bool hl = straddles(nodes[l]), hr = straddles(nodes[l + 1]);
+            if (hl) {
+                if (hr && sp < 128) stack[sp++] = l + 1;
+                idx = l;
+                continue;
+            }
+            if (hr) {
+                idx = l + 1;
+                continue;
+            }
+        }
+        if (sp == 0) break;
+        idx = stack[--sp];
+    }
+}
+
+}  // namespace
+
 int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3d>& dirs,
             double tMin, double tMax, std::vector<RayHit>& hits, ProfileRayCasterWorkspace& ws) {
     const std::size_t n = dirs.size();
@@ -294,26 +356,14 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         const Aabb rootBox = bvh.bounds();
         // Absolute slack for float round-off (constant, so node tests stay monotone down the tree).
         const double m0 = 1e-5 * ((rootBox.centre() - ol).norm() + rootBox.extent().norm() + ol.norm()) + 1e-9;
-        const double nAbs[3] = {std::fabs(nl.x()), std::fabs(nl.y()), std::fabs(nl.z())};
         const double sOrigin = ol.dot(nl);
         // A triangle's round-off margin: 1e-3 of the mesh's longest edge (at least 1e-3 of the
         // triangle's own, which covers the float test's tolerance) + the absolute slack.
         const double mTri = 1e-3 * bvh.maxEdgeLength() + m0;
-        ws.tris.clear();
-        bvh.collectLeafTriangles(
-            [&](const float* bmin, const float* bmax) {
-                double s = -sOrigin, r = 0.0, h2 = 0.0;
-                for (int k = 0; k < 3; ++k) {
-                    const double c = 0.5 * (double(bmin[k]) + double(bmax[k])), h = 0.5 * (double(bmax[k]) - double(bmin[k]));
-                    s += c * nl[k];
-                    r += h * nAbs[k];
-                    h2 += h * h;
-                }
-                // 2e-3 |h| >= 2e-3 of any edge inside: well above the test's tolerance.
-                const double m = 2e-3 * std::sqrt(h2) + m0;
-                return s - r <= m && s + r >= -m;
-            },
-            ws.tris);
+        // The leaves whose boxes straddle the plane (within m = 2e-3 |h| + m0 of it, h the box's half
+        // extent): straddleLeaves() in float, both children per step, with the margin widened
+        // so that it passes every box the double test passes.
+        straddleLeaves(bvh, nl, sOrigin, m0, ws.tris);
         // Per-ray state of the float closest-hit search, as Bvh::intersect() keeps it: the rays
         // as the traversal converts them (one origin; directions as float arrays, padded by a
         // lane group so the 4-ray tests below may read past the last ray).
