@@ -36,6 +36,22 @@ constexpr std::size_t kGroup = 32;  // packets per shared traversal (bits of a 6
 typedef double V4d __attribute__((vector_size(32)));
 typedef float V4f __attribute__((vector_size(16)));  // the fan's 4-ray tests (SSE2 lanes)
 typedef int V4i __attribute__((vector_size(16)));
+typedef long long V4l __attribute__((vector_size(32)));
+constexpr long long kAbsMask = 0x7fffffffffffffffLL;  // clears a double's sign bit
+
+/// Smallest / largest lane of a 4-float vector.
+inline float hmin(V4f v) {
+    const V4f a = __builtin_shuffle(v, V4i{2, 3, 0, 1});
+    const V4f m = v < a ? v : a;
+    const V4f b = __builtin_shuffle(m, V4i{1, 0, 3, 2});
+    return (m < b ? m : b)[0];
+}
+inline float hmax(V4f v) {
+    const V4f a = __builtin_shuffle(v, V4i{2, 3, 0, 1});
+    const V4f m = v > a ? v : a;
+    const V4f b = __builtin_shuffle(m, V4i{1, 0, 3, 2});
+    return (m > b ? m : b)[0];
+}
 
 /// Half-spaces n.p - off + lim >= 0 (four planes through the target, one per vector lane) and
 /// depth <= zFar, in float: the node tests only cull, so they may be float as long as their
@@ -252,7 +268,6 @@ void straddleLeaves(const Bvh& bvh, const Eigen::Vector3d& nrm, double sOrigin, 
 int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3d>& dirs,
             double tMin, double tMax, std::vector<RayHit>& hits, ProfileRayCasterWorkspace& ws) {
     const std::size_t n = dirs.size();
-    hits.assign(n, RayHit{});
     // The fan frame, the keys and their table (below) from the previous call when the
     // directions are the same bits (a memcmp of 24 bytes per ray against ~60 instructions per ray).
     const bool reuse = n >= 2 && ws.keyDirs.size() == n &&
@@ -288,6 +303,11 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         }
         ws.keyDirs.clear();  // invalid until the table below is built
     }
+    // A scene of one mesh: the mesh's pass below writes every entry (a miss as RayHit{}), so the
+    // 2048 x 72 bytes are not filled with defaults first.
+    const bool oneMesh = fast && scene.size() == 1 && dynamic_cast<const MeshShape*>(scene.object(0).shape.get());
+    if (oneMesh) hits.resize(n);
+    else hits.assign(n, RayHit{});
     int count = 0;
     if (!fast) {
         for (std::size_t i = 0; i < n; ++i) count += scene.intersect(Ray{origin, dirs[i]}, tMin, tMax, hits[i]);
@@ -390,26 +410,41 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         const float* dZ = ws.dirZ.data();
         float* bestT = ws.bestT.data();
         const Bvh::StoredTriangle* st = bvh.storedTriangles();
+        // Float copies for the candidates' ray ranges. The vertex-minus-origin coordinates and
+        // their dot products with these unit vectors err by less than ~1e-6 C in float (C: the
+        // largest coordinate of the mesh or the origin); mTriF adds 4e-6 C to mTri, which covers
+        // that error in the s and x tests and, through the 1 + 2 k^2 factor, in the keys' margin.
+        const float olF[3] = {float(ol.x()), float(ol.y()), float(ol.z())};
+        const float nlF[3] = {float(nl.x()), float(nl.y()), float(nl.z())};
+        const float e1F[3] = {float(e1l.x()), float(e1l.y()), float(e1l.z())};
+        const float e2F[3] = {float(e2l.x()), float(e2l.y()), float(e2l.z())};
+        const double coordC = std::max(rootBox.min.cwiseAbs().maxCoeff(), rootBox.max.cwiseAbs().maxCoeff()) +
+                              ol.cwiseAbs().maxCoeff();
+        const float mTriF = float(mTri + 4e-6 * coordC);
         for (std::size_t c = 0; c < ws.tris.size(); ++c) {
             const std::uint32_t t = ws.tris[c];
             const Bvh::StoredTriangle& tr = st[t];
-            const Eigen::Vector3d a(tr.v0[0], tr.v0[1], tr.v0[2]);
-            const Eigen::Vector3d ea(tr.e1[0], tr.e1[1], tr.e1[2]), eb(tr.e2[0], tr.e2[1], tr.e2[2]);
-            const Eigen::Vector3d q0 = a - ol, q1 = q0 + ea, q2 = q0 + eb;
-            const double s0 = q0.dot(nl), s1 = q1.dot(nl), s2 = q2.dot(nl);
-            if (std::min({s0, s1, s2}) > mTri || std::max({s0, s1, s2}) < -mTri) continue;
-            const double x[3] = {q0.dot(e1l), q1.dot(e1l), q2.dot(e1l)};
-            const double xLo = std::min({x[0], x[1], x[2]}), xHi = std::max({x[0], x[1], x[2]});
-            if (xHi < -mTri) continue;
+            // The triangle's three vertices relative to the origin in the lanes of one float
+            // vector (lane 3 repeats vertex 0): their plane distances s, fan-axis coordinates x and
+            // tan keys y / x, each a few vector operations. Float is enough: the range lo..hi only
+            // has to hold every ray the exact test below can accept, and mTriF adds a bound on the
+            // float round-off (see its definition) to the double margins.
+            const V4f vx = V4f{tr.v0[0], tr.v0[0] + tr.e1[0], tr.v0[0] + tr.e2[0], tr.v0[0]} - olF[0];
+            const V4f vy = V4f{tr.v0[1], tr.v0[1] + tr.e1[1], tr.v0[1] + tr.e2[1], tr.v0[1]} - olF[1];
+            const V4f vz = V4f{tr.v0[2], tr.v0[2] + tr.e1[2], tr.v0[2] + tr.e2[2], tr.v0[2]} - olF[2];
+            const V4f sv = (vx * nlF[0] + vy * nlF[1]) + vz * nlF[2];
+            if (hmin(sv) > mTriF || hmax(sv) < -mTriF) continue;
+            const V4f xv = (vx * e1F[0] + vy * e1F[1]) + vz * e1F[2];
+            const float xLo = hmin(xv), xHi = hmax(xv);
+            if (xHi < -mTriF) continue;
             std::size_t lo = 0, hi = n;
-            if (xLo > mTri) {
-                const double y[3] = {q0.dot(e2l), q1.dot(e2l), q2.dot(e2l)};
-                const double k0 = y[0] / x[0], k1 = y[1] / x[1], k2 = y[2] / x[2];
-                const double aLo = std::min({k0, k1, k2}), aHi = std::max({k0, k1, k2});
+            if (xLo > mTriF) {
+                const V4f kv = ((vx * e2F[0] + vy * e2F[1]) + vz * e2F[2]) / xv;
+                const float aLo = hmin(kv), aHi = hmax(kv);
                 // An angle margin of 1e-6 + m / xLo rad, in tan units.
-                const double margin = (1e-6 + mTri / xLo) * (1.0 + 2.0 * std::max(aLo * aLo, aHi * aHi)) + 1e-12;
-                lo = lowerBound(aLo - margin);
-                hi = upperBound(aHi + margin);
+                const float margin = (1e-6f + mTriF / xLo) * (1.0f + 2.0f * std::max(aLo * aLo, aHi * aHi)) + 1e-12f;
+                lo = lowerBound(double(aLo - margin));
+                hi = upperBound(double(aHi + margin));
             }
             if (lo >= hi) continue;
             // Bvh::testTriangle() on rays lo..hi, 4 at a time and branch-free (the same float
@@ -460,7 +495,10 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         std::int64_t lastTri = -1;
         Eigen::Vector3d meshNormal = Eigen::Vector3d::UnitZ(), stageNormal = meshNormal;
         for (std::size_t i = 0; i < n; ++i) {
-            if (ws.bestTri[i] < 0) continue;
+            if (ws.bestTri[i] < 0) {
+                if (oneMesh) hits[i] = RayHit{};
+                continue;
+            }
             const auto tri = std::uint32_t(ws.bestTri[i]);
             if (ws.bestTri[i] != lastTri) {
                 lastTri = ws.bestTri[i];
@@ -579,23 +617,31 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         // (the functional vanishes on the line through C and the ray's origin), so
         // x >= xLo z - delta, x <= xHi z + delta. Float coefficients, the limits widened by the
         // round-off slack (the tests only cull).
+        // The four planes' normals are A_k + B az_k per component k, one 4-double vector each
+        // (A = (ax_k, -ax_k, ay_k, -ay_k), B = (-xLo, xHi, -yLo, yHi)): the same values as
+        // ax - xLo az, xHi az - ax, ay - yLo az, yHi az - ay (negation is exact).
+        const V4d pA0 = {ax.x(), -ax.x(), ay.x(), -ay.x()}, pA1 = {ax.y(), -ax.y(), ay.y(), -ay.y()},
+                  pA2 = {ax.z(), -ax.z(), ay.z(), -ay.z()};
         auto makeFrustum = [&](const ProjBounds& b, Frustum& fr) {
             const double delta = 4.0 * dev * (1.0 + b.big) + 1e-9;
             fr.zFar = static_cast<float>(b.zFar + mz0 + vf.zSlack);
             fr.width = static_cast<float>(std::max(b.xHi - b.xLo, b.yHi - b.yLo) * std::max(b.zFar, 0.0));
-            const Eigen::Vector3d planes[4] = {ax - b.xLo * az, b.xHi * az - ax, ay - b.yLo * az, b.yHi * az - ay};
-            for (int f = 0; f < 4; ++f) {
-                const double l1 = (std::fabs(planes[f][0]) + std::fabs(planes[f][1])) + std::fabs(planes[f][2]);
-                fr.off[f] = static_cast<float>(planes[f].dot(cl));
-                fr.n0[f] = static_cast<float>(planes[f][0]);
-                fr.n1[f] = static_cast<float>(planes[f][1]);
-                fr.n2[f] = static_cast<float>(planes[f][2]);
-                fr.a0[f] = std::fabs(fr.n0[f]);
-                fr.a1[f] = std::fabs(fr.n1[f]);
-                fr.a2[f] = std::fabs(fr.n2[f]);
-                fr.l1[f] = static_cast<float>(l1);
-                fr.lim[f] = static_cast<float>(-(delta + slackPerL1 * (l1 + 1.0)));
-            }
+            const V4d pB = {-b.xLo, b.xHi, -b.yLo, b.yHi};
+            const V4d p0 = pA0 + pB * az.x(), p1 = pA1 + pB * az.y(), p2 = pA2 + pB * az.z();
+            // |p| lane by lane, inline (a V4d function argument changes the ABI without AVX).
+            const V4d q0 = reinterpret_cast<V4d>(reinterpret_cast<V4l>(p0) & kAbsMask);
+            const V4d q1 = reinterpret_cast<V4d>(reinterpret_cast<V4l>(p1) & kAbsMask);
+            const V4d q2 = reinterpret_cast<V4d>(reinterpret_cast<V4l>(p2) & kAbsMask);
+            const V4d l1 = (q0 + q1) + q2;
+            fr.off = __builtin_convertvector((p0 * c0 + p1 * c1) + p2 * c2, V4f);
+            fr.n0 = __builtin_convertvector(p0, V4f);
+            fr.n1 = __builtin_convertvector(p1, V4f);
+            fr.n2 = __builtin_convertvector(p2, V4f);
+            fr.a0 = __builtin_convertvector(q0, V4f);  // |float(x)| = float(|x|)
+            fr.a1 = __builtin_convertvector(q1, V4f);
+            fr.a2 = __builtin_convertvector(q2, V4f);
+            fr.l1 = __builtin_convertvector(l1, V4f);
+            fr.lim = __builtin_convertvector(-(delta + slackPerL1 * (l1 + 1.0)), V4f);
         };
         // Groups of kGroup packets share one traversal: big nodes are tested against the group's
         // frustum only (while every packet is still active), small ones against each packet's.

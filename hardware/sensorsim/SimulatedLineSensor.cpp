@@ -30,6 +30,7 @@ struct SimulatedLineSensor::Impl {
             // lateral axis computed once (the same values, the same random draws in the same order).
             out.points.clear();
             out.points.reserve(hits.size());
+            const bool pinhole = !triangulator.calibration().intrinsics.hasDistortion();  // once, not per point
             for (const FanHit& h : hits) {
                 if (c.pointDropout > 0.0 && uni(rng) < c.pointDropout) continue;
                 float u = float(h.pixel.x()), v = float(h.pixel.y());
@@ -37,7 +38,7 @@ struct SimulatedLineSensor::Impl {
                 const float peak = float(std::min(255.0, c.image.stripePeak * h.brightness));
                 const float quality = std::min(1.0f, peak / float(c.extraction.qualityPeak));
                 Eigen::Vector3d pm;
-                if (!pixelToMachine(u, v, pm)) continue;
+                if (!pixelToMachine(pinhole, u, v, pm)) continue;
                 const Eigen::Vector3d w = pm - g.laserOrigin;
                 out.points.push_back({float(w.dot(lateral)), float(w.dot(g.fanDirection)), peak, quality});
             }
@@ -54,12 +55,13 @@ struct SimulatedLineSensor::Impl {
         return true;
     }
 
-    /// Triangulator::pixelToMachine(): for a lens without distortion inline here, with the same
-    /// operations (CameraIntrinsics::normalize() is then one division per axis), else the call.
-    bool pixelToMachine(double u, double v, Eigen::Vector3d& pm) const {
+    /// Triangulator::pixelToMachine(): for a lens without distortion (`pinhole`, i.e. the nominal
+    /// intrinsics' !hasDistortion()) inline here, with the same operations
+    /// (CameraIntrinsics::normalize() is then one division per axis), else the call.
+    bool pixelToMachine(bool pinhole, double u, double v, Eigen::Vector3d& pm) const {
         const SensorCalibration& cal = triangulator.calibration();
         const CameraIntrinsics& K = cal.intrinsics;
-        if (K.hasDistortion()) return triangulator.pixelToMachine(u, v, pm);
+        if (!pinhole) return triangulator.pixelToMachine(u, v, pm);
         const Eigen::Vector3d dir((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
         double t;
         if (!cal.laserPlaneCamera.intersectRayFromOrigin(dir, t)) return false;
