@@ -527,45 +527,54 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
     const std::size_t n = rays.size();
     occluded.assign(n, 0);
     if (n == 0) return;
-    // Cone axis from the target towards the rays' origins.
+    // Cone axis from the target towards the rays' origins: the mean direction of up to 64 rays
+    // spread over the batch (any axis inside the rays' cone serves; a ray more than 80 degrees off
+    // it is cast on its own below).
     double ax0 = 0.0, ax1 = 0.0, ax2 = 0.0;
-    ws.rayLen.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t step = std::max<std::size_t>(1, n / 64);
+    for (std::size_t i = 0; i < n; i += step) {
         const Eigen::Vector3d& d = rays[i].direction;
-        ws.rayLen[i] = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
-        const double il = 1.0 / ws.rayLen[i];
+        const double il = 1.0 / std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
         ax0 -= d.x() * il;
         ax1 -= d.y() * il;
         ax2 -= d.z() * il;
     }
     Eigen::Vector3d axis(ax0, ax1, ax2);
     std::vector<char>& slow = ws.slow;
-    slow.assign(n, 0);
+    slow.resize(n);
     // dev2: the largest squared distance of a fast ray's end from the target, a bound on how far
-    // the rays' lines pass from it (mm; rigid transforms keep it, the round-off is in `dev`).
-    double dev2 = 0.0;
+    // the rays' lines pass from it (mm; rigid transforms keep it, the round-off is in `dev`);
+    // origin2: the fast rays' largest squared |origin| (for the float round-off of the bounds).
+    double dev2 = 0.0, origin2 = 0.0;
+    std::size_t slowCount = 0;
     if (axis.norm() < 1e-6) {
         std::fill(slow.begin(), slow.end(), 1);
+        slowCount = n;
     } else {
         axis.normalize();
         const double cos80 = std::cos(80.0 * 3.14159265358979323846 / 180.0);
         for (std::size_t i = 0; i < n; ++i) {
             const Eigen::Vector3d& o = rays[i].origin;
             const Eigen::Vector3d& d = rays[i].direction;
-            const double len = ws.rayLen[i];  // the axis loop's square root
+            const double len = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
             const double t = tMax[i];
             const double ex = o.x() + t * d.x() - target.x(), ey = o.y() + t * d.y() - target.y(),
                          ez = o.z() + t * d.z() - target.z();
             const double end2 = ex * ex + ey * ey + ez * ez;
             const double miss = 1e-3 + 1e-6 * len * t;  // how far from the target the ray may end
-            const bool s = !(-(d.x() * axis.x() + d.y() * axis.y() + d.z() * axis.z()) > cos80 * len) ||
-                           !(end2 <= miss * miss) || !(tMin[i] >= 0.0);
-            slow[i] = s;
-            if (!s) dev2 = std::max(dev2, end2);
+            const bool sl = !(-(d.x() * axis.x() + d.y() * axis.y() + d.z() * axis.z()) > cos80 * len) ||
+                            !(end2 <= miss * miss) || !(tMin[i] >= 0.0);
+            slow[i] = sl;
+            slowCount += sl;
+            if (!sl) {
+                dev2 = std::max(dev2, end2);
+                origin2 = std::max(origin2, (o.x() * o.x() + o.y() * o.y()) + o.z() * o.z());
+            }
         }
     }
-    for (std::size_t i = 0; i < n; ++i)
-        if (slow[i]) occluded[i] = scene.occluded(rays[i], tMin[i], tMax[i]);
+    if (slowCount > 0)
+        for (std::size_t i = 0; i < n; ++i)
+            if (slow[i]) occluded[i] = scene.occluded(rays[i], tMin[i], tMax[i]);
     for (std::size_t j = 0; j < scene.size(); ++j) {
         const SceneObject& ob = scene.object(j);
         const Eigen::Isometry3d inv = ob.pose.inverse();
@@ -580,14 +589,14 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         const bool identity = isIdentity(ob.pose);
         const Eigen::Vector3d cl = inv * target, az = inv.linear() * axis;
         const Eigen::Vector3d ax = az.unitOrthogonal(), ay = az.cross(ax);
-        ws.live.clear();
-        for (std::size_t i = 0; i < n; ++i)
-            if (!slow[i] && !occluded[i]) ws.live.push_back(std::uint32_t(i));
-        if (ws.live.empty()) continue;
-        const std::size_t nLive = ws.live.size();
-        // The rays' largest |origin| (mesh frame) for the float round-off of the frustum bounds.
-        double origin2 = 0.0;
-        for (std::size_t k = 0; k < nLive; ++k) origin2 = std::max(origin2, rays[ws.live[k]].origin.squaredNorm());
+        // The rays still to decide (branch-free compaction).
+        ws.live.resize(n);
+        std::size_t nLive = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            ws.live[nLive] = std::uint32_t(i);
+            nLive += std::size_t(!slow[i] && !occluded[i]);
+        }
+        if (nLive == 0) continue;
         const double dev = std::sqrt(dev2) + 1e-6 * (std::sqrt(origin2) + inv.translation().norm() + cl.norm());
         const Aabb rootBox = bvh.bounds();
         const double mz0 = 1e-5 * ((rootBox.centre() - cl).norm() + rootBox.extent().norm() + cl.norm() + 1.0);

@@ -47,7 +47,6 @@ struct ProfileRayCasterWorkspace {
     std::vector<std::int64_t> bestTri;
     std::vector<std::uint32_t> live;
     std::vector<char> slow;
-    std::vector<double> rayLen;  // occludedTowards: |direction| of each ray, once
 };
 
 /// Closest hit of every ray `origin + t * dirs[i]`, t in (tMin, tMax), stage frame; hits[i]
