@@ -27,7 +27,7 @@ constexpr std::size_t kPacket = 8;  // rays per packet (the 8 lanes of an AVX fl
 struct Packet {
     alignas(32) float ox[kPacket], oy[kPacket], oz[kPacket], dx[kPacket], dy[kPacket], dz[kPacket];
     alignas(32) float tMin[kPacket], tMax[kPacket];
-    alignas(32) int hit[kPacket];
+    alignas(32) int hit[kPacket];  // 1 once blocked; unused lanes are 1 from the start
     std::size_t count = 0;  // rays in use
 };
 
@@ -167,8 +167,8 @@ QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTr
             const int p = __builtin_ctzll(bits);
             Packet& pk = packs[std::size_t(p)];
             for (std::uint32_t t = node.leftOrFirst; t < node.leftOrFirst + node.count; ++t) testPacket(pk, st[t]);
-            int all = 1;
-            for (std::size_t k = 0; k < pk.count; ++k) all &= pk.hit[k];
+            int all = 1;  // unused lanes start (and stay) at 1, so all 8 lanes are checked
+            for (std::size_t k = 0; k < kPacket; ++k) all &= pk.hit[k];
             if (all) done |= std::uint64_t(1) << p;
         }
     }
@@ -332,20 +332,23 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         ws.keyE1 = e1;
         ws.keyE2 = e2;
     }
-    auto firstCandidate = [&](double x) -> std::size_t {
+    const std::uint32_t* keyTable = ws.keyTable.data();
+    const double* keys = ws.key.data();
+    const double lastCell = double(cells) + 1.0;
+    auto firstCandidate = [=](double x) -> std::size_t {
         // Cell floor(c) - 1; truncation is the floor for c >= 2 (and no std::floor call on SSE2).
         const double c = (x - key0) * invCellW;
         if (!(c >= 2.0)) return 0;  // also NaN
-        return ws.keyTable[c >= double(cells) + 1.0 ? cells : std::size_t(c) - 1];
+        return keyTable[c >= lastCell ? cells : std::size_t(c) - 1];
     };
-    auto lowerBound = [&](double x) {
+    auto lowerBound = [=](double x) {
         std::size_t i = firstCandidate(x);
-        while (i < n && ws.key[i] < x) ++i;
+        while (i < n && keys[i] < x) ++i;
         return i;
     };
-    auto upperBound = [&](double x) {
+    auto upperBound = [=](double x) {
         std::size_t i = firstCandidate(x);
-        while (i < n && ws.key[i] <= x) ++i;
+        while (i < n && keys[i] <= x) ++i;
         return i;
     };
     std::vector<double>& best = ws.best;
@@ -682,7 +685,7 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                     // Unused lanes get an empty range: t <= +inf always holds.
                     pk.tMin[k] = on ? static_cast<float>(tMin[i]) : std::numeric_limits<float>::infinity();
                     pk.tMax[k] = static_cast<float>(std::min(tMax[i], double(std::numeric_limits<float>::max())));
-                    pk.hit[k] = 0;
+                    pk.hit[k] = on ? 0 : 1;  // an unused lane counts as blocked (never read back)
                     if (!on) continue;
                     // Gnomonic coordinates seen from the target: (q - C).(ax, ay) / (q - C).az.
                     const double q0 = o.x() - c0, q1 = o.y() - c1, q2 = o.z() - c2;

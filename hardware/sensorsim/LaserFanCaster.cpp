@@ -22,6 +22,7 @@ struct LaserFanCaster::Frame {
     /// No lens distortion: the pixel is f * X / Z + c, the values CameraIntrinsics::project()
     /// computes then (its distortion terms add exact zeros), without its calls.
     bool pinhole;
+    double uMax, vMax;  // the last pixel centres, widthPx - 1 and heightPx - 1 (once per cast)
 };
 
 LaserFanCaster::Frame LaserFanCaster::frame(const StagePose& pose) const {
@@ -35,6 +36,8 @@ LaserFanCaster::Frame LaserFanCaster::frame(const StagePose& pose) const {
     fr.a0 = m_geom.fanMinDeg;
     fr.a1 = m_geom.fanMaxDeg;
     fr.pinhole = !m_truth.intrinsics.hasDistortion();
+    fr.uMax = m_truth.intrinsics.widthPx - 1.0;
+    fr.vMax = m_truth.intrinsics.heightPx - 1.0;
     return fr;
 }
 
@@ -67,7 +70,7 @@ double rayAngleDeg(double a0, double a1, int i, int rays) {
         if (!(pc.z() > 0.0)) return false;  // project() gives NaN: not in the image
         px = Eigen::Vector2d(K.fx * (pc.x() / pc.z()) + K.cx, K.fy * (pc.y() / pc.z()) + K.cy);
     }
-    if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= K.widthPx - 1.0 && px.y() <= K.heightPx - 1.0)) return false;
+    if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= fr.uMax && px.y() <= fr.vMax)) return false;
     vis = Ray{h.point + kVisEps * toCamU, toCamU};
     visMax = dist - 2 * kVisEps;
     f.fanAngleDeg = aDeg;
