@@ -106,6 +106,36 @@ inline bool meets(const Frustum& fr, float c0, float c1, float c2, float h0, flo
 #endif
 }
 
+typedef float V8f __attribute__((vector_size(32)));
+typedef int V8i __attribute__((vector_size(32)));
+
+/// Two consecutive packets' frusta in one 8-float vector per coefficient (lanes 0-3: packet 2q,
+/// lanes 4-7: packet 2q + 1), for one test of both in the traversal's AVX2 clone.
+struct FrustumPair {
+    V8f n0, n1, n2, a0, a1, a2, off, l1, lim;
+    float zFar[2];
+};
+
+/// meets() for both packets of a pair (the same float operations lane by lane, so the same
+/// answers): bit 0 for packet 2q, bit 1 for packet 2q + 1.
+inline unsigned meetsPair(const FrustumPair& fr, float c0, float c1, float c2, float h0, float h1, float h2,
+                          float zFarTest, float m) {
+    const V8f s = c0 * fr.n0 + c1 * fr.n1 + c2 * fr.n2 - fr.off;
+    const V8f r = h0 * fr.a0 + h1 * fr.a1 + h2 * fr.a2 + m * fr.l1;
+    const V8i bad = (s + r) < fr.lim;
+    V4i b0, b1;
+    std::memcpy(&b0, &bad, sizeof b0);
+    std::memcpy(&b1, reinterpret_cast<const char*>(&bad) + sizeof b0, sizeof b1);
+#if defined(__SSE__)
+    const bool in0 = __builtin_ia32_movmskps(reinterpret_cast<V4f>(b0)) == 0;
+    const bool in1 = __builtin_ia32_movmskps(reinterpret_cast<V4f>(b1)) == 0;
+#else
+    const bool in0 = !(b0[0] | b0[1] | b0[2] | b0[3]);
+    const bool in1 = !(b1[0] | b1[1] | b1[2] | b1[3]);
+#endif
+    return unsigned(in0 && !(zFarTest > fr.zFar[0])) | (unsigned(in1 && !(zFarTest > fr.zFar[1])) << 1);
+}
+
 /// Constants of one object's visibility traversal (mesh frame, float).
 struct VisFrame {
     float az[3], azA[3], azL1, azOff;  // depth axis, |az|, its L1 norm, az.C
@@ -117,7 +147,8 @@ struct VisFrame {
 /// the group) against the leaves whose boxes meet its frustum; a packet whose rays are all
 /// blocked leaves the active mask.
 QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTriangle* st, Packet* packs,
-                                     const Frustum* frusta, std::size_t packets, const VisFrame& vf) {
+                                     const Frustum* frusta, const FrustumPair* pairs, std::size_t packets,
+                                     const VisFrame& vf) {
     const std::uint64_t full = packets >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << packets) - 1;
     std::uint64_t done = 0;
     const Frustum& groupFr = frusta[packets];
@@ -146,12 +177,13 @@ QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTr
             if (mask == full && hSum > groupFr.width) {
                 if (!meets(groupFr, c0, c1, c2, h0, h1, h2, zFarTest, m)) continue;
             } else {
+                // The active packets two at a time (pairs 2q, 2q + 1 with a bit in the mask).
                 std::uint64_t keep = 0;
-                for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
+                for (std::uint64_t bits = (mask | (mask >> 1)) & 0x5555555555555555ULL; bits; bits &= bits - 1) {
                     const int p = __builtin_ctzll(bits);
-                    if (meets(frusta[p], c0, c1, c2, h0, h1, h2, zFarTest, m)) keep |= std::uint64_t(1) << p;
+                    keep |= std::uint64_t(meetsPair(pairs[p >> 1], c0, c1, c2, h0, h1, h2, zFarTest, m)) << p;
                 }
-                mask = keep;
+                mask &= keep;
                 if (!mask) continue;
             }
         }
@@ -606,6 +638,7 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, keep
         Packet packs[kGroup];
         Frustum frusta[kGroup + 1];
+        FrustumPair pairs[kGroup / 2];
         VisFrame vf;
         for (int k = 0; k < 3; ++k) {
             vf.az[k] = static_cast<float>(az[k]);
@@ -705,7 +738,28 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                 group.add(b);
             }
             makeFrustum(group, frusta[packets]);
-            traverseGroup(bvh.nodes(), bvh.storedTriangles(), packs, frusta, packets, vf);
+            for (std::size_t q = 0; 2 * q < packets; ++q) {
+                // An odd last packet is paired with itself (the mask never holds its partner).
+                const Frustum& f0 = frusta[2 * q];
+                const Frustum& f1 = frusta[std::min(2 * q + 1, packets - 1)];
+                FrustumPair& fp = pairs[q];
+                auto join = [](V8f& out, const V4f& lo, const V4f& hi) {
+                    std::memcpy(&out, &lo, sizeof lo);
+                    std::memcpy(reinterpret_cast<char*>(&out) + sizeof lo, &hi, sizeof hi);
+                };
+                join(fp.n0, f0.n0, f1.n0);
+                join(fp.n1, f0.n1, f1.n1);
+                join(fp.n2, f0.n2, f1.n2);
+                join(fp.a0, f0.a0, f1.a0);
+                join(fp.a1, f0.a1, f1.a1);
+                join(fp.a2, f0.a2, f1.a2);
+                join(fp.off, f0.off, f1.off);
+                join(fp.l1, f0.l1, f1.l1);
+                join(fp.lim, f0.lim, f1.lim);
+                fp.zFar[0] = f0.zFar;
+                fp.zFar[1] = f1.zFar;
+            }
+            traverseGroup(bvh.nodes(), bvh.storedTriangles(), packs, frusta, pairs, packets, vf);
             for (std::size_t pi = 0; pi < packets; ++pi) {
                 const Packet& pk = packs[pi];
                 for (std::size_t k = 0; k < pk.count; ++k)
