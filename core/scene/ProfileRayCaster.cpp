@@ -704,11 +704,14 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                     const bool on = k < cnt;
                     const std::size_t i = ws.live[on ? p0 + k : p0];
                     // The local ray as Scene::occluded() computes it, in float as Bvh::occluded() converts it.
-                    Eigen::Vector3d o = rays[i].origin, d = rays[i].direction;
+                    // (references to the stage ray for an identity pose: no copies)
+                    Eigen::Vector3d oT, dT;
                     if (!identity) {
-                        o = inv * rays[i].origin;
-                        d = inv.linear() * rays[i].direction;
+                        oT = inv * rays[i].origin;
+                        dT = inv.linear() * rays[i].direction;
                     }
+                    const Eigen::Vector3d& o = identity ? rays[i].origin : oT;
+                    const Eigen::Vector3d& d = identity ? rays[i].direction : dT;
                     pk.ox[k] = static_cast<float>(o.x());
                     pk.oy[k] = static_cast<float>(o.y());
                     pk.oz[k] = static_cast<float>(o.z());
