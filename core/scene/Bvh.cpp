@@ -51,7 +51,7 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
     std::vector<std::uint32_t> order(n);
     for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
 
-    m_nodes.reserve(2 * n / std::size_t(params.maxLeafSize) + 1);
+    m_nodes.reserve(2 * n / std::size_t(params.maxLeafSize) + 2);
     struct Task {
         std::uint32_t node, first, count;
         int depth;
@@ -151,6 +151,7 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
             mid = static_cast<std::uint32_t>(it - order.begin());
             if (mid == task.first || mid == task.first + task.count) mid = task.first + task.count / 2;
         }
+        if (m_nodes.size() == 1) m_nodes.push_back(Node{});  // the filler (see Bvh::Node)
         const auto left = static_cast<std::uint32_t>(m_nodes.size());
         m_nodes.push_back(Node{});
         m_nodes.push_back(Node{});

@@ -19,7 +19,9 @@
 #include "core/scene/TriangleMesh.h"
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace qs {
@@ -29,6 +31,21 @@ struct BvhParams {
     int maxLeafSize = 4;
     /// SAH cost of one node traversal relative to one triangle test. Default 1.
     double traversalCost = 1.0;
+};
+
+/// std::allocator with 64-byte (cache-line) alignment, for the BVH nodes (see Bvh::Node).
+template <class T>
+struct CacheLineAllocator {
+    using value_type = T;
+    CacheLineAllocator() noexcept = default;
+    template <class U>
+    CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
+    T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64))); }
+    void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t(64)); }
+    template <class U>
+    bool operator==(const CacheLineAllocator<U>&) const noexcept { return true; }
+    template <class U>
+    bool operator!=(const CacheLineAllocator<U>&) const noexcept { return false; }
 };
 
 class Bvh {
@@ -148,7 +165,9 @@ public:
 
     /// A node (32 bytes): padded box, and for a leaf (count > 0) its stored triangles
     /// [leftOrFirst, leftOrFirst + count), for an interior node its children leftOrFirst and
-    /// leftOrFirst + 1. Node 0 is the root.
+    /// leftOrFirst + 1. Node 0 is the root; node 1 is an unused filler when the root has
+    /// children, so that every pair of siblings starts at an even index: with the array
+    /// 64-byte aligned, the two boxes a traversal step reads share one cache line.
     struct Node {
         float bmin[3];
         std::uint32_t leftOrFirst;  // interior: left child index (right = left + 1); leaf: first triangle
@@ -157,6 +176,7 @@ public:
     };
     /// The nodes (nodeCount() of them), for custom traversals (packets, frusta).
     const Node* nodes() const noexcept { return m_nodes.data(); }
+    static_assert(sizeof(Node) == 32, "two sibling nodes per 64-byte cache line");
 
 private:
     using Tri = StoredTriangle;
@@ -164,7 +184,7 @@ private:
     template <bool AnyHit>
     bool traverse(const Ray& ray, double tMin, double tMax, RayHit* hit) const;
 
-    std::vector<Node> m_nodes;
+    std::vector<Node, CacheLineAllocator<Node>> m_nodes;
     std::vector<Tri> m_tris;
     std::vector<std::uint32_t> m_triIndex;  // original face index of each stored triangle
     int m_depth = 0;
