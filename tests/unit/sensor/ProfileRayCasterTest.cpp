@@ -102,6 +102,73 @@ TEST(ProfileRayCaster, FanEqualsPerRayIntersect) {
     EXPECT_GT(total, 15000);  // the fans really hit the scene
 }
 
+// One mesh 36 m from the origin (float round-off of coordinates ~2e-3 mm): the fan's float
+// straddle query and float ray ranges must still hold every ray the exact test accepts. A scene
+// of one mesh also takes the path that writes misses itself: `hits` comes in with stale hits.
+TEST(ProfileRayCaster, FanEqualsPerRayFarFromTheOrigin) {
+    const Eigen::Vector3f shiftF(30000.0f, -20000.0f, 0.0f);
+    const Eigen::Vector3d shift = shiftF.cast<double>();
+    TriangleMesh field = wavyField(150, 23);
+    for (auto& v : field.vertices) v += shiftF;
+    std::vector<double> gridX;  // the x of the mesh's grid columns (float values, exact in double)
+    for (int i = 0; i <= 150; ++i) gridX.push_back(double(field.vertices[std::size_t(i)].x()));
+    Scene scene;
+    scene.add("field", std::make_shared<MeshShape>(std::move(field)));
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<double> u(-1, 1);
+    ProfileRayCasterWorkspace ws;
+    std::vector<RayHit> hits(3000);
+    for (RayHit& h : hits) {  // stale contents from an earlier call
+        h.t = 1.0;
+        h.objectIndex = 5;
+        h.primitiveIndex = 7;
+    }
+    int total = 0, misses = 0;
+    for (int trial = 0; trial < 16; ++trial) {
+        Eigen::Vector3d origin = shift + Eigen::Vector3d(60 * u(rng), 60 * u(rng), 150 + 100 * u(rng));
+        // Steep and grazing fans; the wide ones reach past the field's edge (misses). Every
+        // third fan lies in a grid column's plane x = const, so its rays meet the mesh on shared
+        // edges and vertices, where the tie rule needs every accepting triangle in the ranges.
+        const bool onGrid = trial % 3 == 0;
+        Eigen::Vector3d down = Eigen::Vector3d(0.8 * u(rng), 0.8 * u(rng), -1).normalized();
+        Eigen::Vector3d lat = down.unitOrthogonal();
+        if (onGrid) {
+            origin.x() = gridX[std::size_t(40 + 5 * trial)];
+            down = Eigen::Vector3d(0, 0.6 * u(rng), -1).normalized();
+            lat = Eigen::Vector3d(0, -down.z(), down.y());
+        }
+        const double half = trial % 2 ? 40.0 : 15.0;
+        std::vector<Eigen::Vector3d> dirs;
+        for (int i = 0; i < 2048; ++i) {
+            const double a = (-half + 2 * half * i / 2047) * M_PI / 180;
+            dirs.push_back(std::cos(a) * down + std::sin(a) * lat);
+            if (onGrid) dirs.back().x() = 0.0;  // exactly in the column's plane
+        }
+        const int n = castFan(scene, origin, dirs, 1e-6, 1e7, hits, ws);
+        ASSERT_EQ(hits.size(), dirs.size());
+        int expected = 0;
+        for (std::size_t i = 0; i < dirs.size(); ++i) {
+            RayHit ref;
+            const bool h = scene.intersect(Ray{origin, dirs[i]}, 1e-6, 1e7, ref);
+            expected += h;
+            ASSERT_EQ(hits[i].hit(), h) << "trial " << trial << " ray " << i;
+            if (!h) {
+                EXPECT_EQ(hits[i].primitiveIndex, -1) << "trial " << trial << " ray " << i;
+                EXPECT_TRUE(std::isinf(hits[i].t)) << "trial " << trial << " ray " << i;
+                ++misses;
+                continue;
+            }
+            EXPECT_EQ(hits[i].primitiveIndex, ref.primitiveIndex) << "trial " << trial << " ray " << i;
+            EXPECT_LE((hits[i].point - ref.point).norm(), 1e-9 * ref.point.norm()) << "trial " << trial << " ray " << i;
+            EXPECT_LE((hits[i].normal - ref.normal).norm(), 1e-12);
+        }
+        EXPECT_EQ(n, expected);
+        total += expected;
+    }
+    EXPECT_GT(total, 20000);
+    EXPECT_GT(misses, 100);
+}
+
 TEST(ProfileRayCaster, OccludedTowardsEqualsPerRayOccluded) {
     const auto scene = testScene();
     std::mt19937_64 rng(5);
