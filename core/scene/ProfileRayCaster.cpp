@@ -27,7 +27,7 @@ constexpr std::size_t kPacket = 8;  // rays per packet (the 8 lanes of an AVX fl
 struct Packet {
     alignas(32) float ox[kPacket], oy[kPacket], oz[kPacket], dx[kPacket], dy[kPacket], dz[kPacket];
     alignas(32) float tMin[kPacket], tMax[kPacket];
-    alignas(32) int hit[kPacket];
+    alignas(32) int hit[kPacket];  // 1 once blocked; unused lanes are 1 from the start
     std::size_t count = 0;  // rays in use
 };
 
@@ -36,6 +36,22 @@ constexpr std::size_t kGroup = 32;  // packets per shared traversal (bits of a 6
 typedef double V4d __attribute__((vector_size(32)));
 typedef float V4f __attribute__((vector_size(16)));  // the fan's 4-ray tests (SSE2 lanes)
 typedef int V4i __attribute__((vector_size(16)));
+typedef long long V4l __attribute__((vector_size(32)));
+constexpr long long kAbsMask = 0x7fffffffffffffffLL;  // clears a double's sign bit
+
+/// Smallest / largest lane of a 4-float vector.
+inline float hmin(V4f v) {
+    const V4f a = __builtin_shuffle(v, V4i{2, 3, 0, 1});
+    const V4f m = v < a ? v : a;
+    const V4f b = __builtin_shuffle(m, V4i{1, 0, 3, 2});
+    return (m < b ? m : b)[0];
+}
+inline float hmax(V4f v) {
+    const V4f a = __builtin_shuffle(v, V4i{2, 3, 0, 1});
+    const V4f m = v > a ? v : a;
+    const V4f b = __builtin_shuffle(m, V4i{1, 0, 3, 2});
+    return (m > b ? m : b)[0];
+}
 
 /// Half-spaces n.p - off + lim >= 0 (four planes through the target, one per vector lane) and
 /// depth <= zFar, in float: the node tests only cull, so they may be float as long as their
@@ -90,6 +106,36 @@ inline bool meets(const Frustum& fr, float c0, float c1, float c2, float h0, flo
 #endif
 }
 
+typedef float V8f __attribute__((vector_size(32)));
+typedef int V8i __attribute__((vector_size(32)));
+
+/// Two consecutive packets' frusta in one 8-float vector per coefficient (lanes 0-3: packet 2q,
+/// lanes 4-7: packet 2q + 1), for one test of both in the traversal's AVX2 clone.
+struct FrustumPair {
+    V8f n0, n1, n2, a0, a1, a2, off, l1, lim;
+    float zFar[2];
+};
+
+/// meets() for both packets of a pair (the same float operations lane by lane, so the same
+/// answers): bit 0 for packet 2q, bit 1 for packet 2q + 1.
+inline unsigned meetsPair(const FrustumPair& fr, float c0, float c1, float c2, float h0, float h1, float h2,
+                          float zFarTest, float m) {
+    const V8f s = c0 * fr.n0 + c1 * fr.n1 + c2 * fr.n2 - fr.off;
+    const V8f r = h0 * fr.a0 + h1 * fr.a1 + h2 * fr.a2 + m * fr.l1;
+    const V8i bad = (s + r) < fr.lim;
+    V4i b0, b1;
+    std::memcpy(&b0, &bad, sizeof b0);
+    std::memcpy(&b1, reinterpret_cast<const char*>(&bad) + sizeof b0, sizeof b1);
+#if defined(__SSE__)
+    const bool in0 = __builtin_ia32_movmskps(reinterpret_cast<V4f>(b0)) == 0;
+    const bool in1 = __builtin_ia32_movmskps(reinterpret_cast<V4f>(b1)) == 0;
+#else
+    const bool in0 = !(b0[0] | b0[1] | b0[2] | b0[3]);
+    const bool in1 = !(b1[0] | b1[1] | b1[2] | b1[3]);
+#endif
+    return unsigned(in0 && !(zFarTest > fr.zFar[0])) | (unsigned(in1 && !(zFarTest > fr.zFar[1])) << 1);
+}
+
 /// Constants of one object's visibility traversal (mesh frame, float).
 struct VisFrame {
     float az[3], azA[3], azL1, azOff;  // depth axis, |az|, its L1 norm, az.C
@@ -101,7 +147,8 @@ struct VisFrame {
 /// the group) against the leaves whose boxes meet its frustum; a packet whose rays are all
 /// blocked leaves the active mask.
 QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTriangle* st, Packet* packs,
-                                     const Frustum* frusta, std::size_t packets, const VisFrame& vf) {
+                                     const Frustum* frusta, const FrustumPair* pairs, std::size_t packets,
+                                     const VisFrame& vf) {
     const std::uint64_t full = packets >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << packets) - 1;
     std::uint64_t done = 0;
     const Frustum& groupFr = frusta[packets];
@@ -130,12 +177,13 @@ QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTr
             if (mask == full && hSum > groupFr.width) {
                 if (!meets(groupFr, c0, c1, c2, h0, h1, h2, zFarTest, m)) continue;
             } else {
+                // The active packets two at a time (pairs 2q, 2q + 1 with a bit in the mask).
                 std::uint64_t keep = 0;
-                for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
+                for (std::uint64_t bits = (mask | (mask >> 1)) & 0x5555555555555555ULL; bits; bits &= bits - 1) {
                     const int p = __builtin_ctzll(bits);
-                    if (meets(frusta[p], c0, c1, c2, h0, h1, h2, zFarTest, m)) keep |= std::uint64_t(1) << p;
+                    keep |= std::uint64_t(meetsPair(pairs[p >> 1], c0, c1, c2, h0, h1, h2, zFarTest, m)) << p;
                 }
-                mask = keep;
+                mask &= keep;
                 if (!mask) continue;
             }
         }
@@ -151,8 +199,8 @@ QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTr
             const int p = __builtin_ctzll(bits);
             Packet& pk = packs[std::size_t(p)];
             for (std::uint32_t t = node.leftOrFirst; t < node.leftOrFirst + node.count; ++t) testPacket(pk, st[t]);
-            int all = 1;
-            for (std::size_t k = 0; k < pk.count; ++k) all &= pk.hit[k];
+            int all = 1;  // unused lanes start (and stay) at 1, so all 8 lanes are checked
+            for (std::size_t k = 0; k < kPacket; ++k) all &= pk.hit[k];
             if (all) done |= std::uint64_t(1) << p;
         }
     }
@@ -187,10 +235,71 @@ struct ProjBounds {
 
 }  // namespace
 
+namespace {
+
+/// The stored triangles of the leaves whose (padded) boxes pass |c.n - sOrigin| <= h.|n| + m with
+/// m >= 2e-3 |h| + m0 (c, h: box centre and half extent; n: unit plane normal, mesh frame), i.e.
+/// the boxes the plane (widened by m) cuts. In float, on doubled quantities (lo + hi = 2c,
+/// hi - lo = 2h, exact scalings): 2e-3 (h0 + h1 + h2) >= 2e-3 |h| replaces the square root, and
+/// `slack` bounds the float round-off of the sums (a few ulp of the coordinates times |n|_1 <= 2),
+/// so every box the double test with 2e-3 |h| + m0 passes also passes here (a superset of the
+/// candidates; the per-triangle tests after it decide). Children are tested before they are
+/// pushed.
+void straddleLeaves(const Bvh& bvh, const Eigen::Vector3d& nrm, double sOrigin, double m0,
+                    std::vector<std::uint32_t>& out) {
+    out.clear();
+    const std::size_t nodeCount = bvh.nodeCount();
+    if (nodeCount == 0) return;
+    const Bvh::Node* nodes = bvh.nodes();
+    const Aabb root = bvh.bounds();
+    const double coordMax = std::max(root.min.cwiseAbs().maxCoeff(), root.max.cwiseAbs().maxCoeff());
+    const double slack = 1e-6 * (4.0 * coordMax + 2.0 * std::fabs(sOrigin)) + 1e-30;
+    const float n0 = float(nrm.x()), n1 = float(nrm.y()), n2 = float(nrm.z());
+    const float a0 = std::fabs(n0), a1 = std::fabs(n1), a2 = std::fabs(n2);
+    const float so2 = float(2.0 * sOrigin);
+    const float lim2 = float(2.0 * (m0 + slack));
+    auto straddles = [&](const Bvh::Node& b) {
+        const float c0 = b.bmin[0] + b.bmax[0], c1 = b.bmin[1] + b.bmax[1], c2 = b.bmin[2] + b.bmax[2];
+        const float h0 = b.bmax[0] - b.bmin[0], h1 = b.bmax[1] - b.bmin[1], h2 = b.bmax[2] - b.bmin[2];
+        const float s = ((c0 * n0 + c1 * n1) + c2 * n2) - so2;
+        const float r = ((h0 * a0 + h1 * a1) + h2 * a2) + (2e-3f * ((h0 + h1) + h2) + lim2);
+        return std::fabs(s) <= r;
+    };
+    if (!straddles(nodes[0])) return;
+    std::uint32_t stack[128];
+    int sp = 0;
+    std::uint32_t idx = 0;
+    for (;;) {
+        const Bvh::Node& node = nodes[idx];
+        if (node.count > 0) {
+#if defined(__GNUC__)
+            __builtin_prefetch(bvh.storedTriangles() + node.leftOrFirst);
+            __builtin_prefetch(reinterpret_cast<const char*>(bvh.storedTriangles() + node.leftOrFirst) + 64);
+#endif
+            for (std::uint32_t i = node.leftOrFirst; i < node.leftOrFirst + node.count; ++i) out.push_back(i);
+        } else {
+            const std::uint32_t l = node.leftOrFirst;
+            const bool hl = straddles(nodes[l]), hr = straddles(nodes[l + 1]);
+            if (hl) {
+                if (hr && sp < 128) stack[sp++] = l + 1;
+                idx = l;
+                continue;
+            }
+            if (hr) {
+                idx = l + 1;
+                continue;
+            }
+        }
+        if (sp == 0) break;
+        idx = stack[--sp];
+    }
+}
+
+}  // namespace
+
 int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3d>& dirs,
             double tMin, double tMax, std::vector<RayHit>& hits, ProfileRayCasterWorkspace& ws) {
     const std::size_t n = dirs.size();
-    hits.assign(n, RayHit{});
     // The fan frame, the keys and their table (below) from the previous call when the
     // directions are the same bits (a memcmp of 24 bytes per ray against ~60 instructions per ray).
     const bool reuse = n >= 2 && ws.keyDirs.size() == n &&
@@ -226,6 +335,11 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         }
         ws.keyDirs.clear();  // invalid until the table below is built
     }
+    // A scene of one mesh: the mesh's pass below writes every entry (a miss as RayHit{}), so the
+    // 2048 x 72 bytes are not filled with defaults first.
+    const bool oneMesh = fast && scene.size() == 1 && dynamic_cast<const MeshShape*>(scene.object(0).shape.get());
+    if (oneMesh) hits.resize(n);
+    else hits.assign(n, RayHit{});
     int count = 0;
     if (!fast) {
         for (std::size_t i = 0; i < n; ++i) count += scene.intersect(Ray{origin, dirs[i]}, tMin, tMax, hits[i]);
@@ -250,20 +364,23 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         ws.keyE1 = e1;
         ws.keyE2 = e2;
     }
-    auto firstCandidate = [&](double x) -> std::size_t {
+    const std::uint32_t* keyTable = ws.keyTable.data();
+    const double* keys = ws.key.data();
+    const double lastCell = double(cells) + 1.0;
+    auto firstCandidate = [=](double x) -> std::size_t {
         // Cell floor(c) - 1; truncation is the floor for c >= 2 (and no std::floor call on SSE2).
         const double c = (x - key0) * invCellW;
         if (!(c >= 2.0)) return 0;  // also NaN
-        return ws.keyTable[c >= double(cells) + 1.0 ? cells : std::size_t(c) - 1];
+        return keyTable[c >= lastCell ? cells : std::size_t(c) - 1];
     };
-    auto lowerBound = [&](double x) {
+    auto lowerBound = [=](double x) {
         std::size_t i = firstCandidate(x);
-        while (i < n && ws.key[i] < x) ++i;
+        while (i < n && keys[i] < x) ++i;
         return i;
     };
-    auto upperBound = [&](double x) {
+    auto upperBound = [=](double x) {
         std::size_t i = firstCandidate(x);
-        while (i < n && ws.key[i] <= x) ++i;
+        while (i < n && keys[i] <= x) ++i;
         return i;
     };
     std::vector<double>& best = ws.best;
@@ -294,26 +411,14 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         const Aabb rootBox = bvh.bounds();
         // Absolute slack for float round-off (constant, so node tests stay monotone down the tree).
         const double m0 = 1e-5 * ((rootBox.centre() - ol).norm() + rootBox.extent().norm() + ol.norm()) + 1e-9;
-        const double nAbs[3] = {std::fabs(nl.x()), std::fabs(nl.y()), std::fabs(nl.z())};
         const double sOrigin = ol.dot(nl);
         // A triangle's round-off margin: 1e-3 of the mesh's longest edge (at least 1e-3 of the
         // triangle's own, which covers the float test's tolerance) + the absolute slack.
         const double mTri = 1e-3 * bvh.maxEdgeLength() + m0;
-        ws.tris.clear();
-        bvh.collectLeafTriangles(
-            [&](const float* bmin, const float* bmax) {
-                double s = -sOrigin, r = 0.0, h2 = 0.0;
-                for (int k = 0; k < 3; ++k) {
-                    const double c = 0.5 * (double(bmin[k]) + double(bmax[k])), h = 0.5 * (double(bmax[k]) - double(bmin[k]));
-                    s += c * nl[k];
-                    r += h * nAbs[k];
-                    h2 += h * h;
-                }
-                // 2e-3 |h| >= 2e-3 of any edge inside: well above the test's tolerance.
-                const double m = 2e-3 * std::sqrt(h2) + m0;
-                return s - r <= m && s + r >= -m;
-            },
-            ws.tris);
+        // The leaves whose boxes straddle the plane (within m = 2e-3 |h| + m0 of it, h the box's half
+        // extent): straddleLeaves() in float, both children per step, with the margin widened
+        // so that it passes every box the double test passes.
+        straddleLeaves(bvh, nl, sOrigin, m0, ws.tris);
         // Per-ray state of the float closest-hit search, as Bvh::intersect() keeps it: the rays
         // as the traversal converts them (one origin; directions as float arrays, padded by a
         // lane group so the 4-ray tests below may read past the last ray).
@@ -340,26 +445,41 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         const float* dZ = ws.dirZ.data();
         float* bestT = ws.bestT.data();
         const Bvh::StoredTriangle* st = bvh.storedTriangles();
+        // Float copies for the candidates' ray ranges. The vertex-minus-origin coordinates and
+        // their dot products with these unit vectors err by less than ~1e-6 C in float (C: the
+        // largest coordinate of the mesh or the origin); mTriF adds 4e-6 C to mTri, which covers
+        // that error in the s and x tests and, through the 1 + 2 k^2 factor, in the keys' margin.
+        const float olF[3] = {float(ol.x()), float(ol.y()), float(ol.z())};
+        const float nlF[3] = {float(nl.x()), float(nl.y()), float(nl.z())};
+        const float e1F[3] = {float(e1l.x()), float(e1l.y()), float(e1l.z())};
+        const float e2F[3] = {float(e2l.x()), float(e2l.y()), float(e2l.z())};
+        const double coordC = std::max(rootBox.min.cwiseAbs().maxCoeff(), rootBox.max.cwiseAbs().maxCoeff()) +
+                              ol.cwiseAbs().maxCoeff();
+        const float mTriF = float(mTri + 4e-6 * coordC);
         for (std::size_t c = 0; c < ws.tris.size(); ++c) {
             const std::uint32_t t = ws.tris[c];
             const Bvh::StoredTriangle& tr = st[t];
-            const Eigen::Vector3d a(tr.v0[0], tr.v0[1], tr.v0[2]);
-            const Eigen::Vector3d ea(tr.e1[0], tr.e1[1], tr.e1[2]), eb(tr.e2[0], tr.e2[1], tr.e2[2]);
-            const Eigen::Vector3d q0 = a - ol, q1 = q0 + ea, q2 = q0 + eb;
-            const double s0 = q0.dot(nl), s1 = q1.dot(nl), s2 = q2.dot(nl);
-            if (std::min({s0, s1, s2}) > mTri || std::max({s0, s1, s2}) < -mTri) continue;
-            const double x[3] = {q0.dot(e1l), q1.dot(e1l), q2.dot(e1l)};
-            const double xLo = std::min({x[0], x[1], x[2]}), xHi = std::max({x[0], x[1], x[2]});
-            if (xHi < -mTri) continue;
+            // The triangle's three vertices relative to the origin in the lanes of one float
+            // vector (lane 3 repeats vertex 0): their plane distances s, fan-axis coordinates x and
+            // tan keys y / x, each a few vector operations. Float is enough: the range lo..hi only
+            // has to hold every ray the exact test below can accept, and mTriF adds a bound on the
+            // float round-off (see its definition) to the double margins.
+            const V4f vx = V4f{tr.v0[0], tr.v0[0] + tr.e1[0], tr.v0[0] + tr.e2[0], tr.v0[0]} - olF[0];
+            const V4f vy = V4f{tr.v0[1], tr.v0[1] + tr.e1[1], tr.v0[1] + tr.e2[1], tr.v0[1]} - olF[1];
+            const V4f vz = V4f{tr.v0[2], tr.v0[2] + tr.e1[2], tr.v0[2] + tr.e2[2], tr.v0[2]} - olF[2];
+            const V4f sv = (vx * nlF[0] + vy * nlF[1]) + vz * nlF[2];
+            if (hmin(sv) > mTriF || hmax(sv) < -mTriF) continue;
+            const V4f xv = (vx * e1F[0] + vy * e1F[1]) + vz * e1F[2];
+            const float xLo = hmin(xv), xHi = hmax(xv);
+            if (xHi < -mTriF) continue;
             std::size_t lo = 0, hi = n;
-            if (xLo > mTri) {
-                const double y[3] = {q0.dot(e2l), q1.dot(e2l), q2.dot(e2l)};
-                const double k0 = y[0] / x[0], k1 = y[1] / x[1], k2 = y[2] / x[2];
-                const double aLo = std::min({k0, k1, k2}), aHi = std::max({k0, k1, k2});
+            if (xLo > mTriF) {
+                const V4f kv = ((vx * e2F[0] + vy * e2F[1]) + vz * e2F[2]) / xv;
+                const float aLo = hmin(kv), aHi = hmax(kv);
                 // An angle margin of 1e-6 + m / xLo rad, in tan units.
-                const double margin = (1e-6 + mTri / xLo) * (1.0 + 2.0 * std::max(aLo * aLo, aHi * aHi)) + 1e-12;
-                lo = lowerBound(aLo - margin);
-                hi = upperBound(aHi + margin);
+                const float margin = (1e-6f + mTriF / xLo) * (1.0f + 2.0f * std::max(aLo * aLo, aHi * aHi)) + 1e-12f;
+                lo = lowerBound(double(aLo - margin));
+                hi = upperBound(double(aHi + margin));
             }
             if (lo >= hi) continue;
             // Bvh::testTriangle() on rays lo..hi, 4 at a time and branch-free (the same float
@@ -410,7 +530,10 @@ int castFan(const Scene& scene, const Eigen::Vector3d& origin, const std::vector
         std::int64_t lastTri = -1;
         Eigen::Vector3d meshNormal = Eigen::Vector3d::UnitZ(), stageNormal = meshNormal;
         for (std::size_t i = 0; i < n; ++i) {
-            if (ws.bestTri[i] < 0) continue;
+            if (ws.bestTri[i] < 0) {
+                if (oneMesh) hits[i] = RayHit{};
+                continue;
+            }
             const auto tri = std::uint32_t(ws.bestTri[i]);
             if (ws.bestTri[i] != lastTri) {
                 lastTri = ws.bestTri[i];
@@ -439,45 +562,54 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
     const std::size_t n = rays.size();
     occluded.assign(n, 0);
     if (n == 0) return;
-    // Cone axis from the target towards the rays' origins.
+    // Cone axis from the target towards the rays' origins: the mean direction of up to 64 rays
+    // spread over the batch (any axis inside the rays' cone serves; a ray more than 80 degrees off
+    // it is cast on its own below).
     double ax0 = 0.0, ax1 = 0.0, ax2 = 0.0;
-    ws.rayLen.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t step = std::max<std::size_t>(1, n / 64);
+    for (std::size_t i = 0; i < n; i += step) {
         const Eigen::Vector3d& d = rays[i].direction;
-        ws.rayLen[i] = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
-        const double il = 1.0 / ws.rayLen[i];
+        const double il = 1.0 / std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
         ax0 -= d.x() * il;
         ax1 -= d.y() * il;
         ax2 -= d.z() * il;
     }
     Eigen::Vector3d axis(ax0, ax1, ax2);
     std::vector<char>& slow = ws.slow;
-    slow.assign(n, 0);
+    slow.resize(n);
     // dev2: the largest squared distance of a fast ray's end from the target, a bound on how far
-    // the rays' lines pass from it (mm; rigid transforms keep it, the round-off is in `dev`).
-    double dev2 = 0.0;
+    // the rays' lines pass from it (mm; rigid transforms keep it, the round-off is in `dev`);
+    // origin2: the fast rays' largest squared |origin| (for the float round-off of the bounds).
+    double dev2 = 0.0, origin2 = 0.0;
+    std::size_t slowCount = 0;
     if (axis.norm() < 1e-6) {
         std::fill(slow.begin(), slow.end(), 1);
+        slowCount = n;
     } else {
         axis.normalize();
         const double cos80 = std::cos(80.0 * 3.14159265358979323846 / 180.0);
         for (std::size_t i = 0; i < n; ++i) {
             const Eigen::Vector3d& o = rays[i].origin;
             const Eigen::Vector3d& d = rays[i].direction;
-            const double len = ws.rayLen[i];  // the axis loop's square root
+            const double len = std::sqrt(d.x() * d.x() + d.y() * d.y() + d.z() * d.z());
             const double t = tMax[i];
             const double ex = o.x() + t * d.x() - target.x(), ey = o.y() + t * d.y() - target.y(),
                          ez = o.z() + t * d.z() - target.z();
             const double end2 = ex * ex + ey * ey + ez * ez;
             const double miss = 1e-3 + 1e-6 * len * t;  // how far from the target the ray may end
-            const bool s = !(-(d.x() * axis.x() + d.y() * axis.y() + d.z() * axis.z()) > cos80 * len) ||
-                           !(end2 <= miss * miss) || !(tMin[i] >= 0.0);
-            slow[i] = s;
-            if (!s) dev2 = std::max(dev2, end2);
+            const bool sl = !(-(d.x() * axis.x() + d.y() * axis.y() + d.z() * axis.z()) > cos80 * len) ||
+                            !(end2 <= miss * miss) || !(tMin[i] >= 0.0);
+            slow[i] = sl;
+            slowCount += sl;
+            if (!sl) {
+                dev2 = std::max(dev2, end2);
+                origin2 = std::max(origin2, (o.x() * o.x() + o.y() * o.y()) + o.z() * o.z());
+            }
         }
     }
-    for (std::size_t i = 0; i < n; ++i)
-        if (slow[i]) occluded[i] = scene.occluded(rays[i], tMin[i], tMax[i]);
+    if (slowCount > 0)
+        for (std::size_t i = 0; i < n; ++i)
+            if (slow[i]) occluded[i] = scene.occluded(rays[i], tMin[i], tMax[i]);
     for (std::size_t j = 0; j < scene.size(); ++j) {
         const SceneObject& ob = scene.object(j);
         const Eigen::Isometry3d inv = ob.pose.inverse();
@@ -492,20 +624,21 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         const bool identity = isIdentity(ob.pose);
         const Eigen::Vector3d cl = inv * target, az = inv.linear() * axis;
         const Eigen::Vector3d ax = az.unitOrthogonal(), ay = az.cross(ax);
-        ws.live.clear();
-        for (std::size_t i = 0; i < n; ++i)
-            if (!slow[i] && !occluded[i]) ws.live.push_back(std::uint32_t(i));
-        if (ws.live.empty()) continue;
-        const std::size_t nLive = ws.live.size();
-        // The rays' largest |origin| (mesh frame) for the float round-off of the frustum bounds.
-        double origin2 = 0.0;
-        for (std::size_t k = 0; k < nLive; ++k) origin2 = std::max(origin2, rays[ws.live[k]].origin.squaredNorm());
+        // The rays still to decide (branch-free compaction).
+        ws.live.resize(n);
+        std::size_t nLive = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            ws.live[nLive] = std::uint32_t(i);
+            nLive += std::size_t(!slow[i] && !occluded[i]);
+        }
+        if (nLive == 0) continue;
         const double dev = std::sqrt(dev2) + 1e-6 * (std::sqrt(origin2) + inv.translation().norm() + cl.norm());
         const Aabb rootBox = bvh.bounds();
         const double mz0 = 1e-5 * ((rootBox.centre() - cl).norm() + rootBox.extent().norm() + cl.norm() + 1.0);
         const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, keep
         Packet packs[kGroup];
         Frustum frusta[kGroup + 1];
+        FrustumPair pairs[kGroup / 2];
         VisFrame vf;
         for (int k = 0; k < 3; ++k) {
             vf.az[k] = static_cast<float>(az[k]);
@@ -529,23 +662,31 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         // (the functional vanishes on the line through C and the ray's origin), so
         // x >= xLo z - delta, x <= xHi z + delta. Float coefficients, the limits widened by the
         // round-off slack (the tests only cull).
+        // The four planes' normals are A_k + B az_k per component k, one 4-double vector each
+        // (A = (ax_k, -ax_k, ay_k, -ay_k), B = (-xLo, xHi, -yLo, yHi)): the same values as
+        // ax - xLo az, xHi az - ax, ay - yLo az, yHi az - ay (negation is exact).
+        const V4d pA0 = {ax.x(), -ax.x(), ay.x(), -ay.x()}, pA1 = {ax.y(), -ax.y(), ay.y(), -ay.y()},
+                  pA2 = {ax.z(), -ax.z(), ay.z(), -ay.z()};
         auto makeFrustum = [&](const ProjBounds& b, Frustum& fr) {
             const double delta = 4.0 * dev * (1.0 + b.big) + 1e-9;
             fr.zFar = static_cast<float>(b.zFar + mz0 + vf.zSlack);
             fr.width = static_cast<float>(std::max(b.xHi - b.xLo, b.yHi - b.yLo) * std::max(b.zFar, 0.0));
-            const Eigen::Vector3d planes[4] = {ax - b.xLo * az, b.xHi * az - ax, ay - b.yLo * az, b.yHi * az - ay};
-            for (int f = 0; f < 4; ++f) {
-                const double l1 = (std::fabs(planes[f][0]) + std::fabs(planes[f][1])) + std::fabs(planes[f][2]);
-                fr.off[f] = static_cast<float>(planes[f].dot(cl));
-                fr.n0[f] = static_cast<float>(planes[f][0]);
-                fr.n1[f] = static_cast<float>(planes[f][1]);
-                fr.n2[f] = static_cast<float>(planes[f][2]);
-                fr.a0[f] = std::fabs(fr.n0[f]);
-                fr.a1[f] = std::fabs(fr.n1[f]);
-                fr.a2[f] = std::fabs(fr.n2[f]);
-                fr.l1[f] = static_cast<float>(l1);
-                fr.lim[f] = static_cast<float>(-(delta + slackPerL1 * (l1 + 1.0)));
-            }
+            const V4d pB = {-b.xLo, b.xHi, -b.yLo, b.yHi};
+            const V4d p0 = pA0 + pB * az.x(), p1 = pA1 + pB * az.y(), p2 = pA2 + pB * az.z();
+            // |p| lane by lane, inline (a V4d function argument changes the ABI without AVX).
+            const V4d q0 = reinterpret_cast<V4d>(reinterpret_cast<V4l>(p0) & kAbsMask);
+            const V4d q1 = reinterpret_cast<V4d>(reinterpret_cast<V4l>(p1) & kAbsMask);
+            const V4d q2 = reinterpret_cast<V4d>(reinterpret_cast<V4l>(p2) & kAbsMask);
+            const V4d l1 = (q0 + q1) + q2;
+            fr.off = __builtin_convertvector((p0 * c0 + p1 * c1) + p2 * c2, V4f);
+            fr.n0 = __builtin_convertvector(p0, V4f);
+            fr.n1 = __builtin_convertvector(p1, V4f);
+            fr.n2 = __builtin_convertvector(p2, V4f);
+            fr.a0 = __builtin_convertvector(q0, V4f);  // |float(x)| = float(|x|)
+            fr.a1 = __builtin_convertvector(q1, V4f);
+            fr.a2 = __builtin_convertvector(q2, V4f);
+            fr.l1 = __builtin_convertvector(l1, V4f);
+            fr.lim = __builtin_convertvector(-(delta + slackPerL1 * (l1 + 1.0)), V4f);
         };
         // Groups of kGroup packets share one traversal: big nodes are tested against the group's
         // frustum only (while every packet is still active), small ones against each packet's.
@@ -563,11 +704,14 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                     const bool on = k < cnt;
                     const std::size_t i = ws.live[on ? p0 + k : p0];
                     // The local ray as Scene::occluded() computes it, in float as Bvh::occluded() converts it.
-                    Eigen::Vector3d o = rays[i].origin, d = rays[i].direction;
+                    // (references to the stage ray for an identity pose: no copies)
+                    Eigen::Vector3d oT, dT;
                     if (!identity) {
-                        o = inv * rays[i].origin;
-                        d = inv.linear() * rays[i].direction;
+                        oT = inv * rays[i].origin;
+                        dT = inv.linear() * rays[i].direction;
                     }
+                    const Eigen::Vector3d& o = identity ? rays[i].origin : oT;
+                    const Eigen::Vector3d& d = identity ? rays[i].direction : dT;
                     pk.ox[k] = static_cast<float>(o.x());
                     pk.oy[k] = static_cast<float>(o.y());
                     pk.oz[k] = static_cast<float>(o.z());
@@ -577,7 +721,7 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                     // Unused lanes get an empty range: t <= +inf always holds.
                     pk.tMin[k] = on ? static_cast<float>(tMin[i]) : std::numeric_limits<float>::infinity();
                     pk.tMax[k] = static_cast<float>(std::min(tMax[i], double(std::numeric_limits<float>::max())));
-                    pk.hit[k] = 0;
+                    pk.hit[k] = on ? 0 : 1;  // an unused lane counts as blocked (never read back)
                     if (!on) continue;
                     // Gnomonic coordinates seen from the target: (q - C).(ax, ay) / (q - C).az.
                     const double q0 = o.x() - c0, q1 = o.y() - c1, q2 = o.z() - c2;
@@ -597,7 +741,28 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                 group.add(b);
             }
             makeFrustum(group, frusta[packets]);
-            traverseGroup(bvh.nodes(), bvh.storedTriangles(), packs, frusta, packets, vf);
+            for (std::size_t q = 0; 2 * q < packets; ++q) {
+                // An odd last packet is paired with itself (the mask never holds its partner).
+                const Frustum& f0 = frusta[2 * q];
+                const Frustum& f1 = frusta[std::min(2 * q + 1, packets - 1)];
+                FrustumPair& fp = pairs[q];
+                auto join = [](V8f& out, const V4f& lo, const V4f& hi) {
+                    std::memcpy(&out, &lo, sizeof lo);
+                    std::memcpy(reinterpret_cast<char*>(&out) + sizeof lo, &hi, sizeof hi);
+                };
+                join(fp.n0, f0.n0, f1.n0);
+                join(fp.n1, f0.n1, f1.n1);
+                join(fp.n2, f0.n2, f1.n2);
+                join(fp.a0, f0.a0, f1.a0);
+                join(fp.a1, f0.a1, f1.a1);
+                join(fp.a2, f0.a2, f1.a2);
+                join(fp.off, f0.off, f1.off);
+                join(fp.l1, f0.l1, f1.l1);
+                join(fp.lim, f0.lim, f1.lim);
+                fp.zFar[0] = f0.zFar;
+                fp.zFar[1] = f1.zFar;
+            }
+            traverseGroup(bvh.nodes(), bvh.storedTriangles(), packs, frusta, pairs, packets, vf);
             for (std::size_t pi = 0; pi < packets; ++pi) {
                 const Packet& pk = packs[pi];
                 for (std::size_t k = 0; k < pk.count; ++k)
