@@ -180,16 +180,20 @@ __attribute__((always_inline, target("avx2,fma"))) inline void fmaPair(
 }
 
 /// windowInterior with AVX2 + FMA (x86-64-v3; chosen at run time when the CPU has both, as
-/// target_clones dispatches on one feature only). R = the window radius as a constant (0: the
-/// runtime r), so that the partner offsets are immediate displacements of the loads and the loop
-/// over them is unrolled. The same sums in another form (fmaPair): rounds differently from the
-/// plain kernel in the last bits (PreprocessReference compares within a tolerance).
+/// target_clones dispatches on one feature only), fused with the move (moveClipped): the window
+/// sums stay in registers and each point's new position, the normal part of its weighted mean
+/// offset clipped to tol from the input o, goes to out (not to c: the later blocks still read the
+/// old positions, Jacobi). R = the window radius as a constant (0: the runtime r), so that the
+/// partner offsets are immediate displacements of the loads and the loop over them is unrolled.
+/// The same sums and move in another form (fmaPair, fused products): rounds differently from the
+/// plain kernels in the last bits (PreprocessReference compares within a tolerance).
 template <int R, bool NegRho>
 __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
     std::size_t n, std::size_t r, const float* cxp, const float* cyp, const float* czp, const float* txp,
-    const float* typ, const float* tzp, float* axp, float* ayp, float* azp, float* asp, float* awp, float tScale,
-    float iR) {
+    const float* typ, const float* tzp, const float* oxp, const float* oyp, const float* ozp, float* outx,
+    float* outy, float* outz, float tScale, float iR, float tol) {
     const __m256 vR = _mm256_set1_ps(iR), one = _mm256_set1_ps(1.0f), vS = _mm256_set1_ps(tScale);
+    const __m256 vTol = _mm256_set1_ps(tol), vTol2 = _mm256_set1_ps(tol * tol);
     const std::ptrdiff_t rr = R > 0 ? R : std::ptrdiff_t(r);
     std::size_t i = 0;
     for (; i + 8 <= n; i += 8) {
@@ -205,26 +209,39 @@ __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
             fmaPair<NegRho>(jx + k, jy + k, jz + k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
             fmaPair<NegRho>(jx - k, jy - k, jz - k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
         }
-        // a = sum wj d = -(sum wj n); as = t . a
+        // a = sum wj d = -(sum wj n); as = t . a; the move m = (a - as t) / aw (normal part)
         const __m256 zero = _mm256_setzero_ps();
         ax = _mm256_sub_ps(zero, ax);
         ay = _mm256_sub_ps(zero, ay);
         az = _mm256_sub_ps(zero, az);
-        const __m256 as = _mm256_fmadd_ps(az, _mm256_loadu_ps(tzp + i),
-                                          _mm256_fmadd_ps(ay, _mm256_loadu_ps(typ + i),
-                                                          _mm256_mul_ps(ax, _mm256_loadu_ps(txp + i))));
-        _mm256_storeu_ps(axp + i, ax);
-        _mm256_storeu_ps(ayp + i, ay);
-        _mm256_storeu_ps(azp + i, az);
-        _mm256_storeu_ps(asp + i, as);
-        _mm256_storeu_ps(awp + i, aw);
+        // The tangents loaded again, not kept in registers through the pair loop (which needs
+        // them all; the empty asm hides that these are the loads above, or GCC keeps the values
+        // and spills the positions instead).
+        const float* tqx = txp + i;
+        const float* tqy = typ + i;
+        const float* tqz = tzp + i;
+        asm("" : "+r"(tqx), "+r"(tqy), "+r"(tqz));
+        const __m256 tx = _mm256_loadu_ps(tqx), ty = _mm256_loadu_ps(tqy), tz = _mm256_loadu_ps(tqz);
+        const __m256 as = _mm256_fmadd_ps(az, tz, _mm256_fmadd_ps(ay, ty, _mm256_mul_ps(ax, tx)));
+        const __m256 inv = _mm256_div_ps(one, aw);
+        // d = c + m - o, clipped to tol: out = o + d f, f = tol / |d| where |d| > tol, else 1
+        const __m256 ox = _mm256_loadu_ps(oxp + i), oy = _mm256_loadu_ps(oyp + i), oz = _mm256_loadu_ps(ozp + i);
+        const __m256 dx = _mm256_sub_ps(_mm256_fmadd_ps(_mm256_fnmadd_ps(as, tx, ax), inv, cx), ox);
+        const __m256 dy = _mm256_sub_ps(_mm256_fmadd_ps(_mm256_fnmadd_ps(as, ty, ay), inv, cy), oy);
+        const __m256 dz = _mm256_sub_ps(_mm256_fmadd_ps(_mm256_fnmadd_ps(as, tz, az), inv, cz), oz);
+        const __m256 d2 = _mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx)));
+        const __m256 f = _mm256_blendv_ps(one, _mm256_div_ps(vTol, _mm256_sqrt_ps(d2)),
+                                          _mm256_cmp_ps(d2, vTol2, _CMP_GT_OQ));
+        _mm256_storeu_ps(outx + i, _mm256_fmadd_ps(dx, f, ox));
+        _mm256_storeu_ps(outy + i, _mm256_fmadd_ps(dy, f, oy));
+        _mm256_storeu_ps(outz + i, _mm256_fmadd_ps(dz, f, oz));
     }
     return i;
 }
 
 using WindowKernel = std::size_t (*)(std::size_t, std::size_t, const float*, const float*, const float*,
-                                     const float*, const float*, const float*, float*, float*, float*, float*,
-                                     float*, float, float);
+                                     const float*, const float*, const float*, const float*, const float*,
+                                     const float*, float*, float*, float*, float, float, float);
 
 /// The FMA kernel for radius r (unrolled up to 10) and the sign of rho.
 template <bool NegRho>
@@ -245,8 +262,9 @@ WindowKernel fmaKernelFor(std::size_t r) {
 }
 #endif
 
-/// Window sums of every point of the run [b, e): the interior by the vector kernel, the rest
-/// (run ends, remainder) point by point in the same order.
+/// Window sums of every point of the run [b, e) (the plain path; the FMA path is windowMovesFma):
+/// the interior by the vector kernel, the rest (run ends, remainder) point by point in the same
+/// order.
 void windowSums(SmoothBuffers& s, const float* X, const float* Y, const float* Z, std::size_t b, std::size_t e,
                 std::size_t r, float iSR, float iR) {
     std::size_t lo = b, hi = b;  // [lo, hi): done by the vector kernel
@@ -254,26 +272,6 @@ void windowSums(SmoothBuffers& s, const float* X, const float* Y, const float* Z
     if (e - b > 2 * r) {
         lo = b + r;
         const std::size_t cnt = e - b - 2 * r;
-#ifdef QS_HAVE_FMA_PATH
-        if (haveAvx2Fma()) {
-            // y = sd^2 iSR + d2 iR + 1 = (d2 + rho sd^2) iR + 1, rho = iSR / iR: the tangent scaled
-            // by sqrt|rho| (iR > 0 always: rangeSigma is finite).
-            const double rho = double(iSR) / double(iR);
-            const float tScale = float(std::sqrt(std::fabs(rho)));
-            const WindowKernel kernel = rho < 0 ? fmaKernelFor<true>(r) : fmaKernelFor<false>(r);
-            auto call = [&](std::size_t at, std::size_t c) {
-                return kernel(c, r, X + at, Y + at, Z + at, s.tx.data() + at, s.ty.data() + at, s.tz.data() + at,
-                              s.ax.data() + at, s.ay.data() + at, s.az.data() + at, s.as.data() + at,
-                              s.aw.data() + at, tScale, iR);
-            };
-            hi = lo + call(lo, cnt);
-            // The remainder (< 8 interior points) as one more block of the last 8 interior points:
-            // the kernel stores each point's sums from that point's inputs alone, so the points
-            // done twice get the same values again (not the scalar windowPoint's, which rounds
-            // without FMA: within the smoothing's reference tolerance).
-            if (hi < lo + cnt && cnt >= 8) hi = lo + cnt - 8 + call(lo + cnt - 8, 8);
-        } else
-#endif
         {
             auto call = [&](std::size_t at, std::size_t c) {
                 return windowInterior(c, r, X + at, Y + at, Z + at, s.tx.data() + at, s.ty.data() + at,
@@ -288,6 +286,60 @@ void windowSums(SmoothBuffers& s, const float* X, const float* Y, const float* Z
     for (std::size_t i = b; i < lo; ++i) windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
     for (std::size_t i = hi; i < e; ++i) windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
 }
+
+#ifdef QS_HAVE_FMA_PATH
+/// The move of point i (moveClipped's expression) from the current positions X/Y/Z and its window
+/// sums in s, into out (the run ends of windowMovesFma).
+inline void movePoint(const SmoothBuffers& s, std::size_t i, const float* X, const float* Y, const float* Z,
+                      const float* ox, const float* oy, const float* oz, float* outx, float* outy, float* outz,
+                      float tol) {
+    const float inv = 1.0f / s.aw[i];
+    const float dx = X[i] + (s.ax[i] - s.as[i] * s.tx[i]) * inv - ox[i];
+    const float dy = Y[i] + (s.ay[i] - s.as[i] * s.ty[i]) * inv - oy[i];
+    const float dz = Z[i] + (s.az[i] - s.as[i] * s.tz[i]) * inv - oz[i];
+    const float d2 = dx * dx + dy * dy + dz * dz;
+    const float f = d2 > tol * tol ? tol / std::sqrt(d2) : 1.0f;
+    outx[i] = ox[i] + dx * f;
+    outy[i] = oy[i] + dy * f;
+    outz[i] = oz[i] + dz * f;
+}
+
+/// One iteration of the run [b, e) with the FMA kernels: the new positions of its points from the
+/// current ones X/Y/Z (tangents in s) into out (Jacobi: out is not X). The interior by
+/// windowInteriorFma (sums and move in registers), the rest (run ends, remainder) by windowPoint
+/// and movePoint.
+void windowMovesFma(SmoothBuffers& s, const float* X, const float* Y, const float* Z, const float* ox,
+                    const float* oy, const float* oz, float* outx, float* outy, float* outz, std::size_t b,
+                    std::size_t e, std::size_t r, float iSR, float iR, float tol) {
+    std::size_t lo = b, hi = b;  // [lo, hi): done by the vector kernel
+    if (e - b > 2 * r) {
+        lo = b + r;
+        const std::size_t cnt = e - b - 2 * r;
+        // y = sd^2 iSR + d2 iR + 1 = (d2 + rho sd^2) iR + 1, rho = iSR / iR: the tangent scaled
+        // by sqrt|rho| (iR > 0 always: rangeSigma is finite).
+        const double rho = double(iSR) / double(iR);
+        const float tScale = float(std::sqrt(std::fabs(rho)));
+        const WindowKernel kernel = rho < 0 ? fmaKernelFor<true>(r) : fmaKernelFor<false>(r);
+        auto call = [&](std::size_t at, std::size_t c) {
+            return kernel(c, r, X + at, Y + at, Z + at, s.tx.data() + at, s.ty.data() + at, s.tz.data() + at,
+                          ox + at, oy + at, oz + at, outx + at, outy + at, outz + at, tScale, iR, tol);
+        };
+        hi = lo + call(lo, cnt);
+        // The remainder (< 8 interior points) as one more block of the last 8 interior points:
+        // the kernel writes each point's new position from the old positions alone, so the
+        // points done twice get the same values again.
+        if (hi < lo + cnt && cnt >= 8) hi = lo + cnt - 8 + call(lo + cnt - 8, 8);
+    }
+    for (std::size_t i = b; i < lo; ++i) {
+        windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
+        movePoint(s, i, X, Y, Z, ox, oy, oz, outx, outy, outz, tol);
+    }
+    for (std::size_t i = hi; i < e; ++i) {
+        windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
+        movePoint(s, i, X, Y, Z, ox, oy, oz, outx, outy, outz, tol);
+    }
+}
+#endif
 
 /// The n packed double xyz points into the float input o and the current positions c.
 QS_SIMD_CLONES void narrowPoints(std::size_t n, const double* __restrict xyz, float* __restrict ox,
@@ -390,6 +442,48 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
     const std::ptrdiff_t r = sp.radiusPoints;
     const float tol = float(sp.toleranceMm);
     bool moved = false;
+    auto tangents = [&](const float* X, const float* Y, const float* Z, std::size_t b, std::size_t e) {
+        // Unit tangents from the neighbours (one-sided at the run ends).
+        interiorTangents(e - b, X + b, Y + b, Z + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b);
+        for (std::size_t i : {b, e - 1}) {
+            const std::size_t ip = std::min(e - 1, i + 1), im = i > b ? i - 1 : b;
+            const float x = X[ip] - X[im], y = Y[ip] - Y[im], z = Z[ip] - Z[im];
+            const float len = std::sqrt(x * x + y * y + z * z);
+            const float inv = len > 0 ? 1.0f / len : 0.0f;
+            s.tx[i] = x * inv;
+            s.ty[i] = y * inv;
+            s.tz[i] = z * inv;
+        }
+    };
+#ifdef QS_HAVE_FMA_PATH
+    if (haveAvx2Fma()) {
+        // Each iteration reads the current positions (o, then the last iteration's output) and
+        // writes the new ones to the other of two buffers (c, c2): the kernel moves the points as
+        // it goes, so it must not overwrite positions that later blocks still read.
+        const float* X = ox;
+        const float* Y = oy;
+        const float* Z = oz;
+        for (int it = 0; it < sp.iterations; ++it) {
+            float* outx = it % 2 == 0 ? s.cx.data() : s.c2x.data();
+            float* outy = it % 2 == 0 ? s.cy.data() : s.c2y.data();
+            float* outz = it % 2 == 0 ? s.cz.data() : s.c2z.data();
+            for (const auto& [b, e] : runs) {
+                if (e - b < 3) {  // not moved: the input position
+                    for (std::size_t i = b; i < e; ++i) outx[i] = ox[i], outy[i] = oy[i], outz[i] = oz[i];
+                    continue;
+                }
+                tangents(X, Y, Z, b, e);
+                windowMovesFma(s, X, Y, Z, ox, oy, oz, outx, outy, outz, b, e, std::size_t(r), iSR, iRf, tol);
+                moved = true;
+            }
+            X = outx;
+            Y = outy;
+            Z = outz;
+        }
+        if (!moved) return 0.0;
+        return applyMovesAvx2(n, X, Y, Z, ox, oy, oz, sp.toleranceMm, p.data()->data());
+    }
+#endif
     for (int it = 0; it < sp.iterations; ++it) {
         // The current positions: o in the first iteration (c is written by its moves), then c.
         const float* X = it == 0 ? ox : s.cx.data();
@@ -401,18 +495,7 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
                     for (std::size_t i = b; i < e; ++i) s.cx[i] = ox[i], s.cy[i] = oy[i], s.cz[i] = oz[i];
                 continue;
             }
-            // Unit tangents from the neighbours (one-sided at the run ends).
-            const std::size_t m = e - b;
-            interiorTangents(m, X + b, Y + b, Z + b, s.tx.data() + b, s.ty.data() + b, s.tz.data() + b);
-            for (std::size_t i : {b, e - 1}) {
-                const std::size_t ip = std::min(e - 1, i + 1), im = i > b ? i - 1 : b;
-                const float x = X[ip] - X[im], y = Y[ip] - Y[im], z = Z[ip] - Z[im];
-                const float len = std::sqrt(x * x + y * y + z * z);
-                const float inv = len > 0 ? 1.0f / len : 0.0f;
-                s.tx[i] = x * inv;
-                s.ty[i] = y * inv;
-                s.tz[i] = z * inv;
-            }
+            tangents(X, Y, Z, b, e);
             windowSums(s, X, Y, Z, b, e, std::size_t(r), iSR, iRf);
         }
         // Move along the normal component of the weighted mean offset, clipped to the
@@ -428,10 +511,6 @@ double smooth(std::vector<Vec3>& p, const std::vector<Run>& runs, const LineSmoo
         }
     }
     if (!moved) return 0.0;
-#ifdef QS_HAVE_FMA_PATH
-    if (haveAvx2Fma()) return applyMovesAvx2(n, s.cx.data(), s.cy.data(), s.cz.data(), ox, oy, oz, sp.toleranceMm,
-                                             p.data()->data());
-#endif
     s.disp.resize(n);
     applyMoves(n, s.cx.data(), s.cy.data(), s.cz.data(), ox, oy, oz, sp.toleranceMm, p.data()->data(), s.disp.data());
     double maxD = 0;

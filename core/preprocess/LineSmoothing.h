@@ -9,10 +9,10 @@ namespace qs::pre {
 
 /// Float structure-of-arrays buffers of the smoothing, so the window loops vectorise.
 struct SmoothBuffers {
-    std::vector<float> ox, oy, oz, cx, cy, cz, tx, ty, tz, ax, ay, az, as, aw;
+    std::vector<float> ox, oy, oz, cx, cy, cz, c2x, c2y, c2z, tx, ty, tz, ax, ay, az, as, aw;
     std::vector<double> disp;  // final displacement per point, mm
     void resize(std::size_t n) {
-        for (auto* v : {&ox, &oy, &oz, &cx, &cy, &cz, &tx, &ty, &tz, &ax, &ay, &az, &as, &aw}) v->resize(n);
+        for (auto* v : {&ox, &oy, &oz, &cx, &cy, &cz, &c2x, &c2y, &c2z, &tx, &ty, &tz, &ax, &ay, &az, &as, &aw}) v->resize(n);
     }
 };
 
