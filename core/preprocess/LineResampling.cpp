@@ -222,10 +222,50 @@ QS_SIMD_CLONES void spanSums(std::size_t cnt, const double* __restrict N, const 
 
 
 #ifdef QS_HAVE_FMA_PATH
-/// The sum of the 4 lanes.
-__attribute__((always_inline, target("avx2,fma"))) inline double hsum4(__m256d v) {
-    const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
-    return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+/// The lane sums of a, b, c, d in the lanes of one vector (two horizontal adds, two lane
+/// permutes, one add).
+__attribute__((always_inline, target("avx2,fma"))) inline __m256d lanes4(__m256d a, __m256d b, __m256d c, __m256d d) {
+    const __m256d h0 = _mm256_hadd_pd(a, b), h1 = _mm256_hadd_pd(c, d);
+    return _mm256_add_pd(_mm256_permute2f128_pd(h0, h1, 0x20), _mm256_permute2f128_pd(h0, h1, 0x31));
+}
+
+/// The chord-length parameters of the m packed points before normalisation: u[0] = 0, u[i] =
+/// u[i-1] + |p[i] - p[i-1]| (AVX2): the segment lengths 4 at a time as segmentLengthsAvx2<true>
+/// (the same values), their running sum by a prefix sum in the lanes plus the carry of the block
+/// before (each block's sums formed as a tree, not one by one: u differs in the last bits; the
+/// resampling's reference tolerance), in one pass (no lengths buffer, no scalar running sum).
+__attribute__((noinline, target("avx2,fma"))) void chordParamsAvx2(std::size_t m, const double* xyz, double* u) {
+    u[0] = 0.0;
+    const std::size_t n = m - 1;  // segments
+    std::size_t i = 0;
+    if (n >= 8) {
+        const __m256d zero = _mm256_setzero_pd();
+        __m256d carry = zero;
+        __m256d x, y, z;
+        loadXyz4(xyz, x, y, z);
+        for (; i + 8 <= n + 1; i += 4) {  // points i .. i + 7 exist
+            __m256d nx, ny, nz;
+            loadXyz4(xyz + 3 * (i + 4), nx, ny, nz);
+            const __m256d dx = _mm256_sub_pd(shiftIn(x, nx), x), dy = _mm256_sub_pd(shiftIn(y, ny), y),
+                          dz = _mm256_sub_pd(shiftIn(z, nz), z);
+            const __m256d len = _mm256_sqrt_pd(
+                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
+            // (l0, l0 + l1, l1 + l2, l2 + l3), then + (0, 0, l0, l0 + l1), then + the carry
+            __m256d sum = _mm256_add_pd(len, _mm256_blend_pd(_mm256_permute4x64_pd(len, 0x90), zero, 0x1));
+            sum = _mm256_add_pd(sum, _mm256_permute2f128_pd(sum, sum, 0x08));
+            sum = _mm256_add_pd(sum, carry);
+            _mm256_storeu_pd(u + i + 1, sum);
+            carry = _mm256_permute4x64_pd(sum, 0xFF);
+            x = nx;
+            y = ny;
+            z = nz;
+        }
+    }
+    for (; i < n; ++i) {
+        const double dx = xyz[3 * i + 3] - xyz[3 * i], dy = xyz[3 * i + 4] - xyz[3 * i + 1],
+                     dz = xyz[3 * i + 5] - xyz[3 * i + 2];
+        u[i + 1] = u[i] + std::sqrt((dx * dx + dy * dy) + dz * dz);
+    }
 }
 
 /// Lane masks: kLaneMask[c] keeps the first c of 4 lanes.
@@ -276,16 +316,16 @@ struct FitBlock {
 /// Basis values and normal-equation sums of the cnt points of span s, AVX2 + FMA, 4 points in the
 /// lanes (chosen at run time; the plain path is basisSpan + spanSums): the basis values as
 /// basisSpan (the same operations), stored blocked (Nb: per block of 4 points n0[4] n1[4] n2[4]
-/// n3[4], for spanDeviationsBlockedFma), then a[r][k] += sum w N_r N_{r-k} and r*[r] += sum w N_r p*
-/// summed per lane and the lanes added at the end (another order than spanSums: rounds
+/// n3[4], for spanDeviationsBlockedFma), then the matrix entries L(s-3+r, s-3+r-k) += sum w N_r N_{r-k}
+/// (A, diagonal k at A + k S) and the right-hand sides (R: x, y, z at R, R + S, R + 2 S) += sum w N_r p*
+/// summed per lane and the lanes added at the end (lanes4) (another order than spanSums: rounds
 /// differently in the last bits; PreprocessReference compares the resampling within a bound).
 /// Two loops (the matrix, then the right-hand sides from the stored w N) so that the sums stay in
 /// registers. Wb: scratch of the same size as the span's Nb.
 __attribute__((noinline, target("avx2,fma"))) void spanFitFma(std::size_t cnt, std::size_t avail, const double* u,
                                                               const double* U, int s, const Vec3* p, const float* w,
-                                                              double* Nb,
-                                                              double* Wb, double (*a)[kDeg + 1], double* rx,
-                                                              double* ry, double* rz) {
+                                                              double* Nb, double* Wb, double* A, std::size_t S,
+                                                              double* R) {
     const SpanKnots kn(U, s);
     typedef double V4 __attribute__((vector_size(32)));
     __m256d a00 = _mm256_setzero_pd(), a10 = a00, a11 = a00, a20 = a00, a21 = a00, a22 = a00, a30 = a00,
@@ -320,16 +360,18 @@ __attribute__((noinline, target("avx2,fma"))) void spanFitFma(std::size_t cnt, s
         a32 = _mm256_fmadd_pd(w3, n1, a32);
         a33 = _mm256_fmadd_pd(w3, n0, a33);
     }
-    a[0][0] += hsum4(a00);
-    a[1][0] += hsum4(a10);
-    a[1][1] += hsum4(a11);
-    a[2][0] += hsum4(a20);
-    a[2][1] += hsum4(a21);
-    a[2][2] += hsum4(a22);
-    a[3][0] += hsum4(a30);
-    a[3][1] += hsum4(a31);
-    a[3][2] += hsum4(a32);
-    a[3][3] += hsum4(a33);
+    // Rows s-3 .. s: diagonal k of the matrix at A + k S (L(i, i-k) = A[k S + i]).
+    const std::size_t r0 = std::size_t(s - kDeg);
+    const __m256d zero = _mm256_setzero_pd();
+    double* d0 = A + r0;
+    _mm256_storeu_pd(d0, _mm256_add_pd(_mm256_loadu_pd(d0), lanes4(a00, a10, a20, a30)));
+    double* d1 = A + S + r0 + 1;  // rows s-2 .. s (+ 0 into the padding row s + 1)
+    _mm256_storeu_pd(d1, _mm256_add_pd(_mm256_loadu_pd(d1), lanes4(a11, a21, a31, zero)));
+    alignas(32) double g[4];
+    _mm256_store_pd(g, lanes4(a22, a32, a33, zero));
+    A[2 * S + r0 + 2] += g[0];
+    A[2 * S + r0 + 3] += g[1];
+    A[3 * S + r0 + 3] += g[2];
     __m256d x0 = _mm256_setzero_pd(), x1 = x0, x2 = x0, x3 = x0, y0 = x0, y1 = x0, y2 = x0, y3 = x0, z0 = x0,
             z1 = x0, z2 = x0, z3 = x0;
     for (std::size_t i = 0; i < cnt; i += 4) {
@@ -352,9 +394,10 @@ __attribute__((noinline, target("avx2,fma"))) void spanFitFma(std::size_t cnt, s
         z2 = _mm256_fmadd_pd(w2, pz, z2);
         z3 = _mm256_fmadd_pd(w3, pz, z3);
     }
-    rx[0] += hsum4(x0), rx[1] += hsum4(x1), rx[2] += hsum4(x2), rx[3] += hsum4(x3);
-    ry[0] += hsum4(y0), ry[1] += hsum4(y1), ry[2] += hsum4(y2), ry[3] += hsum4(y3);
-    rz[0] += hsum4(z0), rz[1] += hsum4(z1), rz[2] += hsum4(z2), rz[3] += hsum4(z3);
+    double* rx = R + r0;  // the right-hand sides of x, y, z at R, R + S, R + 2 S
+    _mm256_storeu_pd(rx, _mm256_add_pd(_mm256_loadu_pd(rx), lanes4(x0, x1, x2, x3)));
+    _mm256_storeu_pd(rx + S, _mm256_add_pd(_mm256_loadu_pd(rx + S), lanes4(y0, y1, y2, y3)));
+    _mm256_storeu_pd(rx + 2 * S, _mm256_add_pd(_mm256_loadu_pd(rx + 2 * S), lanes4(z0, z1, z2, z3)));
 }
 
 /// The largest squared deviation |c_i - p_i|^2 of the cnt points of one span from the curve (AVX2
@@ -396,74 +439,108 @@ __attribute__((noinline, target("avx2,fma"))) double spanDeviationsBlockedFma(st
 #endif
 
 /// Weighted least squares with a tiny second-difference penalty (keeps empty spans well posed);
-/// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles).
+/// the normal matrix is banded (half-bandwidth = degree): banded Cholesky, O(poles). Storage by
+/// diagonals: entry (i, i-k) at A[k S + i], S = n + 4 (padded, so that a span's rows are one
+/// vector); the right-hand sides (then the solution) of x, y, z at R, R + S, R + 2 S.
 void solveFit(FitBuffers& f, const Vec3* p, const float* w, bool fma) {
     (void)fma;  // without QS_HAVE_FMA_PATH only the plain kernels exist
     const int n = int(f.U.size()) - kDeg - 1;
-    const int bw = kDeg + 1;
-    f.A.assign(std::size_t(n * bw), 0.0);  // A[i*bw + k] = N(i, i-k)
-    f.rhs.assign(std::size_t(n), Vec3::Zero());
+    const std::size_t S = std::size_t(n) + 4;
+    f.A.assign(4 * S, 0.0);
+    f.R.assign(3 * S, 0.0);
     double* A = f.A.data();
+    double* R = f.R.data();
+    auto L = [&](int i, int k) -> double& { return A[std::size_t(k) * S + std::size_t(i)]; };
     // The points of one span add to the same 10 matrix and 4 right-hand-side entries: they are
-    // summed in registers over the span (loaded at its first point, stored after its last), the
-    // same additions in the same order as entry by entry in memory (spanSums: 4 rows per vector;
-    // spanFitFma: per lane, the lanes added at the end).
+    // summed in registers over the span (spanSums: 4 rows per vector, loaded at its first point and
+    // stored after its last; spanFitFma: per lane, the lanes added at the end).
     for (const SpanRun& sr : f.spanRuns) {  // the points [i0, i1) of span s (evalBasis)
         const int s = sr.span;
         const std::size_t i0 = sr.begin, i1 = sr.end;
-        double a[kDeg + 1][kDeg + 1];  // a[r][k] = A[(s - 3 + r) * bw + k], k <= r
+#ifdef QS_HAVE_FMA_PATH
+        if (fma) {  // the basis values too (blocked at nOff; evalBasis only found the spans)
+            spanFitFma(i1 - i0, f.spanRuns.back().end - i0, f.u.data() + i0, f.U.data(), s, p + i0,
+                       w ? w + i0 : nullptr, f.N.data() + sr.nOff, f.Wn.data() + sr.nOff, A, S, R);
+            continue;
+        }
+#endif
+        double a[kDeg + 1][kDeg + 1];  // a[r][k] = L(s - 3 + r, s - 3 + r - k), k <= r
         double rx[kDeg + 1], ry[kDeg + 1], rz[kDeg + 1];
         for (int r = 0; r <= kDeg; ++r) {
             const int row = s - kDeg + r;
-            for (int k = 0; k <= r; ++k) a[r][k] = A[row * bw + k];
-            const Vec3& q = f.rhs[std::size_t(row)];
-            rx[r] = q.x();
-            ry[r] = q.y();
-            rz[r] = q.z();
+            for (int k = 0; k <= r; ++k) a[r][k] = L(row, k);
+            rx[r] = R[std::size_t(row)];
+            ry[r] = R[S + std::size_t(row)];
+            rz[r] = R[2 * S + std::size_t(row)];
         }
-#ifdef QS_HAVE_FMA_PATH
-        if (fma)  // the basis values too (blocked at nOff; evalBasis only found the spans)
-            spanFitFma(i1 - i0, f.spanRuns.back().end - i0, f.u.data() + i0, f.U.data(), s, p + i0, w ? w + i0 : nullptr, f.N.data() + sr.nOff,
-                       f.Wn.data() + sr.nOff, a, rx, ry, rz);
-        else
-#endif
-            spanSums(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
+        spanSums(i1 - i0, f.N.data() + 4 * i0, p + i0, w ? w + i0 : nullptr, a, rx, ry, rz);
         for (int r = 0; r <= kDeg; ++r) {
             const int row = s - kDeg + r;
-            for (int k = 0; k <= r; ++k) A[row * bw + k] = a[r][k];
-            f.rhs[std::size_t(row)] = Vec3(rx[r], ry[r], rz[r]);
+            for (int k = 0; k <= r; ++k) L(row, k) = a[r][k];
+            R[std::size_t(row)] = rx[r];
+            R[S + std::size_t(row)] = ry[r];
+            R[2 * S + std::size_t(row)] = rz[r];
         }
     }
+    double* D0 = A;
+    double* D1 = A + S;
+    double* D2 = A + 2 * S;
+    double* D3 = A + 3 * S;
     double tr = 0;
-    for (int i = 0; i < n; ++i) tr += A[i * bw];
+    for (int i = 0; i < n; ++i) tr += D0[i];
     const double lam = 1e-7 * tr / n;
-    for (int i = 0; i + 2 < n; ++i) {  // lam * (P_i - 2 P_i+1 + P_i+2)^2
-        const int id[3] = {i, i + 1, i + 2};
-        const double c[3] = {1, -2, 1};
-        for (int a = 0; a < 3; ++a)
-            for (int b = 0; b <= a; ++b) A[id[a] * bw + (a - b)] += lam * c[a] * c[b];
+    // lam (P_i - 2 P_i+1 + P_i+2)^2 for every i, entry by entry in the order of the loop over i
+    // (lam c_a c_b with c = 1, -2, 1: exact multiples of lam).
+    const double l1 = lam * 1 * 1, l2 = lam * -2 * 1, l4 = lam * -2 * -2;
+    for (int i = 0; i + 2 < n; ++i) {
+        D0[i] += l1;
+        D1[i + 1] += l2;
+        D0[i + 1] += l4;
+        D2[i + 2] += l1;
+        D1[i + 2] += l2;
+        D0[i + 2] += l1;
     }
-    for (int i = 0; i < n; ++i) A[i * bw] += 1e-12 * tr / n;
-    // Cholesky L L^T in place (L(i, i-k) at A[i*bw + k]).
-    for (int i = 0; i < n; ++i) {
-        for (int j = std::max(0, i - kDeg); j <= i; ++j) {
-            double s = A[i * bw + (i - j)];
-            for (int k = std::max(0, i - kDeg); k < j; ++k) s -= A[i * bw + (i - k)] * A[j * bw + (j - k)];
-            if (i == j) A[i * bw] = std::sqrt(std::max(s, 1e-300));
-            else A[i * bw + (i - j)] = s / A[j * bw];
+    const double eps = 1e-12 * tr / n;
+    for (int i = 0; i < n; ++i) D0[i] += eps;
+    // Cholesky L L^T in place (L(i, i-k) at D_k[i]); rows from 3 on unrolled (the first three
+    // have fewer entries), the same operations in the same order.
+    for (int i = 0; i < std::min(n, kDeg); ++i) {
+        for (int j = 0; j <= i; ++j) {
+            double sum = L(i, i - j);
+            for (int k = 0; k < j; ++k) sum -= L(i, i - k) * L(j, j - k);
+            if (i == j) L(i, 0) = std::sqrt(std::max(sum, 1e-300));
+            else L(i, i - j) = sum / L(j, 0);
         }
     }
-    f.P.assign(std::size_t(n), Vec3::Zero());
-    for (int i = 0; i < n; ++i) {
-        Vec3 s = f.rhs[std::size_t(i)];
-        for (int k = std::max(0, i - kDeg); k < i; ++k) s -= A[i * bw + (i - k)] * f.P[std::size_t(k)];
-        f.P[std::size_t(i)] = s / A[i * bw];
+    for (int i = kDeg; i < n; ++i) {
+        const double l3 = D3[i] / D0[i - 3];
+        const double l2i = (D2[i] - l3 * D1[i - 2]) / D0[i - 2];
+        const double l1i = ((D1[i] - l3 * D2[i - 1]) - l2i * D1[i - 1]) / D0[i - 1];
+        D3[i] = l3;
+        D2[i] = l2i;
+        D1[i] = l1i;
+        D0[i] = std::sqrt(std::max(((D0[i] - l3 * l3) - l2i * l2i) - l1i * l1i, 1e-300));
     }
-    for (int i = n - 1; i >= 0; --i) {
-        Vec3 s = f.P[std::size_t(i)];
-        for (int k = i + 1; k <= std::min(n - 1, i + kDeg); ++k) s -= A[k * bw + (k - i)] * f.P[std::size_t(k)];
-        f.P[std::size_t(i)] = s / A[i * bw];
+    // L y = r, then L^T x = y, per coordinate.
+    // The rows with all three neighbours unrolled (k ascending, as in the loops for the others).
+    for (int d = 0; d < 3; ++d) {
+        double* x = R + std::size_t(d) * S;
+        for (int i = 0; i < std::min(n, kDeg); ++i) {
+            double sum = x[i];
+            for (int k = 0; k < i; ++k) sum -= L(i, i - k) * x[k];
+            x[i] = sum / D0[i];
+        }
+        for (int i = kDeg; i < n; ++i) x[i] = (((x[i] - D3[i] * x[i - 3]) - D2[i] * x[i - 2]) - D1[i] * x[i - 1]) / D0[i];
+        for (int i = n - 1; i >= std::max(0, n - kDeg); --i) {
+            double sum = x[i];
+            for (int k = i + 1; k < n; ++k) sum -= L(k, k - i) * x[k];
+            x[i] = sum / D0[i];
+        }
+        for (int i = n - kDeg - 1; i >= 0; --i)
+            x[i] = (((x[i] - D1[i + 1] * x[i + 1]) - D2[i + 2] * x[i + 2]) - D3[i + 3] * x[i + 3]) / D0[i];
     }
+    f.P.resize(std::size_t(n));
+    for (int i = 0; i < n; ++i) f.P[std::size_t(i)] = Vec3(R[std::size_t(i)], R[S + std::size_t(i)], R[2 * S + std::size_t(i)]);
 }
 
 /// Power form of every non-empty span, from 4 points of the span (exact for a cubic): the basis
@@ -560,7 +637,7 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
 #ifdef QS_HAVE_FMA_PATH
     const bool fma = haveAvx2Fma();
     if (fma) {
-        if (m > 1) segmentLengthsAvx2<true>(m - 1, p->data(), f.u.data() + 1);
+        chordParamsAvx2(m, p->data(), f.u.data());
     } else
 #else
     const bool fma = false;
@@ -571,8 +648,8 @@ RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams
             Eigen::Map<Eigen::ArrayXd> chord(f.u.data() + 1, Eigen::Index(m - 1));
             chord = chord.sqrt();
         }
+        for (std::size_t i = 1; i < m; ++i) f.u[i] = f.u[i - 1] + f.u[i];
     }
-    for (std::size_t i = 1; i < m; ++i) f.u[i] = f.u[i - 1] + f.u[i];
     const double len = f.u[m - 1];
     if (!(len > 0)) {
         res.stop = ResampleStop::CannotRefine;

@@ -26,11 +26,11 @@ struct SpanRun {
 /// Buffers of the resampling, reused between runs and lines.
 struct FitBuffers {
     std::vector<SpanRun> spanRuns;  // of the current round (evalBasis)
-    std::vector<double> u, N, Wn, U, A, interior, add, spanErr, cum, tgt, tk, d2, inv, invSeg, wBase, wSlope;
+    std::vector<double> u, N, Wn, U, A, R, interior, add, spanErr, cum, tgt, tk, d2, inv, invSeg, wBase, wSlope;
     std::vector<float> wOut;
     std::vector<int> span, spanCount;
     std::vector<std::size_t> kStart;  // sampling: first sample of each table interval
-    std::vector<Vec3> rhs, P;
+    std::vector<Vec3> P;
     std::vector<SpanPoly> polys;
 };
 
