@@ -149,7 +149,7 @@ void evalBasis(FitBuffers& f, std::size_t m, int nPoles, bool fma) {
         }
         i = i1;
     }
-    if (fma) {
+    if (fma && f.N.size() < nOff) {  // grown only (a resize down and up again zero-fills the tail)
         f.N.resize(nOff);
         f.Wn.resize(nOff);
     }
@@ -283,6 +283,12 @@ struct FitBlock {
     __attribute__((always_inline, target("avx2,fma"))) __m256d load(std::size_t cnt, std::size_t avail, std::size_t i,
                                                                    const double* uu, const Vec3* pts,
                                                                    const float* wts) {
+        if (i + 4 <= cnt) {  // a full block (all but a span's last): in place, no masks
+            pu = uu + i;
+            pp = pts[i].data();
+            if (!wts) return _mm256_set1_pd(1.0);
+            return _mm256_max_pd(_mm256_cvtps_pd(_mm_loadu_ps(wts + i)), _mm256_set1_pd(0.05));
+        }
         const std::size_t c = std::min<std::size_t>(4, cnt - i);
         if (i + 4 <= avail) {
             pu = uu + i;
