@@ -75,8 +75,9 @@ QS_SIMD_CLONES void segmentReciprocals(std::size_t n, const double* __restrict u
 /// kSub (the expressions of the per-sample loop before, so the same values), for every interval in one
 /// call; 4 samples at a time, the last block of an interval writing up to 3 slots past its end (t is
 /// padded by 3; the next interval overwrites them).
+constexpr int kSub = 8;  // table sub-intervals per span (a power of two: t / kSub is exact)
 QS_SIMD_CLONES void intervalParams(std::size_t nInt, const std::size_t* __restrict kStart, const double* __restrict cum,
-                                   const double* __restrict inv, double c0, double step, int kSub,
+                                   const double* __restrict inv, double c0, double step,
                                    double* __restrict t) {
 #if defined(__GNUC__)
     typedef double V4 __attribute__((vector_size(32)));
@@ -85,6 +86,7 @@ QS_SIMD_CLONES void intervalParams(std::size_t nInt, const std::size_t* __restri
 #endif
     for (std::size_t j = 0; j < nInt; ++j) {
         const std::size_t kb = kStart[j], ke = kStart[j + 1];
+        // (j mod kSub) / kSub and 1 / kSub: constants of the power of two, the same values
         const double ta = double(j % std::size_t(kSub)) / kSub, cj = cum[j], ij = inv[j], isub = 1.0 / kSub;
         std::size_t k = kb;
 #if defined(__GNUC__)
@@ -199,7 +201,6 @@ __attribute__((noinline, target("avx2,fma"))) void evalSamplesFma(std::size_t cn
 /// interpolation in the interval (fan angle: then one Newton step).
 void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
                FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
-    constexpr int kSub = 8;
     const std::size_t S = f.polys.size();
     const std::size_t T = S * kSub + 1;
     f.cum.resize(T);
@@ -306,7 +307,7 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     // span. Both padded by 3 for the 4-wide kernels.
     f.tk.resize(count + 3);
     f.tgt.resize(count + 3);
-    intervalParams(nInt, f.kStart.data(), f.cum.data(), f.inv.data(), c0, step, kSub, f.tk.data());
+    intervalParams(nInt, f.kStart.data(), f.cum.data(), f.inv.data(), c0, step, f.tk.data());
     if (angle)
         for (std::size_t j = 0; j < nInt; ++j) {  // one Newton step on the angle
             if (!(f.cum[j + 1] - f.cum[j] > 0)) continue;

@@ -353,7 +353,9 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
     k.invEdgeRamp = float(1.0 / std::max(1e-12, cosMin - cosFull));
     const bool quality = line.hasQuality() && wp.qualityExponent > 0;
     wb.q.resize(n);
-    for (std::size_t i = 0; i < n; ++i) wb.q[i] = quality ? line.quality[src[i]] : 1.0f;
+    if (!quality) std::fill(wb.q.begin(), wb.q.end(), 1.0f);
+    else if (n == line.points.size()) std::copy(line.quality.begin(), line.quality.end(), wb.q.begin());  // src[i] = i
+    else for (std::size_t i = 0; i < n; ++i) wb.q[i] = line.quality[src[i]];
     const bool havePrev = prev && !prev->points.empty(), haveNext = next && !next->points.empty();
     if (havePrev || haveNext) {  // the first neighbour line assigns s, the second adds to it
         wb.sx.resize(n);

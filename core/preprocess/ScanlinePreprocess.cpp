@@ -57,6 +57,66 @@ QS_SIMD_CLONES void widenAll(std::size_t n, const float* __restrict xyz, double*
     for (std::size_t i = 0; i < n; ++i) src[i] = i;
 }
 
+#ifdef QS_HAVE_FMA_PATH
+/// The NaN filter's usual case and the squared segments in one AVX2 pass over the n packed float
+/// points: out[k] = double(xyz[k]), src[i] = i, seg2[i] = |p[i+1] - p[i]|^2 ((dx^2 + dy^2) + dz^2
+/// of the widened points, no contraction: the values of widenAll and segmentLengthsAvx2<false>),
+/// 4 points at a time (widened, stored, transposed in registers; a block's segments formed when the
+/// next block is at hand). Returns whether every point is finite (|v| <= FLT_MAX, as allFinite);
+/// if not, out, src and seg2 are to be redone by the point-by-point filter.
+__attribute__((noinline, target("avx2,fma"))) bool widenSegmentsAvx2(std::size_t n, const float* xyz, double* out,
+                                                                    std::size_t* src, double* seg2) {
+    const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const __m128 big = _mm_set1_ps(std::numeric_limits<float>::max());
+    __m128 ok = _mm_castsi128_ps(_mm_set1_epi32(-1));
+    __m256i idx = _mm256_setr_epi64x(0, 1, 2, 3);
+    const __m256i four = _mm256_set1_epi64x(4);
+    static_assert(sizeof(std::size_t) == 8, "64-bit indices");
+    std::size_t i = 0;
+    __m256d px = _mm256_setzero_pd(), py = px, pz = px;  // the block before, transposed
+    for (; i + 4 <= n; i += 4) {
+        const float* q = xyz + 3 * i;
+        const __m128 f0 = _mm_loadu_ps(q), f1 = _mm_loadu_ps(q + 4), f2 = _mm_loadu_ps(q + 8);
+        ok = _mm_and_ps(ok, _mm_cmp_ps(_mm_and_ps(f0, absMask), big, _CMP_LE_OQ));
+        ok = _mm_and_ps(ok, _mm_cmp_ps(_mm_and_ps(f1, absMask), big, _CMP_LE_OQ));
+        ok = _mm_and_ps(ok, _mm_cmp_ps(_mm_and_ps(f2, absMask), big, _CMP_LE_OQ));
+        const __m256d l0 = _mm256_cvtps_pd(f0), l1 = _mm256_cvtps_pd(f1), l2 = _mm256_cvtps_pd(f2);
+        double* o = out + 3 * i;
+        _mm256_storeu_pd(o, l0);
+        _mm256_storeu_pd(o + 4, l1);
+        _mm256_storeu_pd(o + 8, l2);
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(src + i), idx);
+        idx = _mm256_add_epi64(idx, four);
+        const __m256d a = _mm256_permute2f128_pd(l0, l1, 0x30);  // x0 y0 | x2 y2
+        const __m256d b = _mm256_permute2f128_pd(l1, l2, 0x30);  // y1 z1 | y3 z3
+        const __m256d c = _mm256_permute2f128_pd(l0, l2, 0x21);  // z0 x1 | z2 x3
+        const __m256d x = _mm256_blend_pd(a, c, 0xA), y = _mm256_shuffle_pd(a, b, 0x5), z = _mm256_blend_pd(c, b, 0xA);
+        if (i >= 4) {  // the segments i - 4 .. i - 1
+            const __m256d dx = _mm256_sub_pd(pre::shiftIn(px, x), px), dy = _mm256_sub_pd(pre::shiftIn(py, y), py),
+                          dz = _mm256_sub_pd(pre::shiftIn(pz, z), pz);
+            _mm256_storeu_pd(seg2 + i - 4, _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                                         _mm256_mul_pd(dz, dz)));
+        }
+        px = x;
+        py = y;
+        pz = z;
+    }
+    bool fin = _mm_movemask_ps(ok) == 0xF;
+    const float fmax = std::numeric_limits<float>::max();
+    for (std::size_t k = 3 * i; k < 3 * n; ++k) {
+        out[k] = double(xyz[k]);
+        fin = fin && std::fabs(xyz[k]) <= fmax;
+    }
+    for (std::size_t j = i; j < n; ++j) src[j] = j;
+    for (std::size_t j = i >= 4 ? i - 4 : 0; j + 1 < n; ++j) {
+        const double dx = out[3 * j + 3] - out[3 * j], dy = out[3 * j + 4] - out[3 * j + 1],
+                     dz = out[3 * j + 5] - out[3 * j + 2];
+        seg2[j] = (dx * dx + dy * dy) + dz * dz;
+    }
+    return fin;
+}
+#endif
+
 /// The first k < n with seg2[k] > spike2 and seg2[k + 1] > spike2 (a spike candidate: point k + 1
 /// of the segments seg2[k], seg2[k + 1]), or n; in blocks of 64 with a vectorised count, so
 /// that the usual line (no candidate) costs no branch per point.
@@ -216,7 +276,17 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float) && sizeof(Vec3) == 3 * sizeof(double),
                   "packed xyz points");
     const std::size_t nIn = line.points.size();
-    if (nIn > 0 && allFinite(nIn, line.points.data()->data())) {  // the usual case: keep every point
+    std::vector<double>& seg2 = ws.seg2;
+    bool haveSeg2 = false;  // seg2 already made with the widening
+#ifdef QS_HAVE_FMA_PATH
+    if (nIn > 1 && pre::haveAvx2Fma()) {
+        seg2.resize(nIn - 1);
+        haveSeg2 = widenSegmentsAvx2(nIn, line.points.data()->data(), p.data()->data(), src.data(), seg2.data());
+    }
+#endif
+    if (haveSeg2) {  // the usual case: every point finite and kept
+        kept = nIn;
+    } else if (nIn > 0 && allFinite(nIn, line.points.data()->data())) {  // the same, plain kernels
         widenAll(nIn, line.points.data()->data(), p.data()->data(), src.data());
         kept = nIn;
     } else {
@@ -240,7 +310,6 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         for (std::size_t i = 0; i < w.size(); ++i) w[i] = line.quality[src[i]];
     // Squared segment lengths |p[i+1] - p[i]|^2, shared by the median spacing, the spike test
     // and the run split (each computed them itself before).
-    std::vector<double>& seg2 = ws.seg2;
     auto segments = [&]() {
         seg2.resize(p.size() > 0 ? p.size() - 1 : 0);
         if (seg2.empty()) return;
@@ -252,7 +321,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
 #endif
         segmentSquares(seg2.size(), p.data()->data(), seg2.data());
     };
-    segments();
+    if (!haveSeg2) segments();
 
     double spacing = 0.0;
     if (p.size() >= 2) {
