@@ -160,19 +160,22 @@ QS_SIMD_CLONES std::size_t windowInterior(std::size_t n, std::size_t r, const fl
 /// q iR + 1 (= sd^2 iSR + d2 iR + 1, the y of addPair), wj = 1 / (y^2 + 1); the sums of wj n
 /// (= -sum wj d) and of wj. 17 vector operations per pair (29 in the plain kernel); the tangential
 /// sum, sum wj sd = t . sum wj d, is formed once per point afterwards.
-template <bool NegRho>
+/// Masked: only the lanes of mask have this partner (a run end): the partner is loaded only there
+/// (no read outside the run) and the pair weight is 0 elsewhere, so those lanes add exact zeros.
+template <bool NegRho, bool Masked = false>
 __attribute__((always_inline, target("avx2,fma"))) inline void fmaPair(
     const float* cxj, const float* cyj, const float* czj, const __m256& cx, const __m256& cy, const __m256& cz,
     const __m256& tx, const __m256& ty, const __m256& tz, const __m256& vR, const __m256& one, __m256& ax,
-    __m256& ay, __m256& az, __m256& aw) {
-    const __m256 nx = _mm256_sub_ps(cx, _mm256_loadu_ps(cxj));
-    const __m256 ny = _mm256_sub_ps(cy, _mm256_loadu_ps(cyj));
-    const __m256 nz = _mm256_sub_ps(cz, _mm256_loadu_ps(czj));
+    __m256& ay, __m256& az, __m256& aw, __m256i mask = __m256i{}) {
+    const __m256 nx = _mm256_sub_ps(cx, Masked ? _mm256_maskload_ps(cxj, mask) : _mm256_loadu_ps(cxj));
+    const __m256 ny = _mm256_sub_ps(cy, Masked ? _mm256_maskload_ps(cyj, mask) : _mm256_loadu_ps(cyj));
+    const __m256 nz = _mm256_sub_ps(cz, Masked ? _mm256_maskload_ps(czj, mask) : _mm256_loadu_ps(czj));
     const __m256 sd = _mm256_fmadd_ps(nz, tz, _mm256_fmadd_ps(ny, ty, _mm256_mul_ps(nx, tx)));
     const __m256 d2 = _mm256_fmadd_ps(nz, nz, _mm256_fmadd_ps(ny, ny, _mm256_mul_ps(nx, nx)));
     const __m256 q = NegRho ? _mm256_fnmadd_ps(sd, sd, d2) : _mm256_fmadd_ps(sd, sd, d2);
     const __m256 y = _mm256_fmadd_ps(q, vR, one);
-    const __m256 wj = _mm256_div_ps(one, _mm256_fmadd_ps(y, y, one));
+    __m256 wj = _mm256_div_ps(one, _mm256_fmadd_ps(y, y, one));
+    if (Masked) wj = _mm256_and_ps(wj, _mm256_castsi256_ps(mask));
     ax = _mm256_fmadd_ps(wj, nx, ax);
     ay = _mm256_fmadd_ps(wj, ny, ay);
     az = _mm256_fmadd_ps(wj, nz, az);
@@ -187,7 +190,11 @@ __attribute__((always_inline, target("avx2,fma"))) inline void fmaPair(
 /// partner offsets are immediate displacements of the loads and the loop over them is unrolled.
 /// The same sums and move in another form (fmaPair, fused products): rounds differently from the
 /// plain kernels in the last bits (PreprocessReference compares within a tolerance).
-template <int R, bool NegRho>
+/// Edge 1 / 2: one block of 8 points at the start / end of a run, R <= 8 (the block holds the r
+/// points with a truncated window): the partners -k of lanes l < k (start) or +k of lanes l > 7 - k
+/// (end) lie outside the run and are masked out (fmaPair<., true>); the other lanes get the
+/// interior kernel's values (the same operations; the mask only clears absent pairs).
+template <int R, bool NegRho, int Edge = 0>
 __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
     std::size_t n, std::size_t r, const float* cxp, const float* cyp, const float* czp, const float* txp,
     const float* typ, const float* tzp, const float* oxp, const float* oyp, const float* ozp, float* outx,
@@ -205,9 +212,18 @@ __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
         const float* jx = cxp + i;
         const float* jy = cyp + i;
         const float* jz = czp + i;
+        const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         for (std::ptrdiff_t k = 1; k <= rr; ++k) {  // the order of windowInterior: +1, -1, +2, -2, ...
-            fmaPair<NegRho>(jx + k, jy + k, jz + k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
-            fmaPair<NegRho>(jx - k, jy - k, jz - k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
+            if constexpr (Edge == 2)  // +k exists for lanes l <= 7 - k
+                fmaPair<NegRho, true>(jx + k, jy + k, jz + k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw,
+                                      _mm256_cmpgt_epi32(_mm256_set1_epi32(int(8 - k)), lane));
+            else
+                fmaPair<NegRho>(jx + k, jy + k, jz + k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
+            if constexpr (Edge == 1)  // -k exists for lanes l >= k
+                fmaPair<NegRho, true>(jx - k, jy - k, jz - k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw,
+                                      _mm256_cmpgt_epi32(lane, _mm256_set1_epi32(int(k - 1))));
+            else
+                fmaPair<NegRho>(jx - k, jy - k, jz - k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
         }
         // a = sum wj d = -(sum wj n); as = t . a; the move m = (a - as t) / aw (normal part)
         const __m256 zero = _mm256_setzero_ps();
@@ -258,6 +274,22 @@ WindowKernel fmaKernelFor(std::size_t r) {
         case 9: return &windowInteriorFma<9, NegRho>;
         case 10: return &windowInteriorFma<10, NegRho>;
         default: return &windowInteriorFma<0, NegRho>;
+    }
+}
+
+/// The run-end kernels (Edge 1: start, 2: end) for radius r <= 8, else null (point by point).
+template <bool NegRho, int Edge>
+WindowKernel fmaEdgeKernelFor(std::size_t r) {
+    switch (r) {
+        case 1: return &windowInteriorFma<1, NegRho, Edge>;
+        case 2: return &windowInteriorFma<2, NegRho, Edge>;
+        case 3: return &windowInteriorFma<3, NegRho, Edge>;
+        case 4: return &windowInteriorFma<4, NegRho, Edge>;
+        case 5: return &windowInteriorFma<5, NegRho, Edge>;
+        case 6: return &windowInteriorFma<6, NegRho, Edge>;
+        case 7: return &windowInteriorFma<7, NegRho, Edge>;
+        case 8: return &windowInteriorFma<8, NegRho, Edge>;
+        default: return nullptr;
     }
 }
 #endif
@@ -329,6 +361,20 @@ void windowMovesFma(SmoothBuffers& s, const float* X, const float* Y, const floa
         // the kernel writes each point's new position from the old positions alone, so the
         // points done twice get the same values again.
         if (hi < lo + cnt && cnt >= 8) hi = lo + cnt - 8 + call(lo + cnt - 8, 8);
+        // The run ends as one masked block each, when the block's other partners lie in the run
+        // (e - b > 8 + r) and it holds all r truncated points (r <= 8); the points it shares with
+        // the interior get the same values again.
+        const WindowKernel first = rho < 0 ? fmaEdgeKernelFor<true, 1>(r) : fmaEdgeKernelFor<false, 1>(r);
+        const WindowKernel last = rho < 0 ? fmaEdgeKernelFor<true, 2>(r) : fmaEdgeKernelFor<false, 2>(r);
+        if (first && last && e - b > 8 + r && hi == e - r) {
+            auto edge = [&](WindowKernel k, std::size_t at) {
+                k(8, r, X + at, Y + at, Z + at, s.tx.data() + at, s.ty.data() + at, s.tz.data() + at, ox + at, oy + at,
+                  oz + at, outx + at, outy + at, outz + at, tScale, iR, tol);
+            };
+            edge(first, b);
+            edge(last, e - 8);
+            return;
+        }
     }
     for (std::size_t i = b; i < lo; ++i) {
         windowPoint(s, X, Y, Z, b, e, i, r, iSR, iR);
