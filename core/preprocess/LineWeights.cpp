@@ -228,7 +228,9 @@ __attribute__((always_inline)) inline float madd(float a, float b, float c) {
 /// that the loops around it vectorise. Fma: the sums of products fused (madd), which rounds
 /// differently in the last bits (the reference test's weight tolerance); the plain form is the
 /// round-2 code's operation order (bit-identical).
-template <bool Pow, bool Fma>
+/// SameView: the camera is taken at the laser origin (v = l): the viewing cosine is the laser
+/// cosine, computed once (the same operations give the same values: vScale c + vBase = o - c).
+template <bool Pow, bool Fma, bool SameView = false>
 __attribute__((always_inline)) inline float weightAt(
     std::size_t i, const float* __restrict ax, const float* __restrict ay, const float* __restrict az,
     const float* __restrict cx, const float* __restrict cy, const float* __restrict cz, const float* __restrict bx,
@@ -253,12 +255,16 @@ __attribute__((always_inline)) inline float weightAt(
     const float nn = dot(nx, ny, nz, nx, ny, nz);
     const float lx = k.ox - cx[i], ly = k.oy - cy[i], lz = k.oz - cz[i];
     const float ll = dot(lx, ly, lz, lx, ly, lz);
-    const float vx = madd<Fma>(k.vScale, cx[i], k.vx), vy = madd<Fma>(k.vScale, cy[i], k.vy),
-                vz = madd<Fma>(k.vScale, cz[i], k.vz);
-    const float vv = dot(vx, vy, vz, vx, vy, vz);
-    const float dl = dot(nx, ny, nz, lx, ly, lz), dv = dot(nx, ny, nz, vx, vy, vz);
+    const float dl = dot(nx, ny, nz, lx, ly, lz);
     const float cl = std::min(1.0f, std::fabs(dl) / std::sqrt(std::max(nn * ll, 1e-30f)));
-    const float cv = std::min(1.0f, std::fabs(dv) / std::sqrt(std::max(nn * vv, 1e-30f)));
+    float cv = cl;
+    if constexpr (!SameView) {
+        const float vx = madd<Fma>(k.vScale, cx[i], k.vx), vy = madd<Fma>(k.vScale, cy[i], k.vy),
+                    vz = madd<Fma>(k.vScale, cz[i], k.vz);
+        const float vv = dot(vx, vy, vz, vx, vy, vz);
+        const float dv = dot(nx, ny, nz, vx, vy, vz);
+        cv = std::min(1.0f, std::fabs(dv) / std::sqrt(std::max(nn * vv, 1e-30f)));
+    }
     const float geom = Pow ? std::pow(cv, ve) * std::pow(cl, le) : cv * cl;
     // Edge term from the cosine of the turning angle between p[i] - p[i-k] and p[i+k] - p[i].
     const float ex = cx[i] - ax[i], ey = cy[i] - ay[i], ez = cz[i] - az[i];
@@ -289,7 +295,7 @@ QS_SIMD_CLONES void weightKernel(std::size_t n, const float* __restrict ax, cons
 
 #ifdef QS_HAVE_FMA_PATH
 /// weightKernel with AVX2 + FMA (chosen at run time, haveAvx2Fma): the sums of products fused.
-template <bool Pow>
+template <bool Pow, bool SameView>
 __attribute__((noinline, target("avx2,fma"))) void weightKernelFma(
     std::size_t n, const float* __restrict ax, const float* __restrict ay, const float* __restrict az,
     const float* __restrict cx, const float* __restrict cy, const float* __restrict cz, const float* __restrict bx,
@@ -297,10 +303,10 @@ __attribute__((noinline, target("avx2,fma"))) void weightKernelFma(
     const float* __restrict sz, const float* __restrict q, float* __restrict w, WeightConsts k, float ve, float le,
     float qe) {
     for (std::size_t i = 0; i < n; ++i)
-        w[i] = weightAt<Pow, true>(i, ax, ay, az, cx, cy, cz, bx, by, bz, sx, sy, sz, q, k, ve, le, qe);
+        w[i] = weightAt<Pow, true, SameView>(i, ax, ay, az, cx, cy, cz, bx, by, bz, sx, sy, sz, q, k, ve, le, qe);
 }
 #else
-template <bool Pow>
+template <bool Pow, bool SameView>
 constexpr auto weightKernelFma = weightKernel<Pow>;  // not called: no FMA path in this build
 #endif
 
@@ -385,8 +391,12 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
 #else
     constexpr bool fma = false;
 #endif
+    // The camera at the laser origin (neither position nor direction given): v = l.
+    const bool same = !wp.cameraPositionMm && !wp.cameraDirection;
     auto kernel = [&](std::size_t cnt, std::size_t ia, std::size_t i, std::size_t ib) {
-        (pw ? (fma ? weightKernelFma<true> : weightKernel<true>) : (fma ? weightKernelFma<false> : weightKernel<false>))(cnt, X + ia, Y + ia, Z + ia, X + i, Y + i, Z + i, X + ib,
+        const auto fmaKernel = same ? (pw ? weightKernelFma<true, true> : weightKernelFma<false, true>)
+                                    : (pw ? weightKernelFma<true, false> : weightKernelFma<false, false>);
+        (fma ? fmaKernel : (pw ? weightKernel<true> : weightKernel<false>))(cnt, X + ia, Y + ia, Z + ia, X + i, Y + i, Z + i, X + ib,
                                                         Y + ib, Z + ib, wb.sx.data() + i, wb.sy.data() + i,
                                                         wb.sz.data() + i, wb.q.data() + i, w.data() + i, k, ve, le, qe);
     };
