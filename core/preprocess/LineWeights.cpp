@@ -111,25 +111,29 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, st
             QS_LOAD8(px8, PX + i);
             QS_LOAD8(py8, PY + i);
             QS_LOAD8(pz8, PZ + i);
-            auto dist8 = [&](std::size_t j, V8& d) {  // out parameter: no V8 return (ABI warning)
-                V8 dx, dy, dz;
+            // p - q, not q - p: the partner is then a memory operand of the subtraction, and
+            // (p - q)^2 = (q - p)^2 exactly (IEEE negation is exact), so the same distances.
+            auto diff8 = [&](std::size_t j, V8& dx, V8& dy, V8& dz) {  // out parameters: no V8 return (ABI warning)
                 QS_LOAD8(dx, X + j);
                 QS_LOAD8(dy, Y + j);
                 QS_LOAD8(dz, Z + j);
-                dx -= px8;
-                dy -= py8;
-                dz -= pz8;
+                dx = px8 - dx;
+                dy = py8 - dy;
+                dz = pz8 - dz;
+            };
+            auto dist8 = [&](std::size_t j, V8& d) {
+                V8 dx, dy, dz;
+                diff8(j, dx, dy, dz);
                 d = dx * dx + dy * dy + dz * dz;
             };
-            V8 dL, dC, dR, dRR;
+            V8 dL, dC, dR, dRR, rx, ry, rz;
             dist8(c - 1, dL);
             dist8(c, dC);
-            dist8(c + 1, dR);
+            diff8(c + 1, rx, ry, rz);
+            dR = rx * rx + ry * ry + rz * rz;
             dist8(c + 2, dRR);
-            V8 qx, qy, qz;
+            V8 qx;
             QS_LOAD8(qx, X + c + 1);
-            QS_LOAD8(qy, Y + c + 1);
-            QS_LOAD8(qz, Z + c + 1);
             // not left (dl < dc && dl <= dr), right (dr < dc), then stop (!(d[c+2] < d[c+1])),
             // and the answer is not an empty cell.
             const I8 ok = ~((dL < dC) & (dL <= dR)) & (dR < dC) & ~(dRR < dR) & (qx != far);
@@ -138,7 +142,11 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, st
             static_assert(sizeof q == sizeof ok, "8 lanes of 32 bits");
             std::memcpy(q, &ok, sizeof q);
             if ((q[0] & q[1] & q[2] & q[3]) != ~std::uint64_t(0)) break;
-            V8 ax = sgn * (qx - px8), ay = sgn * (qy - py8), az = sgn * (qz - pz8);
+            // sign (q - p) = (-sign) (p - q), exactly (the differences of c + 1 at hand), but for
+            // the sign of a zero difference, which the weights only square or take the absolute
+            // value of (as with Assign; the driver dump of every step set is bit-identical)
+            const V8 nsgn = -sgn;
+            V8 ax = nsgn * rx, ay = nsgn * ry, az = nsgn * rz;
             if constexpr (!Assign) {
                 V8 bx, by, bz;
                 QS_LOAD8(bx, sx + i);
