@@ -275,14 +275,14 @@ alignas(32) constexpr long long kLaneMask[5][4] = {{0, 0, 0, 0}, {-1, 0, 0, 0}, 
 /// readable from the span's start: parameters, packed points and fit weights (max(0.05, w), 1
 /// without w). The lanes past the span (a partial last block) get weight 0 (they add exact
 /// zeros); they are read in place when the run has the points, else (the run's end) the block is
-/// padded with its last point.
+/// padded with its last point. The block's parameters and points are returned in pu / pp (the
+/// caller's locals: as members they were stored to and reloaded from the stack on every block).
 struct FitBlock {
     alignas(32) double u[4], p[12];
-    const double* pu = nullptr;
-    const double* pp = nullptr;
     __attribute__((always_inline, target("avx2,fma"))) __m256d load(std::size_t cnt, std::size_t avail, std::size_t i,
                                                                    const double* uu, const Vec3* pts,
-                                                                   const float* wts) {
+                                                                   const float* wts, const double*& pu,
+                                                                   const double*& pp) {
         if (i + 4 <= cnt) {  // a full block (all but a span's last): in place, no masks
             pu = uu + i;
             pp = pts[i].data();
@@ -337,10 +337,12 @@ __attribute__((noinline, target("avx2,fma"))) void spanFitFma(std::size_t cnt, s
     __m256d a00 = _mm256_setzero_pd(), a10 = a00, a11 = a00, a20 = a00, a21 = a00, a22 = a00, a30 = a00,
             a31 = a00, a32 = a00, a33 = a00;
     FitBlock blk;
+    const double* pu;  // the block's parameters and points (in place, or blk's padded copy)
+    const double* pp;
     for (std::size_t i = 0; i < cnt; i += 4) {
-        const __m256d wv = blk.load(cnt, avail, i, u, p, w);
+        const __m256d wv = blk.load(cnt, avail, i, u, p, w, pu, pp);
         V4 x, v0, v1, v2, v3;
-        std::memcpy(&x, blk.pu, sizeof(V4));
+        std::memcpy(&x, pu, sizeof(V4));
         basisKnots(kn, x, v0, v1, v2, v3);
         const __m256d n0 = __m256d(v0), n1 = __m256d(v1), n2 = __m256d(v2), n3 = __m256d(v3);
         double* nb = Nb + 4 * i;
@@ -381,9 +383,9 @@ __attribute__((noinline, target("avx2,fma"))) void spanFitFma(std::size_t cnt, s
     __m256d x0 = _mm256_setzero_pd(), x1 = x0, x2 = x0, x3 = x0, y0 = x0, y1 = x0, y2 = x0, y3 = x0, z0 = x0,
             z1 = x0, z2 = x0, z3 = x0;
     for (std::size_t i = 0; i < cnt; i += 4) {
-        blk.load(cnt, avail, i, u, p, nullptr);
+        blk.load(cnt, avail, i, u, p, nullptr, pu, pp);
         __m256d px, py, pz;
-        loadXyz4(blk.pp, px, py, pz);
+        loadXyz4(pp, px, py, pz);
         const double* wb = Wb + 4 * i;
         const __m256d w0 = _mm256_loadu_pd(wb), w1 = _mm256_loadu_pd(wb + 4), w2 = _mm256_loadu_pd(wb + 8),
                       w3 = _mm256_loadu_pd(wb + 12);
@@ -417,13 +419,15 @@ __attribute__((noinline, target("avx2,fma"))) double spanDeviationsBlockedFma(st
                                                                              const Vec3* p) {
     __m256d mx = _mm256_setzero_pd();
     FitBlock blk;
+    const double* pu;
+    const double* pp;
     for (std::size_t i = 0; i < cnt; i += 4) {
-        blk.load(cnt, avail, i, u, p, nullptr);
+        blk.load(cnt, avail, i, u, p, nullptr, pu, pp);
         const double* nb = Nb + 4 * i;
         const __m256d n0 = _mm256_loadu_pd(nb), n1 = _mm256_loadu_pd(nb + 4), n2 = _mm256_loadu_pd(nb + 8),
                       n3 = _mm256_loadu_pd(nb + 12);
         __m256d q[3];
-        loadXyz4(blk.pp, q[0], q[1], q[2]);
+        loadXyz4(pp, q[0], q[1], q[2]);
         __m256d dc[3];
         for (int c = 0; c < 3; ++c) {
             __m256d v = _mm256_mul_pd(n0, _mm256_broadcast_sd(P + c));
