@@ -180,6 +180,9 @@ __attribute__((always_inline, target("avx2,fma"))) inline void fmaPair(
     ay = _mm256_fmadd_ps(wj, ny, ay);
     az = _mm256_fmadd_ps(wj, nz, az);
     aw = _mm256_add_ps(aw, wj);
+    // Keeps the weight sum in a register pair by pair: otherwise GCC sinks these additions to
+    // the end of the window and parks every wj on the stack meanwhile (a store per pair).
+    asm("" : "+x"(aw));
 }
 
 /// windowInterior with AVX2 + FMA (x86-64-v3; chosen at run time when the CPU has both, as
