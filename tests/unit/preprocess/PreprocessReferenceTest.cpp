@@ -337,6 +337,51 @@ TEST(PreprocessReference, EdgesShortLinesAndReuseMatchReference) {
     expectPassIdentical(pass, p, false, "max rounds");
 }
 
+/// The smoothing's run ends (session 6: one masked block of 8 points per end in the FMA path, for
+/// radius <= 8 and runs longer than 8 + r; else point by point): every radius 1..10 on runs of 3..40
+/// points around those bounds, on a curved noisy line whose ends move visibly (a masked-out partner
+/// read as a real one, or a missing one, moves an end point by far more than kStep), and on two
+/// runs of one line split by a gap; FMA and plain kernels, against the reference.
+TEST(PreprocessReference, SmoothingRunEndsEveryRadiusMatchReference) {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> g(0.0, 0.03);
+    auto lineOf = [&](int m, double x0) {
+        Scanline l;
+        l.laserOrigin = {0, 0, 300};
+        l.fanDirection = {0, 0, -1};
+        l.planeNormal = {0, 1, 0};
+        for (int i = 0; i < m; ++i) {
+            const double x = x0 + i * 0.1;
+            l.points.emplace_back(float(x), 0.0f, float(0.02 * x * x + g(rng)));
+        }
+        return l;
+    };
+    ScanPass pass;
+    for (int m = 3; m <= 40; ++m) pass.lines.push_back(lineOf(m, -2.0));
+    Scanline two = lineOf(30, -5.0);  // runs of 30 and 23 points: a 3 mm gap between them
+    const Scanline second = lineOf(23, 1.0);
+    two.points.insert(two.points.end(), second.points.begin(), second.points.end());
+    pass.lines.push_back(two);
+#ifdef QS_HAVE_FMA_PATH
+    struct Restore {
+        ~Restore() { pre::fmaKernelsAllowed() = true; }
+    } restore;
+#endif
+    for (bool fma : {true, false}) {
+#ifdef QS_HAVE_FMA_PATH
+        pre::fmaKernelsAllowed() = fma;
+#endif
+        for (int r = 1; r <= 10; ++r) {
+            PreprocessParams p = benchParams(2);
+            p.smoothing.radiusPoints = r;
+            p.smoothing.toleranceMm = 0.2;
+            comparePass(pass, p, false, "radius " + std::to_string(r) + (fma ? " (fma)" : " (plain)"));
+            ScanlinePreprocessor pre(p);  // the ends really move (the bound is not trivially met)
+            EXPECT_GT(pre.process(pass.lines.back()).maxDisplacementMm, 0.005) << "radius " << r;
+        }
+    }
+}
+
 TEST(PreprocessReference, BunnyOrganizedRowsMatchReference) {
     LoadedInput in = loadAnyInput(std::string(QS_TEST_DATA_DIR) + "/organized/stanford_bunny/bun045.ply");
     ASSERT_EQ(in.passes.size(), 1u);
