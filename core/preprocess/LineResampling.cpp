@@ -556,7 +556,7 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, bool fma) {
 /// Power form of every non-empty span, from 4 points of the span (exact for a cubic): the basis
 /// values at t = 0, 1/3, 2/3, 1 in the 4 lanes of one basisKnots call (the span's six knot
 /// reciprocals instead of 24 divisions), the points as their combinations of the 4 poles.
-void buildPolys(FitBuffers& f) {
+__attribute__((always_inline)) inline void buildPolysBody(FitBuffers& f) {
     const int n = int(f.P.size());
     f.polys.clear();
 #if defined(__GNUC__)
@@ -592,6 +592,22 @@ void buildPolys(FitBuffers& f) {
         q.d = -4.5 * c[0] + 13.5 * c[1] - 13.5 * c[2] + 4.5 * c[3];
         f.polys.push_back(q);
     }
+}
+
+#ifdef QS_HAVE_FMA_PATH
+/// buildPolysBody compiled for AVX2 (the FMA path; no contraction: the same values), where its
+/// 4-lane vectors are one register instead of two SSE halves.
+__attribute__((noinline, target("avx2,fma"))) void buildPolysAvx2(FitBuffers& f) { buildPolysBody(f); }
+#endif
+
+void buildPolys(FitBuffers& f) {
+#ifdef QS_HAVE_FMA_PATH
+    if (haveAvx2Fma()) {
+        buildPolysAvx2(f);
+        return;
+    }
+#endif
+    buildPolysBody(f);
 }
 
 /// u[i] /= len for the n values (true division, 4-wide in the avx2 clone).
