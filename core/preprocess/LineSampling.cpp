@@ -199,8 +199,10 @@ __attribute__((noinline, target("avx2,fma"))) void evalSamplesFma(std::size_t cn
 /// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); the samples of each table
 /// interval are found by one forward pass over the targets, their parameters by linear
 /// interpolation in the interval (fan angle: then one Newton step).
-void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
-               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
+__attribute__((always_inline)) inline void sampleRunBody(const Scanline& line, const float* w, std::size_t m,
+                                                        double spacing, bool angle, FitBuffers& f,
+                                                        std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW,
+                                                        std::size_t* cells) {
     const std::size_t S = f.polys.size();
     const std::size_t T = S * kSub + 1;
     f.cum.resize(T);
@@ -400,6 +402,28 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     }
     if (cells)
         for (std::size_t c = 0; c < count; ++c) outW[cells[c]] = wo[c];
+}
+
+#ifdef QS_HAVE_FMA_PATH
+/// sampleRunBody compiled for AVX2 (the FMA path; no contraction: the same values), so that its
+/// own loops (the arc-length table, the reciprocals, the interval search) use it too.
+__attribute__((noinline, target("avx2,fma"))) void sampleRunAvx2(const Scanline& line, const float* w, std::size_t m,
+                                                                 double spacing, bool angle, FitBuffers& f,
+                                                                 std::vector<Vec3>& outP, std::vector<float>& outW,
+                                                                 bool haveW, std::size_t* cells) {
+    sampleRunBody(line, w, m, spacing, angle, f, outP, outW, haveW, cells);
+}
+#endif
+
+void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
+               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
+#ifdef QS_HAVE_FMA_PATH
+    if (haveAvx2Fma()) {
+        sampleRunAvx2(line, w, m, spacing, angle, f, outP, outW, haveW, cells);
+        return;
+    }
+#endif
+    sampleRunBody(line, w, m, spacing, angle, f, outP, outW, haveW, cells);
 }
 
 }  // namespace qs::pre
