@@ -30,8 +30,9 @@ __attribute__((noinline, target("avx2"))) std::size_t weightWalkAvx2(std::size_t
     std::size_t i = io;
     for (; k + 4 <= count && i >= 1 && i + 8 <= m; k += 4) {
         const __m256d uk = _mm256_loadu_pd(tgt + k);
-        if (!(tgt[k] <= tgt[k + 1] && tgt[k + 1] <= tgt[k + 2] && tgt[k + 2] <= tgt[k + 3] && tgt[k + 3] < u[i + 7]))
-            break;
+        // tgt[k + j] <= tgt[k + j + 1] for j < 3 in one compare (tgt is padded: k + 4 < its size)
+        const int inc = _mm256_movemask_pd(_mm256_cmp_pd(uk, _mm256_loadu_pd(tgt + k + 1), _CMP_LE_OQ));
+        if ((inc & 0x7) != 0x7 || !(tgt[k + 3] < u[i + 7])) break;
         __m256i cnt = _mm256_setzero_si256();
         for (int j = 0; j < 8; ++j)  // all-ones (-1) per lane where u[i + j] <= uk
             cnt = _mm256_sub_epi64(
