@@ -30,8 +30,9 @@ __attribute__((noinline, target("avx2"))) std::size_t weightWalkAvx2(std::size_t
     std::size_t i = io;
     for (; k + 4 <= count && i >= 1 && i + 8 <= m; k += 4) {
         const __m256d uk = _mm256_loadu_pd(tgt + k);
-        if (!(tgt[k] <= tgt[k + 1] && tgt[k + 1] <= tgt[k + 2] && tgt[k + 2] <= tgt[k + 3] && tgt[k + 3] < u[i + 7]))
-            break;
+        // tgt[k + j] <= tgt[k + j + 1] for j < 3 in one compare (tgt is padded: k + 4 < its size)
+        const int inc = _mm256_movemask_pd(_mm256_cmp_pd(uk, _mm256_loadu_pd(tgt + k + 1), _CMP_LE_OQ));
+        if ((inc & 0x7) != 0x7 || !(tgt[k + 3] < u[i + 7])) break;
         __m256i cnt = _mm256_setzero_si256();
         for (int j = 0; j < 8; ++j)  // all-ones (-1) per lane where u[i + j] <= uk
             cnt = _mm256_sub_epi64(
@@ -75,8 +76,9 @@ QS_SIMD_CLONES void segmentReciprocals(std::size_t n, const double* __restrict u
 /// kSub (the expressions of the per-sample loop before, so the same values), for every interval in one
 /// call; 4 samples at a time, the last block of an interval writing up to 3 slots past its end (t is
 /// padded by 3; the next interval overwrites them).
+constexpr int kSub = 8;  // table sub-intervals per span (a power of two: t / kSub is exact)
 QS_SIMD_CLONES void intervalParams(std::size_t nInt, const std::size_t* __restrict kStart, const double* __restrict cum,
-                                   const double* __restrict inv, double c0, double step, int kSub,
+                                   const double* __restrict inv, double c0, double step,
                                    double* __restrict t) {
 #if defined(__GNUC__)
     typedef double V4 __attribute__((vector_size(32)));
@@ -85,6 +87,7 @@ QS_SIMD_CLONES void intervalParams(std::size_t nInt, const std::size_t* __restri
 #endif
     for (std::size_t j = 0; j < nInt; ++j) {
         const std::size_t kb = kStart[j], ke = kStart[j + 1];
+        // (j mod kSub) / kSub and 1 / kSub: constants of the power of two, the same values
         const double ta = double(j % std::size_t(kSub)) / kSub, cj = cum[j], ij = inv[j], isub = 1.0 / kSub;
         std::size_t k = kb;
 #if defined(__GNUC__)
@@ -197,9 +200,10 @@ __attribute__((noinline, target("avx2,fma"))) void evalSamplesFma(std::size_t cn
 /// kSub sub-intervals per span (Gauss-Legendre lengths / exact angles); the samples of each table
 /// interval are found by one forward pass over the targets, their parameters by linear
 /// interpolation in the interval (fan angle: then one Newton step).
-void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
-               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
-    constexpr int kSub = 8;
+__attribute__((always_inline)) inline void sampleRunBody(const Scanline& line, const float* w, std::size_t m,
+                                                        double spacing, bool angle, FitBuffers& f,
+                                                        std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW,
+                                                        std::size_t* cells) {
     const std::size_t S = f.polys.size();
     const std::size_t T = S * kSub + 1;
     f.cum.resize(T);
@@ -306,7 +310,7 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     // span. Both padded by 3 for the 4-wide kernels.
     f.tk.resize(count + 3);
     f.tgt.resize(count + 3);
-    intervalParams(nInt, f.kStart.data(), f.cum.data(), f.inv.data(), c0, step, kSub, f.tk.data());
+    intervalParams(nInt, f.kStart.data(), f.cum.data(), f.inv.data(), c0, step, f.tk.data());
     if (angle)
         for (std::size_t j = 0; j < nInt; ++j) {  // one Newton step on the angle
             if (!(f.cum[j + 1] - f.cum[j] > 0)) continue;
@@ -399,6 +403,28 @@ void sampleRun(const Scanline& line, const float* w, std::size_t m, double spaci
     }
     if (cells)
         for (std::size_t c = 0; c < count; ++c) outW[cells[c]] = wo[c];
+}
+
+#ifdef QS_HAVE_FMA_PATH
+/// sampleRunBody compiled for AVX2 (the FMA path; no contraction: the same values), so that its
+/// own loops (the arc-length table, the reciprocals, the interval search) use it too.
+__attribute__((noinline, target("avx2,fma"))) void sampleRunAvx2(const Scanline& line, const float* w, std::size_t m,
+                                                                 double spacing, bool angle, FitBuffers& f,
+                                                                 std::vector<Vec3>& outP, std::vector<float>& outW,
+                                                                 bool haveW, std::size_t* cells) {
+    sampleRunBody(line, w, m, spacing, angle, f, outP, outW, haveW, cells);
+}
+#endif
+
+void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
+               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
+#ifdef QS_HAVE_FMA_PATH
+    if (haveAvx2Fma()) {
+        sampleRunAvx2(line, w, m, spacing, angle, f, outP, outW, haveW, cells);
+        return;
+    }
+#endif
+    sampleRunBody(line, w, m, spacing, angle, f, outP, outW, haveW, cells);
 }
 
 }  // namespace qs::pre

@@ -111,25 +111,29 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, st
             QS_LOAD8(px8, PX + i);
             QS_LOAD8(py8, PY + i);
             QS_LOAD8(pz8, PZ + i);
-            auto dist8 = [&](std::size_t j, V8& d) {  // out parameter: no V8 return (ABI warning)
-                V8 dx, dy, dz;
+            // p - q, not q - p: the partner is then a memory operand of the subtraction, and
+            // (p - q)^2 = (q - p)^2 exactly (IEEE negation is exact), so the same distances.
+            auto diff8 = [&](std::size_t j, V8& dx, V8& dy, V8& dz) {  // out parameters: no V8 return (ABI warning)
                 QS_LOAD8(dx, X + j);
                 QS_LOAD8(dy, Y + j);
                 QS_LOAD8(dz, Z + j);
-                dx -= px8;
-                dy -= py8;
-                dz -= pz8;
+                dx = px8 - dx;
+                dy = py8 - dy;
+                dz = pz8 - dz;
+            };
+            auto dist8 = [&](std::size_t j, V8& d) {
+                V8 dx, dy, dz;
+                diff8(j, dx, dy, dz);
                 d = dx * dx + dy * dy + dz * dz;
             };
-            V8 dL, dC, dR, dRR;
+            V8 dL, dC, dR, dRR, rx, ry, rz;
             dist8(c - 1, dL);
             dist8(c, dC);
-            dist8(c + 1, dR);
+            diff8(c + 1, rx, ry, rz);
+            dR = rx * rx + ry * ry + rz * rz;
             dist8(c + 2, dRR);
-            V8 qx, qy, qz;
+            V8 qx;
             QS_LOAD8(qx, X + c + 1);
-            QS_LOAD8(qy, Y + c + 1);
-            QS_LOAD8(qz, Z + c + 1);
             // not left (dl < dc && dl <= dr), right (dr < dc), then stop (!(d[c+2] < d[c+1])),
             // and the answer is not an empty cell.
             const I8 ok = ~((dL < dC) & (dL <= dR)) & (dR < dC) & ~(dRR < dR) & (qx != far);
@@ -138,7 +142,11 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, st
             static_assert(sizeof q == sizeof ok, "8 lanes of 32 bits");
             std::memcpy(q, &ok, sizeof q);
             if ((q[0] & q[1] & q[2] & q[3]) != ~std::uint64_t(0)) break;
-            V8 ax = sgn * (qx - px8), ay = sgn * (qy - py8), az = sgn * (qz - pz8);
+            // sign (q - p) = (-sign) (p - q), exactly (the differences of c + 1 at hand), but for
+            // the sign of a zero difference, which the weights only square or take the absolute
+            // value of (as with Assign; the driver dump of every step set is bit-identical)
+            const V8 nsgn = -sgn;
+            V8 ax = nsgn * rx, ay = nsgn * ry, az = nsgn * rz;
             if constexpr (!Assign) {
                 V8 bx, by, bz;
                 QS_LOAD8(bx, sx + i);
@@ -228,7 +236,9 @@ __attribute__((always_inline)) inline float madd(float a, float b, float c) {
 /// that the loops around it vectorise. Fma: the sums of products fused (madd), which rounds
 /// differently in the last bits (the reference test's weight tolerance); the plain form is the
 /// round-2 code's operation order (bit-identical).
-template <bool Pow, bool Fma>
+/// SameView: the camera is taken at the laser origin (v = l): the viewing cosine is the laser
+/// cosine, computed once (the same operations give the same values: vScale c + vBase = o - c).
+template <bool Pow, bool Fma, bool SameView = false>
 __attribute__((always_inline)) inline float weightAt(
     std::size_t i, const float* __restrict ax, const float* __restrict ay, const float* __restrict az,
     const float* __restrict cx, const float* __restrict cy, const float* __restrict cz, const float* __restrict bx,
@@ -253,12 +263,16 @@ __attribute__((always_inline)) inline float weightAt(
     const float nn = dot(nx, ny, nz, nx, ny, nz);
     const float lx = k.ox - cx[i], ly = k.oy - cy[i], lz = k.oz - cz[i];
     const float ll = dot(lx, ly, lz, lx, ly, lz);
-    const float vx = madd<Fma>(k.vScale, cx[i], k.vx), vy = madd<Fma>(k.vScale, cy[i], k.vy),
-                vz = madd<Fma>(k.vScale, cz[i], k.vz);
-    const float vv = dot(vx, vy, vz, vx, vy, vz);
-    const float dl = dot(nx, ny, nz, lx, ly, lz), dv = dot(nx, ny, nz, vx, vy, vz);
+    const float dl = dot(nx, ny, nz, lx, ly, lz);
     const float cl = std::min(1.0f, std::fabs(dl) / std::sqrt(std::max(nn * ll, 1e-30f)));
-    const float cv = std::min(1.0f, std::fabs(dv) / std::sqrt(std::max(nn * vv, 1e-30f)));
+    float cv = cl;
+    if constexpr (!SameView) {
+        const float vx = madd<Fma>(k.vScale, cx[i], k.vx), vy = madd<Fma>(k.vScale, cy[i], k.vy),
+                    vz = madd<Fma>(k.vScale, cz[i], k.vz);
+        const float vv = dot(vx, vy, vz, vx, vy, vz);
+        const float dv = dot(nx, ny, nz, vx, vy, vz);
+        cv = std::min(1.0f, std::fabs(dv) / std::sqrt(std::max(nn * vv, 1e-30f)));
+    }
     const float geom = Pow ? std::pow(cv, ve) * std::pow(cl, le) : cv * cl;
     // Edge term from the cosine of the turning angle between p[i] - p[i-k] and p[i+k] - p[i].
     const float ex = cx[i] - ax[i], ey = cy[i] - ay[i], ez = cz[i] - az[i];
@@ -289,7 +303,7 @@ QS_SIMD_CLONES void weightKernel(std::size_t n, const float* __restrict ax, cons
 
 #ifdef QS_HAVE_FMA_PATH
 /// weightKernel with AVX2 + FMA (chosen at run time, haveAvx2Fma): the sums of products fused.
-template <bool Pow>
+template <bool Pow, bool SameView>
 __attribute__((noinline, target("avx2,fma"))) void weightKernelFma(
     std::size_t n, const float* __restrict ax, const float* __restrict ay, const float* __restrict az,
     const float* __restrict cx, const float* __restrict cy, const float* __restrict cz, const float* __restrict bx,
@@ -297,10 +311,10 @@ __attribute__((noinline, target("avx2,fma"))) void weightKernelFma(
     const float* __restrict sz, const float* __restrict q, float* __restrict w, WeightConsts k, float ve, float le,
     float qe) {
     for (std::size_t i = 0; i < n; ++i)
-        w[i] = weightAt<Pow, true>(i, ax, ay, az, cx, cy, cz, bx, by, bz, sx, sy, sz, q, k, ve, le, qe);
+        w[i] = weightAt<Pow, true, SameView>(i, ax, ay, az, cx, cy, cz, bx, by, bz, sx, sy, sz, q, k, ve, le, qe);
 }
 #else
-template <bool Pow>
+template <bool Pow, bool SameView>
 constexpr auto weightKernelFma = weightKernel<Pow>;  // not called: no FMA path in this build
 #endif
 
@@ -353,7 +367,9 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
     k.invEdgeRamp = float(1.0 / std::max(1e-12, cosMin - cosFull));
     const bool quality = line.hasQuality() && wp.qualityExponent > 0;
     wb.q.resize(n);
-    for (std::size_t i = 0; i < n; ++i) wb.q[i] = quality ? line.quality[src[i]] : 1.0f;
+    if (!quality) std::fill(wb.q.begin(), wb.q.end(), 1.0f);
+    else if (n == line.points.size()) std::copy(line.quality.begin(), line.quality.end(), wb.q.begin());  // src[i] = i
+    else for (std::size_t i = 0; i < n; ++i) wb.q[i] = line.quality[src[i]];
     const bool havePrev = prev && !prev->points.empty(), haveNext = next && !next->points.empty();
     if (havePrev || haveNext) {  // the first neighbour line assigns s, the second adds to it
         wb.sx.resize(n);
@@ -383,8 +399,12 @@ void computeWeights(const Scanline& line, const std::vector<Vec3>& p, const std:
 #else
     constexpr bool fma = false;
 #endif
+    // The camera at the laser origin (neither position nor direction given): v = l.
+    const bool same = !wp.cameraPositionMm && !wp.cameraDirection;
     auto kernel = [&](std::size_t cnt, std::size_t ia, std::size_t i, std::size_t ib) {
-        (pw ? (fma ? weightKernelFma<true> : weightKernel<true>) : (fma ? weightKernelFma<false> : weightKernel<false>))(cnt, X + ia, Y + ia, Z + ia, X + i, Y + i, Z + i, X + ib,
+        const auto fmaKernel = same ? (pw ? weightKernelFma<true, true> : weightKernelFma<false, true>)
+                                    : (pw ? weightKernelFma<true, false> : weightKernelFma<false, false>);
+        (fma ? fmaKernel : (pw ? weightKernel<true> : weightKernel<false>))(cnt, X + ia, Y + ia, Z + ia, X + i, Y + i, Z + i, X + ib,
                                                         Y + ib, Z + ib, wb.sx.data() + i, wb.sy.data() + i,
                                                         wb.sz.data() + i, wb.q.data() + i, w.data() + i, k, ve, le, qe);
     };
