@@ -10,6 +10,9 @@
 // stream is simulated. --lines N pushes only the first N lines (a quicker callgrind run).
 // --warm-line reads each line's points before its push (outside the timing): the push without
 // the cache misses of its input, to tell memory stalls from work.
+// --warm-row prefetches the row the push will write (its reserved, pre-touched storage in all four
+// knot arrays) into the cache before the push (outside the timing): the push without the cache
+// misses of its output row.
 // --scalar runs the scalar projection kernels on an AVX2 machine (ProjectionKernels.h), for A/B.
 #include "bench/mesh/StreamingScene.h"
 #include "core/io/QscanReader.h"
@@ -51,15 +54,17 @@ int main(int argc, char** argv) {
         int streams = 1;
         int lines = 0;  // 0 = all
         bool warmLine = false;
+        bool warmRow = false;
         for (int i = 1; i < argc; ++i) {
             if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cache = argv[++i];
             else if (!std::strcmp(argv[i], "--streams") && i + 1 < argc) streams = std::atoi(argv[++i]);
             else if (!std::strcmp(argv[i], "--lines") && i + 1 < argc) lines = std::atoi(argv[++i]);
             else if (!std::strcmp(argv[i], "--warm-line")) warmLine = true;
+            else if (!std::strcmp(argv[i], "--warm-row")) warmRow = true;
             else if (!std::strcmp(argv[i], "--scalar")) qs::projection::simdKernelsAllowed() = false;
             else {
                 std::fprintf(stderr,
-                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--scalar]\n");
+                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--warm-row] [--scalar]\n");
                 return 2;
             }
         }
@@ -93,6 +98,21 @@ int main(int argc, char** argv) {
                     float sum = 0.0f;
                     for (const auto& p : line.points) sum += p.x();
                     warmSink += sum;
+                }
+                if (warmRow) {
+                    // Prefetching reserved capacity is no access: the row's pages exist (reserveRows).
+                    const qs::QuadGrid& g = mesher.grid();
+                    const std::size_t k = g.knotCount(), cols = std::size_t(g.cols());
+                    const auto warm = [](const void* p, std::size_t bytes) {
+                        for (std::size_t o = 0; o < bytes; o += 64)
+                            __builtin_prefetch(static_cast<const char*>(p) + o, 1, 3);
+                    };
+                    warm(g.positions().data() + k, cols * sizeof(Eigen::Vector3f));
+                    warm(g.weights().data() + k, cols * sizeof(float));
+                    warm(g.validity().data() + k, cols);
+                    warm(g.gapIds().data() + k, cols * sizeof(std::int32_t));
+                    for (volatile int spin = 0; spin < 20000; ++spin) {
+                    }
                 }
                 const auto w0 = std::chrono::steady_clock::now();
                 const double c0 = threadCpuUs();
