@@ -105,6 +105,47 @@ void emitColumnKnotsScalar(const Eigen::Vector3f* pts, const float* quality, con
     }
 }
 
+
+/// The column walk of a single run over the points [i, end) (ProjectionKernels.h,
+/// singleRunKnots): the columns from k on that point i passes go to its segment, bridged or not.
+inline void walkUp(const double* A, const double* B, const double* L, double maxGap2, std::size_t i,
+                   std::size_t end, const double* lo, int& k, std::int32_t* seg) {
+    int kk = k;
+    for (; i < end; ++i) {
+        const std::int32_t owner = L[i] <= maxGap2 ? std::int32_t(i) : 0;
+        const double a = A[i], b = B[i];
+        for (; a * lo[kk] <= b; ++kk) seg[kk] = owner;
+    }
+    k = kk;
+}
+
+inline void walkDown(const double* A, const double* B, const double* L, double maxGap2, std::size_t i,
+                     std::size_t end, const double* hi, int& k, std::int32_t* seg) {
+    int kk = k;
+    for (; i < end; ++i) {
+        const std::int32_t owner = L[i] <= maxGap2 ? std::int32_t(i) : 0;
+        const double a = A[i], b = B[i];
+        for (; a * hi[kk] >= b; --kk) seg[kk] = owner;
+    }
+    k = kk;
+}
+
+void singleRunKnotsScalar(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                          const double* L, double maxGap2, std::size_t n, int dir, int kStart,
+                          const ColumnTables& t, std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi) {
+    int k = kStart;
+    if (dir > 0) {
+        walkUp(A, B, L, maxGap2, 1, n, t.lo, k, seg);
+        kLo = kStart;
+        kHi = k - 1;
+    } else {
+        walkDown(A, B, L, maxGap2, 1, n, t.hi, k, seg);
+        kLo = k + 1;
+        kHi = kStart;
+    }
+    emitColumnKnotsScalar(pts, quality, A, B, t.tk, seg, kLo, kHi, out);
+}
+
 #ifdef QS_PROJECTION_AVX2
 // ---- AVX2 kernels: the scalar operations above, four lanes at a time, same order ----
 // Only "avx2" is enabled (not "fma"), so a * b + c is never contracted and every lane rounds
@@ -275,6 +316,123 @@ QS_AVX2 void emitColumnKnotsAvx2(const Eigen::Vector3f* pts, const float* qualit
     }
     emitColumnKnotsScalar(pts, quality, A, B, tk, seg, k, kHi, out);
 }
+
+/// The bridged mask (L <= maxGap2) of 4 points as 4 x 32-bit lanes.
+QS_AVX2 inline __m128i bridged4(const double* L, __m256d maxGap2) {
+    const __m256d m = _mm256_cmp_pd(_mm256_loadu_pd(L), maxGap2, _CMP_LE_OQ);
+    return _mm_castps_si128(_mm_shuffle_ps(_mm_castpd_ps(_mm256_castpd256_pd128(m)),
+                                           _mm_castpd_ps(_mm256_extractf128_pd(m, 1)), _MM_SHUFFLE(2, 0, 2, 0)));
+}
+
+/// The knots of columns k .. k+3 owned by the segments i-1 -> i .. i+2 -> i+3 (one column per
+/// point, theta increasing): emitColumnKnots' operations on contiguous loads. The 4 knots (12
+/// floats) are the lerps of the 12 floats of points i-1 .. i+2 towards those of i .. i+3, each
+/// lane with the s of its knot.
+QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, const double* A, const double* B,
+                                   const double* tk, std::size_t i, int k, __m128i valid, const KnotRow& out) {
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    const __m256d a0 = _mm256_loadu_pd(A + i - 1), a1 = _mm256_loadu_pd(A + i);
+    const __m256d b0 = _mm256_loadu_pd(B + i - 1), b1 = _mm256_loadu_pd(B + i);
+    const __m256d t = _mm256_loadu_pd(tk + k);
+    const __m256d f0 = _mm256_sub_pd(b0, _mm256_mul_pd(a0, t));
+    const __m256d f1 = _mm256_sub_pd(b1, _mm256_mul_pd(a1, t));
+    const __m256d den = _mm256_sub_pd(f0, f1);
+    __m256d s = _mm256_div_pd(f0, den);
+    s = _mm256_blendv_pd(s, zero, _mm256_cmp_pd(den, zero, _CMP_EQ_OQ));
+    s = _mm256_blendv_pd(s, zero, _mm256_cmp_pd(s, zero, _CMP_LT_OQ));
+    s = _mm256_blendv_pd(s, one, _mm256_cmp_pd(s, one, _CMP_GT_OQ));
+    const __m128 sf = _mm256_cvtpd_ps(s);
+    const __m128 vm = _mm_castsi128_ps(valid);
+    // Lanes of the 12 floats: knots 0 0 0 1 | 1 1 2 2 | 2 3 3 3.
+    const __m128 s0 = _mm_shuffle_ps(sf, sf, _MM_SHUFFLE(1, 0, 0, 0));
+    const __m128 s1 = _mm_shuffle_ps(sf, sf, _MM_SHUFFLE(2, 2, 1, 1));
+    const __m128 s2 = _mm_shuffle_ps(sf, sf, _MM_SHUFFLE(3, 3, 3, 2));
+    const __m128 m0 = _mm_shuffle_ps(vm, vm, _MM_SHUFFLE(1, 0, 0, 0));
+    const __m128 m1 = _mm_shuffle_ps(vm, vm, _MM_SHUFFLE(2, 2, 1, 1));
+    const __m128 m2 = _mm_shuffle_ps(vm, vm, _MM_SHUFFLE(3, 3, 3, 2));
+    const float* p = P + 3 * (i - 1);
+    const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4), r2 = _mm_loadu_ps(p + 8);
+    const __m128 q0 = _mm_loadu_ps(p + 3), q1 = _mm_loadu_ps(p + 7), q2 = _mm_loadu_ps(p + 11);
+    float* dst = out.pos[k].data();
+    _mm_storeu_ps(dst, _mm_and_ps(_mm_add_ps(r0, _mm_mul_ps(s0, _mm_sub_ps(q0, r0))), m0));
+    _mm_storeu_ps(dst + 4, _mm_and_ps(_mm_add_ps(r1, _mm_mul_ps(s1, _mm_sub_ps(q1, r1))), m1));
+    _mm_storeu_ps(dst + 8, _mm_and_ps(_mm_add_ps(r2, _mm_mul_ps(s2, _mm_sub_ps(q2, r2))), m2));
+    __m128 w;
+    if (quality) {
+        const __m256d w0 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i - 1));
+        const __m256d w1 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i));
+        w = _mm256_cvtpd_ps(_mm256_add_pd(w0, _mm256_mul_pd(s, _mm256_sub_pd(w1, w0))));
+    } else {
+        w = _mm_set1_ps(1.0f);
+    }
+    _mm_storeu_ps(out.wgt + k, _mm_and_ps(w, vm));
+    const __m128i zeroI = _mm_setzero_si128();
+    const __m128i v8 = _mm_packus_epi16(_mm_packs_epi32(_mm_and_si128(valid, _mm_set1_epi32(1)), zeroI), zeroI);
+    const std::int32_t v4 = _mm_cvtsi128_si32(v8);
+    std::memcpy(out.val + k, &v4, 4);
+}
+
+QS_AVX2 void singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                                const double* L, double maxGap2, std::size_t n, int dir, int kStart,
+                                const ColumnTables& t, std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi) {
+    // Blocks of 4 points i .. i+3 starting at column k. The walk would give point i + j exactly
+    // the one column k + j (increasing; k - j decreasing) when that column passes its test and
+    // the next one fails it (the tests are monotonic in the column: a > 0, sorted tables), as
+    // the walk reaches point i + j at column k + j then. Such a block is written directly;
+    // any other block takes the scalar walk (several or no columns for a point: holes,
+    // dropped points, columns not on the points' rays).
+    const __m256d g = _mm256_set1_pd(maxGap2);
+    const __m128i step = _mm_setr_epi32(0, 1, 2, 3);
+    const int cols = t.cols;
+    int k = kStart;
+    std::size_t i = 1;
+    if (dir > 0) {
+        const float* P = pts[0].data();
+        int pend = k;  // columns [pend, k) were walked, not yet emitted
+        for (; i + 4 <= n && k + 4 <= cols;) {
+            const __m256d a = _mm256_loadu_pd(A + i), b = _mm256_loadu_pd(B + i);
+            const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a, _mm256_loadu_pd(t.lo + k)), b, _CMP_LE_OQ);
+            const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a, _mm256_loadu_pd(t.lo + k + 1)), b, _CMP_NLE_UQ);
+            if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
+                if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, t.tk, seg, pend, k - 1, out);
+                alignedKnotsUp(P, quality, A, B, t.tk, i, k, bridged4(L + i, g), out);
+                i += 4;
+                k += 4;
+                pend = k;
+            } else {
+                walkUp(A, B, L, maxGap2, i, i + 4, t.lo, k, seg);
+                i += 4;
+            }
+        }
+        walkUp(A, B, L, maxGap2, i, n, t.lo, k, seg);
+        if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, t.tk, seg, pend, k - 1, out);
+        kLo = kStart;
+        kHi = k - 1;
+        return;
+    }
+    // Decreasing theta: the same test on the reversed tables; one-column blocks store their 4
+    // owners (reversed), the knots are then emitted over the whole run.
+    for (; i + 4 <= n && k >= 3;) {
+        const __m256d a = _mm256_loadu_pd(A + i), b = _mm256_loadu_pd(B + i);
+        const __m256d h0 = _mm256_permute4x64_pd(_mm256_loadu_pd(t.hi + k - 3), _MM_SHUFFLE(0, 1, 2, 3));
+        const __m256d h1 = _mm256_permute4x64_pd(_mm256_loadu_pd(t.hi + k - 4), _MM_SHUFFLE(0, 1, 2, 3));
+        const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a, h0), b, _CMP_GE_OQ);
+        const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a, h1), b, _CMP_NGE_UQ);
+        if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
+            const __m128i owners =
+                _mm_and_si128(bridged4(L + i, g), _mm_add_epi32(_mm_set1_epi32(std::int32_t(i)), step));
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(seg + k - 3), _mm_shuffle_epi32(owners, _MM_SHUFFLE(0, 1, 2, 3)));
+            k -= 4;
+        } else {
+            walkDown(A, B, L, maxGap2, i, i + 4, t.hi, k, seg);
+        }
+        i += 4;
+    }
+    walkDown(A, B, L, maxGap2, i, n, t.hi, k, seg);
+    kLo = k + 1;
+    kHi = kStart;
+    emitColumnKnotsAvx2(pts, quality, A, B, t.tk, seg, kLo, kHi, out);
+}
 #endif
 
 }  // namespace
@@ -307,6 +465,19 @@ void emitColumnKnots(const Eigen::Vector3f* pts, const float* quality, const dou
 #endif
     (void)avx2;
     emitColumnKnotsScalar(pts, quality, A, B, tk, seg, kLo, kHi, out);
+}
+
+void singleRunKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                    const double* L, double maxGap2, std::size_t n, int dir, int kStart, const ColumnTables& tables,
+                    std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi, bool avx2) {
+#ifdef QS_PROJECTION_AVX2
+    if (avx2) {
+        singleRunKnotsAvx2(pts, quality, A, B, L, maxGap2, n, dir, kStart, tables, seg, out, kLo, kHi);
+        return;
+    }
+#endif
+    (void)avx2;
+    singleRunKnotsScalar(pts, quality, A, B, L, maxGap2, n, dir, kStart, tables, seg, out, kLo, kHi);
 }
 
 }  // namespace qs::projection

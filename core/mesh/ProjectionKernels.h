@@ -62,4 +62,30 @@ struct KnotRow {
 void emitColumnKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
                      const double* tk, const std::int32_t* seg, int kLo, int kHi, const KnotRow& out, bool avx2);
 
+/// The column tables of a single-run walk: tk[c] = tan(theta_c); lo[c] = tk[c] - tol for c < cols and
+/// lo[cols] = +inf; hi[c] = tk[c] + tol for c < cols and hi[-1] = -inf (tol: the run's end
+/// tolerance in tan theta, see QuadMesher.h), so that the walk needs no bounds test.
+struct ColumnTables {
+    const double* tk;
+    const double* lo;
+    const double* hi;
+    int cols;
+};
+
+/// The single-run fast path (phases A and B of QuadMesher::projectSingleRun): a line of n >= 2
+/// usable points whose theta is strictly monotonic in direction dir (+1 / -1). Walks the
+/// columns from kStart (the first column of the run: increasing theta, lower_bound of
+/// t0 - tol; decreasing, upper_bound of t0 + tol minus 1) along the line: the segment
+/// i-1 -> i owns the columns c with a_i lo[c] <= b_i (decreasing: a_i hi[c] >= b_i) that the
+/// previous segments left, and is bridged when L[i] <= maxGap2. Writes the knot of every visited
+/// column (as emitColumnKnots, seg as scratch of cols entries) and returns the visited columns
+/// [kLo, kHi] (kHi < kLo when none).
+/// The AVX2 version tests 4 points at a time for the common case of one column per point (points
+/// on the column rays: a sensor whose points per line are the columns of its fan range) and then
+/// computes the 4 knots from the 5 points without the per-column segment lookup; other blocks
+/// take the scalar walk. Same knots, bit for bit, as the scalar version.
+void singleRunKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                    const double* L, double maxGap2, std::size_t n, int dir, int kStart, const ColumnTables& tables,
+                    std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi, bool avx2);
+
 }  // namespace qs::projection

@@ -395,43 +395,24 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
     m_seg.resize(std::size_t(cols));
     std::int32_t* seg = m_seg.data();
 
-    int kLo = 0, kHi = -1;  // visited columns [kLo, kHi]
-    const double t0 = B[0] / A[0];
     // tan -/+ tol with an infinite sentinel beyond the last column (see the constructor): the
     // same comparisons as a * (tk[k] - tol) <= b and a * (tk[k] + tol) >= b, bit for bit,
     // without a bounds test (every a > 0 on this path).
-    const double* lo = m_tanLo.data();
-    const double* hi = m_tanHi.data() + 1;  // hi[-1] = -inf
-    if (dir > 0) {
-        int k = int(std::lower_bound(tk, tk + cols, t0 - tol) - tk);
-        kLo = k;
-        for (std::size_t i = 1; i < n; ++i) {
-            const std::int32_t owner = L[i] <= maxGap2 ? std::int32_t(i) : 0;
-            const double a = A[i], b = B[i];
-            for (; a * lo[k] <= b; ++k) seg[k] = owner;
-        }
-        kHi = k - 1;
-    } else {
-        int k = int(std::upper_bound(tk, tk + cols, t0 + tol) - tk) - 1;
-        kHi = k;
-        for (std::size_t i = 1; i < n; ++i) {
-            const std::int32_t owner = L[i] <= maxGap2 ? std::int32_t(i) : 0;
-            const double a = A[i], b = B[i];
-            for (; a * hi[k] >= b; --k) seg[k] = owner;
-        }
-        kLo = k + 1;
-    }
-
+    const double t0 = B[0] / A[0];
+    const int kStart = dir > 0 ? int(std::lower_bound(tk, tk + cols, t0 - tol) - tk)
+                               : int(std::upper_bound(tk, tk + cols, t0 + tol) - tk) - 1;
+    const projection::ColumnTables tables{tk, m_tanLo.data(), m_tanHi.data() + 1, cols};  // hi[-1] = -inf
     // Every position of the row is written here, once (the row was appended without zeroing
-    // them): 0 outside the run's columns and for unbridged columns.
+    // them): the run's columns by the kernel, 0 outside them and for unbridged columns.
     Eigen::Vector3f* pos = m_grid.positions().data() + base;
+    const projection::KnotRow out{pos, m_grid.weights().data() + base, m_grid.validity().data() + base};
+    int kLo = 0, kHi = -1;  // visited columns [kLo, kHi]
+    projection::singleRunKnots(pts, line.quality.empty() ? nullptr : line.quality.data(), A, B, L, maxGap2, n, dir,
+                               kStart, tables, seg, out, kLo, kHi, m_avx2);
     kLo = std::max(kLo, 0);
     kHi = std::min(kHi, cols - 1);
     const Eigen::Vector3f zero = Eigen::Vector3f::Zero();
     for (int k = 0; k < kLo; ++k) pos[k] = zero;
-    const projection::KnotRow out{pos, m_grid.weights().data() + base, m_grid.validity().data() + base};
-    projection::emitColumnKnots(pts, line.quality.empty() ? nullptr : line.quality.data(), A, B, tk, seg, kLo, kHi,
-                                out, m_avx2);
     for (int k = std::max(kHi + 1, kLo); k < cols; ++k) pos[k] = zero;
 }
 

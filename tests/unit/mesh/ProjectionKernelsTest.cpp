@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -183,4 +184,132 @@ TEST(ProjectionKernels, EmitColumnKnotsHitsTheSegmentAndMatchesAcrossKernels) {
             }
         }
     }
+}
+
+namespace {
+
+/// The column tables of QuadMesher for `cols` columns over [th0, th1] (tan, tan -/+ tol with
+/// their infinite sentinels), and the run's first column as QuadMesher::projectSingleRun finds it.
+struct Tables {
+    std::vector<double> tk, lo, hiStore;
+    double tol = 0.0;
+    Tables(int cols, double th0, double th1) {
+        const std::size_t nc = std::size_t(cols);
+        tk.resize(nc);
+        for (std::size_t c = 0; c < nc; ++c) tk[c] = std::tan(th0 + (th1 - th0) * double(c) / double(cols - 1));
+        tol = 1e-3 * (tk.back() - tk.front()) / double(cols - 1);
+        lo.resize(nc + 1);
+        hiStore.resize(nc + 1);
+        for (std::size_t c = 0; c < nc; ++c) {
+            lo[c] = tk[c] - tol;
+            hiStore[c + 1] = tk[c] + tol;
+        }
+        lo[nc] = std::numeric_limits<double>::infinity();
+        hiStore[0] = -std::numeric_limits<double>::infinity();
+    }
+    ColumnTables tables() const { return ColumnTables{tk.data(), lo.data(), hiStore.data() + 1, int(tk.size())}; }
+    int start(double t0, int dir) const {
+        const double* b = tk.data();
+        const double* e = b + tk.size();
+        return dir > 0 ? int(std::lower_bound(b, e, t0 - tol) - b) : int(std::upper_bound(b, e, t0 + tol) - b) - 1;
+    }
+};
+
+/// Points on the column rays of `t` (radius about 250 mm in kFrame), one per column from column
+/// c0 on, every `stride`-th column, with the columns in `drop` left out.
+std::vector<Eigen::Vector3f> alignedLine(const Tables& t, int c0, int c1, std::mt19937& rng,
+                                         const std::vector<int>& drop) {
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    std::vector<Eigen::Vector3f> pts;
+    for (int c = c0; c <= c1; ++c) {
+        if (std::find(drop.begin(), drop.end(), c) != drop.end()) continue;
+        const double th = std::atan(t.tk[std::size_t(c)]);
+        const double r = 250.0 + 0.5 * std::sin(7.0 * th) + 0.01 * uni(rng);
+        const Eigen::Vector3d q(r * std::sin(th), 0.0, 300.0 - r * std::cos(th));
+        pts.push_back((kR * q + kT).cast<float>());
+    }
+    return pts;
+}
+
+}  // namespace
+
+TEST(ProjectionKernels, SingleRunKnotsEqualAcrossKernelsOnAlignedAndUnalignedLines) {
+    // The AVX2 single-run kernel takes blocks of one column per point directly and the rest by
+    // the scalar walk: lines on the column rays (every block direct), with dropped points and
+    // holes (walked blocks between direct ones, unbridged segments), starting and ending inside
+    // the column range, in both directions, of every tail length, and lines not on the rays.
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    int lines = 0;
+    for (const int cols : {5, 8, 9, 10, 11, 67, 300, 2048}) {
+        const Tables tab(cols, -0.3, 0.3);
+        std::vector<std::vector<Eigen::Vector3f>> cases;
+        cases.push_back(alignedLine(tab, 0, cols - 1, rng, {}));
+        if (cols > 20) {
+            cases.push_back(alignedLine(tab, 3, cols - 5, rng, {}));
+            cases.push_back(alignedLine(tab, 0, cols - 1, rng, {7, 12, 13, 14, 15, 16, 17, 18, cols - 9}));
+            cases.push_back(alignedLine(tab, 1, cols - 2, rng, {5, 9, 10}));
+            cases.push_back(lineOf(std::size_t(cols), rng, false));
+            cases.push_back(lineOf(std::size_t(cols / 2), rng, false));
+            cases.push_back(lineOf(std::size_t(cols) * 2, rng, false));
+        }
+        for (std::size_t n = 2; n <= 14 && int(n) <= cols; ++n) cases.push_back(alignedLine(tab, 0, int(n) - 1, rng, {}));
+        for (std::vector<Eigen::Vector3f>& fwd : cases) {
+            for (const bool reversed : {false, true}) {
+                std::vector<Eigen::Vector3f> pts = fwd;
+                if (reversed) std::reverse(pts.begin(), pts.end());
+                const std::size_t n = pts.size();
+                std::vector<double> A(n), B(n), L(n);
+                ASSERT_EQ(planeCoordinates(pts.data(), n, kFrame, A.data(), B.data(), L.data(), false), 0u);
+                const int dir = strictMonotonicDirection(A.data(), B.data(), n, false);
+                ASSERT_EQ(dir, reversed ? -1 : 1);
+                std::vector<double> sorted(L.begin() + 1, L.end());
+                std::sort(sorted.begin(), sorted.end());
+                const double maxGap2 = 3.0 * 3.0 * sorted[sorted.size() / 2];  // the mesher's rule
+                std::vector<float> quality(n);
+                for (auto& q : quality) q = float(uni(rng));
+                const int kStart = tab.start(B[0] / A[0], dir);
+                for (const bool withQuality : {false, true}) {
+                    SCOPED_TRACE("cols " + std::to_string(cols) + " n " + std::to_string(n) +
+                                 (reversed ? " reversed" : "") + (withQuality ? " quality" : ""));
+                    const float* q = withQuality ? quality.data() : nullptr;
+                    const std::size_t nc = std::size_t(cols);
+                    const Eigen::Vector3f guard(-7.0f, -7.0f, -7.0f);
+                    std::vector<Eigen::Vector3f> pos0(nc, guard), pos1(nc, guard);
+                    std::vector<float> w0(nc, -7.0f), w1(nc, -7.0f);
+                    std::vector<std::uint8_t> v0(nc, 7), v1(nc, 7);
+                    std::vector<std::int32_t> seg0(nc, -5), seg1(nc, -5);
+                    int lo0 = -9, hi0 = -9, lo1 = -9, hi1 = -9;
+                    singleRunKnots(pts.data(), q, A.data(), B.data(), L.data(), maxGap2, n, dir, kStart, tab.tables(),
+                                   seg0.data(), KnotRow{pos0.data(), w0.data(), v0.data()}, lo0, hi0, false);
+                    ++lines;
+                    // The scalar kernel against the plain walk's invariants: every visited column
+                    // is valid or unbridged, each knot lies on its column ray.
+                    ASSERT_GE(lo0, 0);
+                    ASSERT_LT(hi0, cols);
+                    for (int k = 0; k < cols; ++k) {
+                        const std::size_t kk = std::size_t(k);
+                        if (k < lo0 || k > hi0) {
+                            EXPECT_EQ(pos0[kk], guard) << "column " << k;
+                            EXPECT_EQ(v0[kk], 7) << "column " << k;
+                            continue;
+                        }
+                        ASSERT_LE(v0[kk], 1);
+                        if (v0[kk]) {
+                            EXPECT_NEAR(tanTheta(pos0[kk].cast<double>()), tab.tk[kk], 1e-5) << "column " << k;
+                        }
+                    }
+                    if (!haveAvx2()) continue;
+                    singleRunKnots(pts.data(), q, A.data(), B.data(), L.data(), maxGap2, n, dir, kStart, tab.tables(),
+                                   seg1.data(), KnotRow{pos1.data(), w1.data(), v1.data()}, lo1, hi1, true);
+                    EXPECT_EQ(lo0, lo1);
+                    EXPECT_EQ(hi0, hi1);
+                    EXPECT_EQ(0, std::memcmp(pos0.data(), pos1.data(), nc * sizeof(Eigen::Vector3f)));
+                    EXPECT_EQ(0, std::memcmp(w0.data(), w1.data(), nc * sizeof(float)));
+                    EXPECT_EQ(v0, v1);
+                }
+            }
+        }
+    }
+    EXPECT_GT(lines, 100);
 }
