@@ -329,7 +329,8 @@ QS_AVX2 inline __m128i bridged4(const double* L, __m256d maxGap2) {
 /// floats) are the lerps of the 12 floats of points i-1 .. i+2 towards those of i .. i+3, each
 /// lane with the s of its knot.
 QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, const double* A, const double* B,
-                                   const double* tk, std::size_t i, int k, __m128i valid, const KnotRow& out) {
+                                   const double* tk, std::size_t i, int k, __m128i valid, float* pos, float* wgt,
+                                   std::uint8_t* val) {
     const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
     const __m256d a0 = _mm256_loadu_pd(A + i - 1), a1 = _mm256_loadu_pd(A + i);
     const __m256d b0 = _mm256_loadu_pd(B + i - 1), b1 = _mm256_loadu_pd(B + i);
@@ -337,25 +338,23 @@ QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, const d
     const __m256d f0 = _mm256_sub_pd(b0, _mm256_mul_pd(a0, t));
     const __m256d f1 = _mm256_sub_pd(b1, _mm256_mul_pd(a1, t));
     const __m256d den = _mm256_sub_pd(f0, f1);
-    __m256d s = _mm256_div_pd(f0, den);
-    s = _mm256_blendv_pd(s, zero, _mm256_cmp_pd(den, zero, _CMP_EQ_OQ));
-    s = _mm256_blendv_pd(s, zero, _mm256_cmp_pd(s, zero, _CMP_LT_OQ));
-    s = _mm256_blendv_pd(s, one, _mm256_cmp_pd(s, one, _CMP_GT_OQ));
+    // s = den != 0 ? f0 / den : +0, then s < 0 ? 0 : s and s > 1 ? 1 : s: maxpd / minpd return
+    // their second operand unless the first is greater / smaller, i.e. these selects exactly.
+    __m256d s = _mm256_andnot_pd(_mm256_cmp_pd(den, zero, _CMP_EQ_OQ), _mm256_div_pd(f0, den));
+    s = _mm256_min_pd(one, _mm256_max_pd(zero, s));
     const __m128 sf = _mm256_cvtpd_ps(s);
     const __m128 vm = _mm_castsi128_ps(valid);
-    // Lanes of the 12 floats: knots 0 0 0 1 | 1 1 2 2 | 2 3 3 3.
-    const __m128 s0 = _mm_shuffle_ps(sf, sf, _MM_SHUFFLE(1, 0, 0, 0));
-    const __m128 s1 = _mm_shuffle_ps(sf, sf, _MM_SHUFFLE(2, 2, 1, 1));
+    // Lanes of the 12 floats: knots 0 0 0 1 1 1 2 2 | 2 3 3 3.
+    const __m256i idx01 = _mm256_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2);
+    const __m256 s01 = _mm256_permutevar8x32_ps(_mm256_castps128_ps256(sf), idx01);
     const __m128 s2 = _mm_shuffle_ps(sf, sf, _MM_SHUFFLE(3, 3, 3, 2));
-    const __m128 m0 = _mm_shuffle_ps(vm, vm, _MM_SHUFFLE(1, 0, 0, 0));
-    const __m128 m1 = _mm_shuffle_ps(vm, vm, _MM_SHUFFLE(2, 2, 1, 1));
+    const __m256 m01 = _mm256_permutevar8x32_ps(_mm256_castps128_ps256(vm), idx01);
     const __m128 m2 = _mm_shuffle_ps(vm, vm, _MM_SHUFFLE(3, 3, 3, 2));
     const float* p = P + 3 * (i - 1);
-    const __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 4), r2 = _mm_loadu_ps(p + 8);
-    const __m128 q0 = _mm_loadu_ps(p + 3), q1 = _mm_loadu_ps(p + 7), q2 = _mm_loadu_ps(p + 11);
-    float* dst = out.pos[k].data();
-    _mm_storeu_ps(dst, _mm_and_ps(_mm_add_ps(r0, _mm_mul_ps(s0, _mm_sub_ps(q0, r0))), m0));
-    _mm_storeu_ps(dst + 4, _mm_and_ps(_mm_add_ps(r1, _mm_mul_ps(s1, _mm_sub_ps(q1, r1))), m1));
+    const __m256 r01 = _mm256_loadu_ps(p), q01 = _mm256_loadu_ps(p + 3);
+    const __m128 r2 = _mm_loadu_ps(p + 8), q2 = _mm_loadu_ps(p + 11);
+    float* dst = pos + 3 * std::size_t(k);
+    _mm256_storeu_ps(dst, _mm256_and_ps(_mm256_add_ps(r01, _mm256_mul_ps(s01, _mm256_sub_ps(q01, r01))), m01));
     _mm_storeu_ps(dst + 8, _mm_and_ps(_mm_add_ps(r2, _mm_mul_ps(s2, _mm_sub_ps(q2, r2))), m2));
     __m128 w;
     if (quality) {
@@ -365,11 +364,13 @@ QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, const d
     } else {
         w = _mm_set1_ps(1.0f);
     }
-    _mm_storeu_ps(out.wgt + k, _mm_and_ps(w, vm));
-    const __m128i zeroI = _mm_setzero_si128();
-    const __m128i v8 = _mm_packus_epi16(_mm_packs_epi32(_mm_and_si128(valid, _mm_set1_epi32(1)), zeroI), zeroI);
+    _mm_storeu_ps(wgt + k, _mm_and_ps(w, vm));
+    // Validity bytes: the low byte of each lane (0xff or 0), masked to 1.
+    const __m128i v8 = _mm_and_si128(_mm_shuffle_epi8(valid, _mm_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1,
+                                                                           -1, -1, -1, -1)),
+                                     _mm_set1_epi8(1));
     const std::int32_t v4 = _mm_cvtsi128_si32(v8);
-    std::memcpy(out.val + k, &v4, 4);
+    std::memcpy(val + k, &v4, 4);
 }
 
 QS_AVX2 void singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
@@ -388,19 +389,25 @@ QS_AVX2 void singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality
     std::size_t i = 1;
     if (dir > 0) {
         const float* P = pts[0].data();
+        // Locals, so that the stores into the row are not taken to alias the tables or `out`.
+        float* const pos = out.pos[0].data();
+        float* const wgt = out.wgt;
+        std::uint8_t* const val = out.val;
+        const double* const lo = t.lo;
+        const double* const tk = t.tk;
         int pend = k;  // columns [pend, k) were walked, not yet emitted
         for (; i + 4 <= n && k + 4 <= cols;) {
             const __m256d a = _mm256_loadu_pd(A + i), b = _mm256_loadu_pd(B + i);
-            const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a, _mm256_loadu_pd(t.lo + k)), b, _CMP_LE_OQ);
-            const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a, _mm256_loadu_pd(t.lo + k + 1)), b, _CMP_NLE_UQ);
+            const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a, _mm256_loadu_pd(lo + k)), b, _CMP_LE_OQ);
+            const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a, _mm256_loadu_pd(lo + k + 1)), b, _CMP_NLE_UQ);
             if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
-                if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, t.tk, seg, pend, k - 1, out);
-                alignedKnotsUp(P, quality, A, B, t.tk, i, k, bridged4(L + i, g), out);
+                if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, pend, k - 1, out);
+                alignedKnotsUp(P, quality, A, B, tk, i, k, bridged4(L + i, g), pos, wgt, val);
                 i += 4;
                 k += 4;
                 pend = k;
             } else {
-                walkUp(A, B, L, maxGap2, i, i + 4, t.lo, k, seg);
+                walkUp(A, B, L, maxGap2, i, i + 4, lo, k, seg);
                 i += 4;
             }
         }
