@@ -130,9 +130,10 @@ inline void walkDown(const double* A, const double* B, const double* L, double m
     k = kk;
 }
 
-void singleRunKnotsScalar(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+bool singleRunKnotsScalar(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
                           const double* L, double maxGap2, std::size_t n, int dir, int kStart,
                           const ColumnTables& t, std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi) {
+    if (strictMonotonicDirectionScalar(A, B, n) != dir) return false;
     int k = kStart;
     if (dir > 0) {
         walkUp(A, B, L, maxGap2, 1, n, t.lo, k, seg);
@@ -144,6 +145,7 @@ void singleRunKnotsScalar(const Eigen::Vector3f* pts, const float* quality, cons
         kHi = kStart;
     }
     emitColumnKnotsScalar(pts, quality, A, B, t.tk, seg, kLo, kHi, out);
+    return true;
 }
 
 #ifdef QS_PROJECTION_AVX2
@@ -325,15 +327,14 @@ QS_AVX2 inline __m128i bridged4(const double* L, __m256d maxGap2) {
 }
 
 /// The knots of columns k .. k+3 owned by the segments i-1 -> i .. i+2 -> i+3 (one column per
-/// point, theta increasing): emitColumnKnots' operations on contiguous loads. The 4 knots (12
-/// floats) are the lerps of the 12 floats of points i-1 .. i+2 towards those of i .. i+3, each
-/// lane with the s of its knot.
-QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, const double* A, const double* B,
-                                   const double* tk, std::size_t i, int k, __m128i valid, float* pos, float* wgt,
-                                   std::uint8_t* val) {
+/// point, theta increasing): emitColumnKnots' operations on contiguous loads (a0, b0 = A, B of
+/// points i-1 .. i+2; a1, b1 of points i .. i+3). The 4 knots (12 floats) are the lerps of the
+/// 12 floats of points i-1 .. i+2 towards those of i .. i+3, each lane with the s of its knot.
+template <bool Q>
+QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, __m256d a0, __m256d a1, __m256d b0,
+                                   __m256d b1, const double* tk, std::size_t i, int k, __m128i valid, float* pos,
+                                   float* wgt, std::uint8_t* val) {
     const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-    const __m256d a0 = _mm256_loadu_pd(A + i - 1), a1 = _mm256_loadu_pd(A + i);
-    const __m256d b0 = _mm256_loadu_pd(B + i - 1), b1 = _mm256_loadu_pd(B + i);
     const __m256d t = _mm256_loadu_pd(tk + k);
     const __m256d f0 = _mm256_sub_pd(b0, _mm256_mul_pd(a0, t));
     const __m256d f1 = _mm256_sub_pd(b1, _mm256_mul_pd(a1, t));
@@ -357,7 +358,7 @@ QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, const d
     _mm256_storeu_ps(dst, _mm256_and_ps(_mm256_add_ps(r01, _mm256_mul_ps(s01, _mm256_sub_ps(q01, r01))), m01));
     _mm_storeu_ps(dst + 8, _mm_and_ps(_mm_add_ps(r2, _mm_mul_ps(s2, _mm_sub_ps(q2, r2))), m2));
     __m128 w;
-    if (quality) {
+    if (Q) {
         const __m256d w0 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i - 1));
         const __m256d w1 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i));
         w = _mm256_cvtpd_ps(_mm256_add_pd(w0, _mm256_mul_pd(s, _mm256_sub_pd(w1, w0))));
@@ -373,7 +374,55 @@ QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, const d
     std::memcpy(val + k, &v4, 4);
 }
 
-QS_AVX2 void singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+/// Cross products A[i-1] B[i] - B[i-1] A[i] of points i .. i+3 (a0, b0 of points i-1 .. i+2).
+QS_AVX2 inline __m256d cross4(__m256d a0, __m256d a1, __m256d b0, __m256d b1) {
+    return _mm256_sub_pd(_mm256_mul_pd(a0, b1), _mm256_mul_pd(b0, a1));
+}
+
+/// Increasing theta (ProjectionKernels.h, singleRunKnots). Returns false when a cross product
+/// is not > 0 (then the row holds partial knots).
+template <bool Q>
+QS_AVX2 bool singleRunUpAvx2(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                             const double* L, double maxGap2, std::size_t n, int kStart, const ColumnTables& t,
+                             std::int32_t* seg, const KnotRow& out, int& kHi) {
+    const __m256d g = _mm256_set1_pd(maxGap2), zero = _mm256_setzero_pd();
+    const float* P = pts[0].data();
+    // Locals, so that the stores into the row are not taken to alias the tables or `out`.
+    float* const pos = out.pos[0].data();
+    float* const wgt = out.wgt;
+    std::uint8_t* const val = out.val;
+    const double* const lo = t.lo;
+    const double* const tk = t.tk;
+    const int cols = t.cols;
+    __m256d notPos = zero;  // lanes of cross products that were not > 0
+    bool mono = true;       // the same for the walked blocks
+    int k = kStart;
+    int pend = k;  // columns [pend, k) were walked, not yet emitted
+    std::size_t i = 1;
+    for (; i + 4 <= n && k + 4 <= cols; i += 4) {
+        const __m256d a0 = _mm256_loadu_pd(A + i - 1), b0 = _mm256_loadu_pd(B + i - 1);
+        const __m256d a1 = _mm256_loadu_pd(A + i), b1 = _mm256_loadu_pd(B + i);
+        notPos = _mm256_or_pd(notPos, _mm256_cmp_pd(cross4(a0, a1, b0, b1), zero, _CMP_NGT_UQ));
+        const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a1, _mm256_loadu_pd(lo + k)), b1, _CMP_LE_OQ);
+        const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a1, _mm256_loadu_pd(lo + k + 1)), b1, _CMP_NLE_UQ);
+        if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
+            if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, pend, k - 1, out);
+            alignedKnotsUp<Q>(P, quality, a0, a1, b0, b1, tk, i, k, bridged4(L + i, g), pos, wgt, val);
+            k += 4;
+            pend = k;
+        } else {
+            walkUp(A, B, L, maxGap2, i, i + 4, lo, k, seg);
+        }
+    }
+    for (std::size_t j = i; j < n; ++j) mono = mono && A[j - 1] * B[j] - B[j - 1] * A[j] > 0.0;
+    if (!mono || _mm256_movemask_pd(notPos) != 0) return false;
+    walkUp(A, B, L, maxGap2, i, n, lo, k, seg);
+    if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, pend, k - 1, out);
+    kHi = k - 1;
+    return true;
+}
+
+QS_AVX2 bool singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
                                 const double* L, double maxGap2, std::size_t n, int dir, int kStart,
                                 const ColumnTables& t, std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi) {
     // Blocks of 4 points i .. i+3 starting at column k. The walk would give point i + j exactly
@@ -381,48 +430,28 @@ QS_AVX2 void singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality
     // the next one fails it (the tests are monotonic in the column: a > 0, sorted tables), as
     // the walk reaches point i + j at column k + j then. Such a block is written directly;
     // any other block takes the scalar walk (several or no columns for a point: holes,
-    // dropped points, columns not on the points' rays).
-    const __m256d g = _mm256_set1_pd(maxGap2);
-    const __m128i step = _mm_setr_epi32(0, 1, 2, 3);
-    const int cols = t.cols;
-    int k = kStart;
-    std::size_t i = 1;
+    // dropped points, columns not on the points' rays). The strict monotonicity of the line is
+    // tested on the way (every cross product once), on the blocks' loads.
     if (dir > 0) {
-        const float* P = pts[0].data();
-        // Locals, so that the stores into the row are not taken to alias the tables or `out`.
-        float* const pos = out.pos[0].data();
-        float* const wgt = out.wgt;
-        std::uint8_t* const val = out.val;
-        const double* const lo = t.lo;
-        const double* const tk = t.tk;
-        int pend = k;  // columns [pend, k) were walked, not yet emitted
-        for (; i + 4 <= n && k + 4 <= cols;) {
-            const __m256d a = _mm256_loadu_pd(A + i), b = _mm256_loadu_pd(B + i);
-            const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a, _mm256_loadu_pd(lo + k)), b, _CMP_LE_OQ);
-            const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a, _mm256_loadu_pd(lo + k + 1)), b, _CMP_NLE_UQ);
-            if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
-                if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, pend, k - 1, out);
-                alignedKnotsUp(P, quality, A, B, tk, i, k, bridged4(L + i, g), pos, wgt, val);
-                i += 4;
-                k += 4;
-                pend = k;
-            } else {
-                walkUp(A, B, L, maxGap2, i, i + 4, lo, k, seg);
-                i += 4;
-            }
-        }
-        walkUp(A, B, L, maxGap2, i, n, t.lo, k, seg);
-        if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, t.tk, seg, pend, k - 1, out);
         kLo = kStart;
-        kHi = k - 1;
-        return;
+        return quality ? singleRunUpAvx2<true>(pts, quality, A, B, L, maxGap2, n, kStart, t, seg, out, kHi)
+                       : singleRunUpAvx2<false>(pts, quality, A, B, L, maxGap2, n, kStart, t, seg, out, kHi);
     }
     // Decreasing theta: the same test on the reversed tables; one-column blocks store their 4
     // owners (reversed), the knots are then emitted over the whole run.
-    for (; i + 4 <= n && k >= 3;) {
+    const __m256d g = _mm256_set1_pd(maxGap2), zero = _mm256_setzero_pd();
+    const __m128i step = _mm_setr_epi32(0, 1, 2, 3);
+    const double* const hi = t.hi;
+    __m256d notNeg = zero;
+    bool mono = true;
+    int k = kStart;
+    std::size_t i = 1;
+    for (; i + 4 <= n && k >= 3; i += 4) {
+        const __m256d a0 = _mm256_loadu_pd(A + i - 1), b0 = _mm256_loadu_pd(B + i - 1);
         const __m256d a = _mm256_loadu_pd(A + i), b = _mm256_loadu_pd(B + i);
-        const __m256d h0 = _mm256_permute4x64_pd(_mm256_loadu_pd(t.hi + k - 3), _MM_SHUFFLE(0, 1, 2, 3));
-        const __m256d h1 = _mm256_permute4x64_pd(_mm256_loadu_pd(t.hi + k - 4), _MM_SHUFFLE(0, 1, 2, 3));
+        notNeg = _mm256_or_pd(notNeg, _mm256_cmp_pd(cross4(a0, a, b0, b), zero, _CMP_NLT_UQ));
+        const __m256d h0 = _mm256_permute4x64_pd(_mm256_loadu_pd(hi + k - 3), _MM_SHUFFLE(0, 1, 2, 3));
+        const __m256d h1 = _mm256_permute4x64_pd(_mm256_loadu_pd(hi + k - 4), _MM_SHUFFLE(0, 1, 2, 3));
         const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a, h0), b, _CMP_GE_OQ);
         const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a, h1), b, _CMP_NGE_UQ);
         if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
@@ -431,14 +460,16 @@ QS_AVX2 void singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality
             _mm_storeu_si128(reinterpret_cast<__m128i*>(seg + k - 3), _mm_shuffle_epi32(owners, _MM_SHUFFLE(0, 1, 2, 3)));
             k -= 4;
         } else {
-            walkDown(A, B, L, maxGap2, i, i + 4, t.hi, k, seg);
+            walkDown(A, B, L, maxGap2, i, i + 4, hi, k, seg);
         }
-        i += 4;
     }
-    walkDown(A, B, L, maxGap2, i, n, t.hi, k, seg);
+    for (std::size_t j = i; j < n; ++j) mono = mono && A[j - 1] * B[j] - B[j - 1] * A[j] < 0.0;
+    if (!mono || _mm256_movemask_pd(notNeg) != 0) return false;
+    walkDown(A, B, L, maxGap2, i, n, hi, k, seg);
     kLo = k + 1;
     kHi = kStart;
     emitColumnKnotsAvx2(pts, quality, A, B, t.tk, seg, kLo, kHi, out);
+    return true;
 }
 #endif
 
@@ -474,17 +505,15 @@ void emitColumnKnots(const Eigen::Vector3f* pts, const float* quality, const dou
     emitColumnKnotsScalar(pts, quality, A, B, tk, seg, kLo, kHi, out);
 }
 
-void singleRunKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+bool singleRunKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
                     const double* L, double maxGap2, std::size_t n, int dir, int kStart, const ColumnTables& tables,
                     std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi, bool avx2) {
+    if (n < 2) return false;
 #ifdef QS_PROJECTION_AVX2
-    if (avx2) {
-        singleRunKnotsAvx2(pts, quality, A, B, L, maxGap2, n, dir, kStart, tables, seg, out, kLo, kHi);
-        return;
-    }
+    if (avx2) return singleRunKnotsAvx2(pts, quality, A, B, L, maxGap2, n, dir, kStart, tables, seg, out, kLo, kHi);
 #endif
     (void)avx2;
-    singleRunKnotsScalar(pts, quality, A, B, L, maxGap2, n, dir, kStart, tables, seg, out, kLo, kHi);
+    return singleRunKnotsScalar(pts, quality, A, B, L, maxGap2, n, dir, kStart, tables, seg, out, kLo, kHi);
 }
 
 }  // namespace qs::projection

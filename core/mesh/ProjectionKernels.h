@@ -73,7 +73,10 @@ struct ColumnTables {
 };
 
 /// The single-run fast path (phases A and B of QuadMesher::projectSingleRun): a line of n >= 2
-/// usable points whose theta is strictly monotonic in direction dir (+1 / -1). Walks the
+/// usable points whose theta should be strictly monotonic in direction dir (+1 / -1; the sign of
+/// the first cross product). Returns false, with the row's knots partly written, when it is not
+/// (strictMonotonicDirection(A, B, n) != dir; tested on the way by the AVX2 version): the caller
+/// then redoes the row. Otherwise walks the
 /// columns from kStart (the first column of the run: increasing theta, lower_bound of
 /// t0 - tol; decreasing, upper_bound of t0 + tol minus 1) along the line: the segment
 /// i-1 -> i owns the columns c with a_i lo[c] <= b_i (decreasing: a_i hi[c] >= b_i) that the
@@ -84,7 +87,7 @@ struct ColumnTables {
 /// on the column rays: a sensor whose points per line are the columns of its fan range) and then
 /// computes the 4 knots from the 5 points without the per-column segment lookup; other blocks
 /// take the scalar walk. Same knots, bit for bit, as the scalar version.
-void singleRunKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+bool singleRunKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
                     const double* L, double maxGap2, std::size_t n, int dir, int kStart, const ColumnTables& tables,
                     std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi, bool avx2);
 

@@ -288,12 +288,19 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     const double maxGap2 = maxGapSquared(line);
     if (skipped == 0 && n >= 2) {
         // Signs of theta_i - theta_{i-1} (cross products as in pass 2): a line with one strictly
-        // monotonic run (all of one sign) and no skipped point takes the fast path.
-        const int dir = projection::strictMonotonicDirection(A, B, n, m_avx2);
+        // monotonic run (all of one sign) and no skipped point takes the fast path, which tests
+        // the signs on its way (ProjectionKernels.h, singleRunKnots) and gives up otherwise.
+        const double cross1 = A[0] * B[1] - B[0] * A[1];
+        const int dir = cross1 > 0.0 ? 1 : cross1 < 0.0 ? -1 : 0;
         if (dir != 0) {
-            projectSingleRun(line, row, maxGap2, dir);
-            m_stats.runs += 1;
-            return;
+            if (projectSingleRun(line, row, maxGap2, dir)) {
+                m_stats.runs += 1;
+                return;
+            }
+            // Not one run: the general walk below writes only the knots it reaches, so undo the
+            // fast path's weights and validity (positions are zeroed below anyway).
+            std::memset(static_cast<void*>(wgt), 0, std::size_t(cols) * sizeof(float));
+            std::memset(static_cast<void*>(val), 0, std::size_t(cols));
         }
     }
 
@@ -373,7 +380,7 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     m_stats.overlapKnots += overlaps;
 }
 
-void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2, int dir) {
+bool QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2, int dir) {
     // The common case, one strictly monotonic run with every point usable, in two phases that
     // give exactly the knots of the general walk in projectAngular:
     //  A. the same column walk, but it only records which segment owns each column (0 = the
@@ -407,13 +414,15 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
     Eigen::Vector3f* pos = m_grid.positions().data() + base;
     const projection::KnotRow out{pos, m_grid.weights().data() + base, m_grid.validity().data() + base};
     int kLo = 0, kHi = -1;  // visited columns [kLo, kHi]
-    projection::singleRunKnots(pts, line.quality.empty() ? nullptr : line.quality.data(), A, B, L, maxGap2, n, dir,
-                               kStart, tables, seg, out, kLo, kHi, m_avx2);
+    if (!projection::singleRunKnots(pts, line.quality.empty() ? nullptr : line.quality.data(), A, B, L, maxGap2, n,
+                                    dir, kStart, tables, seg, out, kLo, kHi, m_avx2))
+        return false;
     kLo = std::max(kLo, 0);
     kHi = std::min(kHi, cols - 1);
     const Eigen::Vector3f zero = Eigen::Vector3f::Zero();
     for (int k = 0; k < kLo; ++k) pos[k] = zero;
     for (int k = std::max(kHi + 1, kLo); k < cols; ++k) pos[k] = zero;
+    return true;
 }
 
 void QuadMesher::mapOrganized(const Scanline& line, int row) {

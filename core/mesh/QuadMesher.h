@@ -98,7 +98,9 @@ public:
 
 private:
     void projectAngular(const Scanline& line, int row);
-    void projectSingleRun(const Scanline& line, int row, double maxGap2, int dir);
+    /// The single-run fast path; false (row partly written) when the line is not one strictly
+    /// monotonic run in direction dir.
+    bool projectSingleRun(const Scanline& line, int row, double maxGap2, int dir);
     void mapOrganized(const Scanline& line, int row);
     double maxGapSquared(const Scanline& line);
 

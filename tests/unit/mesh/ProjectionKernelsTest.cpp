@@ -254,15 +254,33 @@ TEST(ProjectionKernels, SingleRunKnotsEqualAcrossKernelsOnAlignedAndUnalignedLin
             cases.push_back(lineOf(std::size_t(cols) * 2, rng, false));
         }
         for (std::size_t n = 2; n <= 14 && int(n) <= cols; ++n) cases.push_back(alignedLine(tab, 0, int(n) - 1, rng, {}));
-        for (std::vector<Eigen::Vector3f>& fwd : cases) {
+        // Not one strictly monotonic run: two points swapped (in a one-column block, in a walked
+        // block, in the tail, at the start) or repeated (a zero cross product).
+        const std::size_t mono = cases.size();
+        if (cols > 20) {
+            for (const int at : {1, 2, 9, 10, cols / 2, cols - 5, cols - 4}) {  // < size - 1 of both lines
+                std::vector<Eigen::Vector3f> swapped = alignedLine(tab, 0, cols - 1, rng, {5, 6});
+                std::swap(swapped.at(std::size_t(at)), swapped.at(std::size_t(at) + 1));
+                cases.push_back(swapped);
+                std::vector<Eigen::Vector3f> repeated = alignedLine(tab, 0, cols - 1, rng, {});
+                repeated.at(std::size_t(at)) = repeated.at(std::size_t(at) - 1);
+                cases.push_back(repeated);
+            }
+        }
+        for (std::size_t c = 0; c < cases.size(); ++c) {
+            const std::vector<Eigen::Vector3f>& fwd = cases[c];
             for (const bool reversed : {false, true}) {
                 std::vector<Eigen::Vector3f> pts = fwd;
                 if (reversed) std::reverse(pts.begin(), pts.end());
                 const std::size_t n = pts.size();
                 std::vector<double> A(n), B(n), L(n);
                 ASSERT_EQ(planeCoordinates(pts.data(), n, kFrame, A.data(), B.data(), L.data(), false), 0u);
-                const int dir = strictMonotonicDirection(A.data(), B.data(), n, false);
-                ASSERT_EQ(dir, reversed ? -1 : 1);
+                // The caller's direction: the sign of the first cross product.
+                const double cross1 = A[0] * B[1] - B[0] * A[1];
+                const int dir = cross1 > 0.0 ? 1 : cross1 < 0.0 ? -1 : 0;
+                if (dir == 0) continue;
+                const bool oneRun = strictMonotonicDirection(A.data(), B.data(), n, false) == dir;
+                EXPECT_EQ(oneRun, c < mono) << "case " << c << " of " << cases.size() << " (first not monotonic " << mono << ")";
                 std::vector<double> sorted(L.begin() + 1, L.end());
                 std::sort(sorted.begin(), sorted.end());
                 const double maxGap2 = 3.0 * 3.0 * sorted[sorted.size() / 2];  // the mesher's rule
@@ -280,8 +298,23 @@ TEST(ProjectionKernels, SingleRunKnotsEqualAcrossKernelsOnAlignedAndUnalignedLin
                     std::vector<std::uint8_t> v0(nc, 7), v1(nc, 7);
                     std::vector<std::int32_t> seg0(nc, -5), seg1(nc, -5);
                     int lo0 = -9, hi0 = -9, lo1 = -9, hi1 = -9;
-                    singleRunKnots(pts.data(), q, A.data(), B.data(), L.data(), maxGap2, n, dir, kStart, tab.tables(),
-                                   seg0.data(), KnotRow{pos0.data(), w0.data(), v0.data()}, lo0, hi0, false);
+                    const bool run0 =
+                        singleRunKnots(pts.data(), q, A.data(), B.data(), L.data(), maxGap2, n, dir, kStart,
+                                       tab.tables(), seg0.data(), KnotRow{pos0.data(), w0.data(), v0.data()}, lo0, hi0,
+                                       false);
+                    EXPECT_EQ(run0, oneRun);
+                    if (haveAvx2()) {
+                        // The AVX2 kernel gives up on the same lines (its row is then partial).
+                        int l = 0, h = 0;
+                        EXPECT_EQ(singleRunKnots(pts.data(), q, A.data(), B.data(), L.data(), maxGap2, n, dir, kStart,
+                                                 tab.tables(), seg1.data(), KnotRow{pos1.data(), w1.data(), v1.data()},
+                                                 l, h, true),
+                                  oneRun);
+                        std::fill(pos1.begin(), pos1.end(), guard);
+                        std::fill(w1.begin(), w1.end(), -7.0f);
+                        std::fill(v1.begin(), v1.end(), std::uint8_t(7));
+                    }
+                    if (!oneRun) continue;
                     ++lines;
                     // The scalar kernel against the plain walk's invariants: every visited column
                     // is valid or unbridged, each knot lies on its column ray.
