@@ -182,7 +182,7 @@ QS_AVX2 std::size_t planeCoordinatesAvx2(const Eigen::Vector3f* pts, std::size_t
     const __m256d zero = _mm256_setzero_pd(), minusOne = _mm256_set1_pd(-1.0);
     const __m256d absMask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
     const __m256d dmax = _mm256_set1_pd(std::numeric_limits<double>::max());
-    std::size_t skipped = 0;
+    __m256i usable = _mm256_setzero_si256();  // per lane, the usable points
     std::size_t i = 0;
     __m128 px = _mm_setzero_ps(), py = _mm_setzero_ps(), pz = _mm_setzero_ps();
     for (; i + 4 <= n; i += 4) {
@@ -199,7 +199,7 @@ QS_AVX2 std::size_t planeCoordinatesAvx2(const Eigen::Vector3f* pts, std::size_t
                                          _mm256_cmp_pd(_mm256_and_pd(b, absMask), dmax, _CMP_LE_OQ));
         _mm256_storeu_pd(A + i, _mm256_blendv_pd(minusOne, a, ok));
         _mm256_storeu_pd(B + i, _mm256_and_pd(b, ok));
-        skipped += std::size_t(4 - __builtin_popcount(unsigned(_mm256_movemask_pd(ok))));
+        usable = _mm256_sub_epi64(usable, _mm256_castpd_si256(ok));  // ok lanes are -1
         // Segment lengths: float differences to the previous point, squares summed in double.
         const __m256d ex = _mm256_cvtps_pd(_mm_sub_ps(x, shiftInPrevious(x, px)));
         const __m256d ey = _mm256_cvtps_pd(_mm_sub_ps(y, shiftInPrevious(y, py)));
@@ -211,6 +211,9 @@ QS_AVX2 std::size_t planeCoordinatesAvx2(const Eigen::Vector3f* pts, std::size_t
         pz = z;
     }
     if (n > 0) L[0] = 0.0;
+    alignas(32) std::int64_t lanes[4];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), usable);
+    const std::size_t skipped = i - std::size_t(lanes[0] + lanes[1] + lanes[2] + lanes[3]);
     return skipped + planeCoordinatesScalar(pts, i, n, f, A, B, L);
 }
 
