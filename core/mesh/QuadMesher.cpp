@@ -125,7 +125,7 @@ void QuadMesher::finish() {
     m_finished = true;
 }
 
-double QuadMesher::maxGapSquared(const Scanline& line) {
+double QuadMesher::maxGapSquared(const Scanline& line, bool allFinite) {
     const double f2 = m_params.maxGapFactor * m_params.maxGapFactor;
     if (m_params.nominalSpacingMm > 0.0) return f2 * m_params.nominalSpacingMm * m_params.nominalSpacingMm;
     const std::size_t n = line.points.size();
@@ -135,11 +135,19 @@ double QuadMesher::maxGapSquared(const Scanline& line) {
     s.clear();
     const std::size_t segs = n - 1;
     const std::size_t take = std::min<std::size_t>(segs, kSpacingSamples);
+    // i = floor(j * segs / take), stepped without a division per sample.
+    const std::size_t stepQ = segs / take, stepR = segs % take;
+    std::size_t i = 0, rem = 0;
     for (std::size_t j = 0; j < take; ++j) {
-        const std::size_t i = (j * segs) / take;
         const Eigen::Vector3f& p = line.points[i];
         const Eigen::Vector3f& q = line.points[i + 1];
-        if (!finite3(p) || !finite3(q)) continue;
+        i += stepQ;
+        rem += stepR;
+        if (rem >= take) {
+            rem -= take;
+            ++i;
+        }
+        if (!allFinite && (!finite3(p) || !finite3(q))) continue;
         const double d2 = (q.cast<double>() - p.cast<double>()).squaredNorm();
         if (d2 > 0.0) s.push_back(d2);
     }
@@ -285,7 +293,9 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     const projection::PlaneFrame frame{ox, oy, oz, dx, dy, dz, ux, uy, uz};
     const std::size_t skipped = projection::planeCoordinates(pts, n, frame, A, B, m_len2.data(), m_avx2);
     // After pass 1 the line is in cache: the spacing samples cost no memory traffic.
-    const double maxGap2 = maxGapSquared(line);
+    // (Pass 1 finds every point finite when none is unusable: a NaN or infinite coordinate
+    // makes a or b NaN or infinite.)
+    const double maxGap2 = maxGapSquared(line, skipped == 0);
     if (skipped == 0 && n >= 2) {
         // Signs of theta_i - theta_{i-1} (cross products as in pass 2): a line with one strictly
         // monotonic run (all of one sign) and no skipped point takes the fast path, which tests
@@ -440,7 +450,7 @@ void QuadMesher::mapOrganized(const Scanline& line, int row) {
             else ++skipped;
         }
     } else {
-        const double maxGap2 = maxGapSquared(line);
+        const double maxGap2 = maxGapSquared(line, false);
         for (int c = 0; c < cols; ++c) {
             const double uCol = cols > 1 ? double(c) * double(gridCols - 1) / double(cols - 1) : 0.0;
             const int i0 = std::min(int(uCol), gridCols - 1);

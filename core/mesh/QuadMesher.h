@@ -102,7 +102,9 @@ private:
     /// monotonic run in direction dir.
     bool projectSingleRun(const Scanline& line, int row, double maxGap2, int dir);
     void mapOrganized(const Scanline& line, int row);
-    double maxGapSquared(const Scanline& line);
+    /// (maxGapFactor x expected spacing)^2 of the line; allFinite: every point is known to be
+    /// finite (no per-sample test).
+    double maxGapSquared(const Scanline& line, bool allFinite);
 
     MesherParams m_params;
     ColumnLayout m_layout;
