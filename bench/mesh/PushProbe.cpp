@@ -13,6 +13,10 @@
 // --warm-row prefetches the row the push will write (its reserved, pre-touched storage in all four
 // knot arrays) into the cache before the push (outside the timing): the push without the cache
 // misses of its output row.
+// --checksum prints an FNV-1a hash of each stream's final grid (positions, weights, validity, gap
+// ids: bytes), to compare two builds' grids bit for bit.
+// --cols N meshes into N columns instead of 2048 (columns no longer on the points' rays: the
+// single-run kernel's walked blocks).
 // --scalar runs the scalar projection kernels on an AVX2 machine (ProjectionKernels.h), for A/B.
 #include "bench/mesh/StreamingScene.h"
 #include "core/io/QscanReader.h"
@@ -22,6 +26,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -55,16 +60,20 @@ int main(int argc, char** argv) {
         int lines = 0;  // 0 = all
         bool warmLine = false;
         bool warmRow = false;
+        bool checksum = false;
+        int columns = 2048;
         for (int i = 1; i < argc; ++i) {
             if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cache = argv[++i];
             else if (!std::strcmp(argv[i], "--streams") && i + 1 < argc) streams = std::atoi(argv[++i]);
             else if (!std::strcmp(argv[i], "--lines") && i + 1 < argc) lines = std::atoi(argv[++i]);
             else if (!std::strcmp(argv[i], "--warm-line")) warmLine = true;
             else if (!std::strcmp(argv[i], "--warm-row")) warmRow = true;
+            else if (!std::strcmp(argv[i], "--checksum")) checksum = true;
+            else if (!std::strcmp(argv[i], "--cols") && i + 1 < argc) columns = std::atoi(argv[++i]);
             else if (!std::strcmp(argv[i], "--scalar")) qs::projection::simdKernelsAllowed() = false;
             else {
                 std::fprintf(stderr,
-                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--warm-row] [--scalar]\n");
+                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--warm-row] [--checksum] [--cols N] [--scalar]\n");
                 return 2;
             }
         }
@@ -84,7 +93,7 @@ int main(int argc, char** argv) {
         }
         if (lines > 0 && std::size_t(lines) < pass.lines.size()) pass.lines.resize(std::size_t(lines));
         qs::MesherParams params;
-        params.cols = 2048;
+        params.cols = columns;
         params.reserveRows = int(pass.lines.size());
         std::size_t pushes = 0, gaps = 0;
         volatile float warmSink = 0.0f;
@@ -125,6 +134,19 @@ int main(int argc, char** argv) {
                 ++pushes;
             }
             mesher.finish();
+            if (checksum) {
+                std::uint64_t h = 1469598103934665603ull;
+                const auto hash = [&h](const void* p, std::size_t bytes) {
+                    const auto* b = static_cast<const unsigned char*>(p);
+                    for (std::size_t k = 0; k < bytes; ++k) h = (h ^ b[k]) * 1099511628211ull;
+                };
+                const qs::QuadGrid& g = mesher.grid();
+                hash(g.positions().data(), g.positions().size() * sizeof(Eigen::Vector3f));
+                hash(g.weights().data(), g.weights().size() * sizeof(float));
+                hash(g.validity().data(), g.validity().size());
+                hash(g.gapIds().data(), g.gapIds().size() * sizeof(std::int32_t));
+                std::printf("stream %d: grid_fnv1a %016llx\n", s, static_cast<unsigned long long>(h));
+            }
             std::printf("stream %d: %d rows, %zu valid knots, %zu gaps\n", s, mesher.grid().rows(),
                         mesher.grid().validCount(), mesher.gaps().size());
         }
