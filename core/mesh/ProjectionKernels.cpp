@@ -335,8 +335,8 @@ QS_AVX2 inline __m128i bridged4(const double* L, __m256d maxGap2) {
 /// 12 floats of points i-1 .. i+2 towards those of i .. i+3, each lane with the s of its knot.
 template <bool Q>
 QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, __m256d a0, __m256d a1, __m256d b0,
-                                   __m256d b1, const double* tk, std::size_t i, int k, __m128i valid, float* pos,
-                                   float* wgt, std::uint8_t* val) {
+                                   __m256d b1, const double* tk, std::size_t i, std::ptrdiff_t k, __m128i valid,
+                                   float* pos, float* wgt, std::uint8_t* val) {
     const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
     const __m256d t = _mm256_loadu_pd(tk + k);
     const __m256d f0 = _mm256_sub_pd(b0, _mm256_mul_pd(a0, t));
@@ -357,7 +357,7 @@ QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, __m256d
     const float* p = P + 3 * (i - 1);
     const __m256 r01 = _mm256_loadu_ps(p), q01 = _mm256_loadu_ps(p + 3);
     const __m128 r2 = _mm_loadu_ps(p + 8), q2 = _mm_loadu_ps(p + 11);
-    float* dst = pos + 3 * std::size_t(k);
+    float* dst = pos + 3 * k;
     _mm256_storeu_ps(dst, _mm256_and_ps(_mm256_add_ps(r01, _mm256_mul_ps(s01, _mm256_sub_ps(q01, r01))), m01));
     _mm_storeu_ps(dst + 8, _mm_and_ps(_mm_add_ps(r2, _mm_mul_ps(s2, _mm_sub_ps(q2, r2))), m2));
     __m128 w;
@@ -398,24 +398,45 @@ QS_AVX2 bool singleRunUpAvx2(const Eigen::Vector3f* pts, const float* quality, c
     const double* const tk = t.tk;
     const int cols = t.cols;
     __m256d notPos = zero;  // lanes of cross products that were not > 0
-    bool mono = true;       // the same for the walked blocks
+    bool mono = true;       // the same for the points of the tail
     int k = kStart;
     int pend = k;  // columns [pend, k) were walked, not yet emitted
     std::size_t i = 1;
-    for (; i + 4 <= n && k + 4 <= cols; i += 4) {
-        const __m256d a0 = _mm256_loadu_pd(A + i - 1), b0 = _mm256_loadu_pd(B + i - 1);
-        const __m256d a1 = _mm256_loadu_pd(A + i), b1 = _mm256_loadu_pd(B + i);
-        notPos = _mm256_or_pd(notPos, _mm256_cmp_pd(cross4(a0, a1, b0, b1), zero, _CMP_NGT_UQ));
-        const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a1, _mm256_loadu_pd(lo + k)), b1, _CMP_LE_OQ);
-        const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a1, _mm256_loadu_pd(lo + k + 1)), b1, _CMP_NLE_UQ);
-        if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
-            if (pend < k) emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, pend, k - 1, out);
-            alignedKnotsUp<Q>(P, quality, a0, a1, b0, b1, tk, i, k, bridged4(L + i, g), pos, wgt, val);
-            k += 4;
-            pend = k;
-        } else {
-            walkUp(A, B, L, maxGap2, i, i + 4, lo, k, seg);
+    while (i + 4 <= n && k + 4 <= cols) {
+        // A stretch of one-column blocks from point i at column k = i + d: the column tables and
+        // the row are indexed by j + d, the point index plus a constant (fewer live registers
+        // in the loop).
+        const std::ptrdiff_t d = std::ptrdiff_t(k) - std::ptrdiff_t(i);
+        const std::size_t lim = std::min(n, std::size_t(std::ptrdiff_t(cols) - d));  // i + 4 <= n, k + 4 <= cols
+        bool flush = pend < k;
+        std::size_t j = i;
+        bool direct = true;
+        for (; j + 4 <= lim; j += 4) {
+            const __m256d a0 = _mm256_loadu_pd(A + j - 1), b0 = _mm256_loadu_pd(B + j - 1);
+            const __m256d a1 = _mm256_loadu_pd(A + j), b1 = _mm256_loadu_pd(B + j);
+            notPos = _mm256_or_pd(notPos, _mm256_cmp_pd(cross4(a0, a1, b0, b1), zero, _CMP_NGT_UQ));
+            const std::ptrdiff_t c = std::ptrdiff_t(j) + d;  // the block's first column
+            const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a1, _mm256_loadu_pd(lo + c)), b1, _CMP_LE_OQ);
+            const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a1, _mm256_loadu_pd(lo + c + 1)), b1, _CMP_NLE_UQ);
+            if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) != 0xF) {
+                direct = false;
+                break;
+            }
+            if (flush) {
+                emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, pend, k - 1, out);
+                flush = false;
+            }
+            alignedKnotsUp<Q>(P, quality, a0, a1, b0, b1, tk, j, c, bridged4(L + j, g), pos, wgt, val);
         }
+        if (j > i) {
+            k = int(std::ptrdiff_t(j) + d);
+            pend = k;
+        }
+        i = j;
+        if (direct) break;  // the end of the stretch: the tail below
+        // Block j is not one column per point (its crosses are in notPos): the scalar walk.
+        walkUp(A, B, L, maxGap2, j, j + 4, lo, k, seg);
+        i = j + 4;
     }
     for (std::size_t j = i; j < n; ++j) mono = mono && A[j - 1] * B[j] - B[j - 1] * A[j] > 0.0;
     if (!mono || _mm256_movemask_pd(notPos) != 0) return false;
