@@ -17,6 +17,7 @@
 // ids: bytes), to compare two builds' grids bit for bit.
 // --cols N meshes into N columns instead of 2048 (columns no longer on the points' rays: the
 // single-run kernel's walked blocks).
+// --reverse reverses every line's points (theta decreasing along the line).
 // --scalar runs the scalar projection kernels on an AVX2 machine (ProjectionKernels.h), for A/B.
 #include "bench/mesh/StreamingScene.h"
 #include "core/io/QscanReader.h"
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
         bool warmRow = false;
         bool checksum = false;
         int columns = 2048;
+        bool reverse = false;
         for (int i = 1; i < argc; ++i) {
             if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cache = argv[++i];
             else if (!std::strcmp(argv[i], "--streams") && i + 1 < argc) streams = std::atoi(argv[++i]);
@@ -70,10 +72,11 @@ int main(int argc, char** argv) {
             else if (!std::strcmp(argv[i], "--warm-row")) warmRow = true;
             else if (!std::strcmp(argv[i], "--checksum")) checksum = true;
             else if (!std::strcmp(argv[i], "--cols") && i + 1 < argc) columns = std::atoi(argv[++i]);
+            else if (!std::strcmp(argv[i], "--reverse")) reverse = true;
             else if (!std::strcmp(argv[i], "--scalar")) qs::projection::simdKernelsAllowed() = false;
             else {
                 std::fprintf(stderr,
-                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--warm-row] [--checksum] [--cols N] [--scalar]\n");
+                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--warm-row] [--checksum] [--cols N] [--reverse] [--scalar]\n");
                 return 2;
             }
         }
@@ -92,6 +95,12 @@ int main(int argc, char** argv) {
             }
         }
         if (lines > 0 && std::size_t(lines) < pass.lines.size()) pass.lines.resize(std::size_t(lines));
+        if (reverse) {
+            for (auto& line : pass.lines) {
+                std::reverse(line.points.begin(), line.points.end());
+                std::reverse(line.quality.begin(), line.quality.end());
+            }
+        }
         qs::MesherParams params;
         params.cols = columns;
         params.reserveRows = int(pass.lines.size());

@@ -377,6 +377,65 @@ QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, __m256d
     std::memcpy(val + k, &v4, 4);
 }
 
+/// The knots of columns k-3 .. k owned by the segments i+2 -> i+3 .. i-1 -> i (one column per
+/// point, theta decreasing: point i + j owns column k - j). The same operations as
+/// alignedKnotsUp in the points' order (lane j: column k - j), then the 4 knots' triples, their
+/// weights and validity bytes are reversed into column order.
+template <bool Q>
+QS_AVX2 inline void alignedKnotsDown(const float* P, const float* quality, __m256d a0, __m256d a1, __m256d b0,
+                                     __m256d b1, const double* tk, std::size_t i, int k, __m128i valid, float* pos,
+                                     float* wgt, std::uint8_t* val) {
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    const __m256d t = _mm256_permute4x64_pd(_mm256_loadu_pd(tk + k - 3), _MM_SHUFFLE(0, 1, 2, 3));
+    const __m256d f0 = _mm256_sub_pd(b0, _mm256_mul_pd(a0, t));
+    const __m256d f1 = _mm256_sub_pd(b1, _mm256_mul_pd(a1, t));
+    const __m256d den = _mm256_sub_pd(f0, f1);
+    __m256d s = _mm256_andnot_pd(_mm256_cmp_pd(den, zero, _CMP_EQ_OQ), _mm256_div_pd(f0, den));
+    s = _mm256_min_pd(one, _mm256_max_pd(zero, s));
+    const __m128 sf = _mm256_cvtpd_ps(s);
+    const __m128 vm = _mm_castsi128_ps(valid);
+    const __m256i idx01 = _mm256_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2);
+    const __m256 s01 = _mm256_permutevar8x32_ps(_mm256_castps128_ps256(sf), idx01);
+    const __m128 s2 = _mm_shuffle_ps(sf, sf, _MM_SHUFFLE(3, 3, 3, 2));
+    const __m256 m01 = _mm256_permutevar8x32_ps(_mm256_castps128_ps256(vm), idx01);
+    const __m128 m2 = _mm_shuffle_ps(vm, vm, _MM_SHUFFLE(3, 3, 3, 2));
+    const float* p = P + 3 * (i - 1);
+    const __m256 r01 = _mm256_loadu_ps(p), q01 = _mm256_loadu_ps(p + 3);
+    const __m128 r2 = _mm_loadu_ps(p + 8), q2 = _mm_loadu_ps(p + 11);
+    // Knots 0 .. 3 in the points' order: o01 = k0x k0y k0z k1x k1y k1z k2x k2y, o2 = k2z k3x k3y k3z.
+    const __m256 o01 = _mm256_and_ps(_mm256_add_ps(r01, _mm256_mul_ps(s01, _mm256_sub_ps(q01, r01))), m01);
+    const __m128 o2 = _mm_and_ps(_mm_add_ps(r2, _mm_mul_ps(s2, _mm_sub_ps(q2, r2))), m2);
+    const __m128 lo4 = _mm256_castps256_ps128(o01);   // k0x k0y k0z k1x
+    const __m128 hi4 = _mm256_extractf128_ps(o01, 1);  // k1y k1z k2x k2y
+    // Column order k3 k2 k1 k0: (k3x k3y k3z k2x) (k2y k2z k1x k1y) (k1z k0x k0y k0z).
+    const __m128 u = _mm_shuffle_ps(o2, hi4, _MM_SHUFFLE(3, 2, 0, 3));     // k3z . k2x .
+    const __m128 c0 = _mm_shuffle_ps(o2, u, _MM_SHUFFLE(2, 0, 2, 1));      // k3x k3y k3z k2x
+    const __m128 v = _mm_shuffle_ps(hi4, o2, _MM_SHUFFLE(0, 0, 0, 3));     // k2y . k2z .
+    const __m128 w = _mm_shuffle_ps(lo4, hi4, _MM_SHUFFLE(0, 0, 0, 3));    // k1x . k1y .
+    const __m128 c1 = _mm_shuffle_ps(v, w, _MM_SHUFFLE(2, 0, 2, 0));       // k2y k2z k1x k1y
+    const __m128 c2 = _mm256_castps256_ps128(
+        _mm256_permutevar8x32_ps(o01, _mm256_setr_epi32(5, 0, 1, 2, 0, 0, 0, 0)));  // k1z k0x k0y k0z
+    float* dst = pos + 3 * std::size_t(k - 3);
+    _mm_storeu_ps(dst, c0);
+    _mm_storeu_ps(dst + 4, c1);
+    _mm_storeu_ps(dst + 8, c2);
+    __m128 wt;
+    if (Q) {
+        const __m256d w0 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i - 1));
+        const __m256d w1 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i));
+        wt = _mm256_cvtpd_ps(_mm256_add_pd(w0, _mm256_mul_pd(s, _mm256_sub_pd(w1, w0))));
+    } else {
+        wt = _mm_set1_ps(1.0f);
+    }
+    wt = _mm_and_ps(wt, vm);
+    _mm_storeu_ps(wgt + k - 3, _mm_shuffle_ps(wt, wt, _MM_SHUFFLE(0, 1, 2, 3)));
+    const __m128i v8 = _mm_and_si128(_mm_shuffle_epi8(valid, _mm_setr_epi8(12, 8, 4, 0, -1, -1, -1, -1, -1, -1, -1, -1,
+                                                                           -1, -1, -1, -1)),
+                                     _mm_set1_epi8(1));
+    const std::int32_t v4 = _mm_cvtsi128_si32(v8);
+    std::memcpy(val + k - 3, &v4, 4);
+}
+
 /// Cross products A[i-1] B[i] - B[i-1] A[i] of points i .. i+3 (a0, b0 of points i-1 .. i+2).
 QS_AVX2 inline __m256d cross4(__m256d a0, __m256d a1, __m256d b0, __m256d b1) {
     return _mm256_sub_pd(_mm256_mul_pd(a0, b1), _mm256_mul_pd(b0, a1));
@@ -446,6 +505,48 @@ QS_AVX2 bool singleRunUpAvx2(const Eigen::Vector3f* pts, const float* quality, c
     return true;
 }
 
+/// Decreasing theta: the same blocks on the reversed tables (point i + j owns column k - j).
+template <bool Q>
+QS_AVX2 bool singleRunDownAvx2(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
+                               const double* L, double maxGap2, std::size_t n, int kStart, const ColumnTables& t,
+                               std::int32_t* seg, const KnotRow& out, int& kLo) {
+    const __m256d g = _mm256_set1_pd(maxGap2), zero = _mm256_setzero_pd();
+    const float* P = pts[0].data();
+    float* const pos = out.pos[0].data();
+    float* const wgt = out.wgt;
+    std::uint8_t* const val = out.val;
+    const double* const hi = t.hi;
+    const double* const tk = t.tk;
+    __m256d notNeg = zero;  // lanes of cross products that were not < 0
+    bool mono = true;
+    int k = kStart;
+    int pend = k;  // columns (k, pend] were walked, not yet emitted
+    std::size_t i = 1;
+    for (; i + 4 <= n && k >= 3; i += 4) {
+        const __m256d a0 = _mm256_loadu_pd(A + i - 1), b0 = _mm256_loadu_pd(B + i - 1);
+        const __m256d a1 = _mm256_loadu_pd(A + i), b1 = _mm256_loadu_pd(B + i);
+        notNeg = _mm256_or_pd(notNeg, _mm256_cmp_pd(cross4(a0, a1, b0, b1), zero, _CMP_NLT_UQ));
+        const __m256d h0 = _mm256_permute4x64_pd(_mm256_loadu_pd(hi + k - 3), _MM_SHUFFLE(0, 1, 2, 3));
+        const __m256d h1 = _mm256_permute4x64_pd(_mm256_loadu_pd(hi + k - 4), _MM_SHUFFLE(0, 1, 2, 3));
+        const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a1, h0), b1, _CMP_GE_OQ);
+        const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a1, h1), b1, _CMP_NGE_UQ);
+        if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
+            if (k < pend) emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, k + 1, pend, out);
+            alignedKnotsDown<Q>(P, quality, a0, a1, b0, b1, tk, i, k, bridged4(L + i, g), pos, wgt, val);
+            k -= 4;
+            pend = k;
+        } else {
+            walkDown(A, B, L, maxGap2, i, i + 4, hi, k, seg);
+        }
+    }
+    for (std::size_t j = i; j < n; ++j) mono = mono && A[j - 1] * B[j] - B[j - 1] * A[j] < 0.0;
+    if (!mono || _mm256_movemask_pd(notNeg) != 0) return false;
+    walkDown(A, B, L, maxGap2, i, n, hi, k, seg);
+    if (k < pend) emitColumnKnotsAvx2(pts, quality, A, B, tk, seg, k + 1, pend, out);
+    kLo = k + 1;
+    return true;
+}
+
 QS_AVX2 bool singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
                                 const double* L, double maxGap2, std::size_t n, int dir, int kStart,
                                 const ColumnTables& t, std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi) {
@@ -461,39 +562,9 @@ QS_AVX2 bool singleRunKnotsAvx2(const Eigen::Vector3f* pts, const float* quality
         return quality ? singleRunUpAvx2<true>(pts, quality, A, B, L, maxGap2, n, kStart, t, seg, out, kHi)
                        : singleRunUpAvx2<false>(pts, quality, A, B, L, maxGap2, n, kStart, t, seg, out, kHi);
     }
-    // Decreasing theta: the same test on the reversed tables; one-column blocks store their 4
-    // owners (reversed), the knots are then emitted over the whole run.
-    const __m256d g = _mm256_set1_pd(maxGap2), zero = _mm256_setzero_pd();
-    const __m128i step = _mm_setr_epi32(0, 1, 2, 3);
-    const double* const hi = t.hi;
-    __m256d notNeg = zero;
-    bool mono = true;
-    int k = kStart;
-    std::size_t i = 1;
-    for (; i + 4 <= n && k >= 3; i += 4) {
-        const __m256d a0 = _mm256_loadu_pd(A + i - 1), b0 = _mm256_loadu_pd(B + i - 1);
-        const __m256d a = _mm256_loadu_pd(A + i), b = _mm256_loadu_pd(B + i);
-        notNeg = _mm256_or_pd(notNeg, _mm256_cmp_pd(cross4(a0, a, b0, b), zero, _CMP_NLT_UQ));
-        const __m256d h0 = _mm256_permute4x64_pd(_mm256_loadu_pd(hi + k - 3), _MM_SHUFFLE(0, 1, 2, 3));
-        const __m256d h1 = _mm256_permute4x64_pd(_mm256_loadu_pd(hi + k - 4), _MM_SHUFFLE(0, 1, 2, 3));
-        const __m256d take = _mm256_cmp_pd(_mm256_mul_pd(a, h0), b, _CMP_GE_OQ);
-        const __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(a, h1), b, _CMP_NGE_UQ);
-        if (_mm256_movemask_pd(_mm256_and_pd(take, stop)) == 0xF) {
-            const __m128i owners =
-                _mm_and_si128(bridged4(L + i, g), _mm_add_epi32(_mm_set1_epi32(std::int32_t(i)), step));
-            _mm_storeu_si128(reinterpret_cast<__m128i*>(seg + k - 3), _mm_shuffle_epi32(owners, _MM_SHUFFLE(0, 1, 2, 3)));
-            k -= 4;
-        } else {
-            walkDown(A, B, L, maxGap2, i, i + 4, hi, k, seg);
-        }
-    }
-    for (std::size_t j = i; j < n; ++j) mono = mono && A[j - 1] * B[j] - B[j - 1] * A[j] < 0.0;
-    if (!mono || _mm256_movemask_pd(notNeg) != 0) return false;
-    walkDown(A, B, L, maxGap2, i, n, hi, k, seg);
-    kLo = k + 1;
     kHi = kStart;
-    emitColumnKnotsAvx2(pts, quality, A, B, t.tk, seg, kLo, kHi, out);
-    return true;
+    return quality ? singleRunDownAvx2<true>(pts, quality, A, B, L, maxGap2, n, kStart, t, seg, out, kLo)
+                   : singleRunDownAvx2<false>(pts, quality, A, B, L, maxGap2, n, kStart, t, seg, out, kLo);
 }
 #endif
 

@@ -216,15 +216,17 @@ struct Tables {
 };
 
 /// Points on the column rays of `t` (radius about 250 mm in kFrame), one per column from column
-/// c0 on, every `stride`-th column, with the columns in `drop` left out.
+/// c0 to c1, with the columns in `drop` left out and the points of the columns in `raised` 20 mm
+/// nearer the laser (depth jumps: unbridged segments between points that own one column each).
 std::vector<Eigen::Vector3f> alignedLine(const Tables& t, int c0, int c1, std::mt19937& rng,
-                                         const std::vector<int>& drop) {
+                                         const std::vector<int>& drop, const std::vector<int>& raised = {}) {
     std::uniform_real_distribution<double> uni(0.0, 1.0);
     std::vector<Eigen::Vector3f> pts;
     for (int c = c0; c <= c1; ++c) {
         if (std::find(drop.begin(), drop.end(), c) != drop.end()) continue;
         const double th = std::atan(t.tk[std::size_t(c)]);
-        const double r = 250.0 + 0.5 * std::sin(7.0 * th) + 0.01 * uni(rng);
+        const bool up = std::find(raised.begin(), raised.end(), c) != raised.end();
+        const double r = 250.0 + 0.5 * std::sin(7.0 * th) + 0.01 * uni(rng) - (up ? 20.0 : 0.0);
         const Eigen::Vector3d q(r * std::sin(th), 0.0, 300.0 - r * std::cos(th));
         pts.push_back((kR * q + kT).cast<float>());
     }
@@ -249,6 +251,7 @@ TEST(ProjectionKernels, SingleRunKnotsEqualAcrossKernelsOnAlignedAndUnalignedLin
             cases.push_back(alignedLine(tab, 3, cols - 5, rng, {}));
             cases.push_back(alignedLine(tab, 0, cols - 1, rng, {7, 12, 13, 14, 15, 16, 17, 18, cols - 9}));
             cases.push_back(alignedLine(tab, 1, cols - 2, rng, {5, 9, 10}));
+            cases.push_back(alignedLine(tab, 0, cols - 1, rng, {}, {4, 9, 10, 11, 17, 19, cols - 6}));
             cases.push_back(lineOf(std::size_t(cols), rng, false));
             cases.push_back(lineOf(std::size_t(cols / 2), rng, false));
             cases.push_back(lineOf(std::size_t(cols) * 2, rng, false));
