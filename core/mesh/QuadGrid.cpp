@@ -68,16 +68,17 @@ void QuadGrid::reserveRows(int rows, bool pretouch) {
     m_valid.reserve(n);
     m_gapId.reserve(n);
     m_rowInfo.reserve(std::size_t(rows));
-    // Huge pages for the knot arrays (given before the first touch; THP "madvise" or "always"):
-    // a 2048-column row spans 11 small pages of four arrays, and every push then took the TLB
-    // misses and page walks of its new pages (expensive under virtualisation).
+    // Touch the reserved memory once (grow, then shrink: the capacity and its mapped pages stay),
+    // so that later rows never take first-touch page faults in the middle of a push().
+    if (!pretouch) return;
+    // Huge pages for the knot arrays, advised before the touch (THP "madvise" or "always"; the
+    // faults are all taken here): a 2048-column row spans 11 small pages of the four arrays, whose
+    // TLB misses every push then took. Untouched reservations are left to the caller (the
+    // session advises and faults them in off the mesher thread, core/session/GridPrefault.h).
     adviseHugePages(m_pos.data(), m_pos.capacity() * sizeof(Eigen::Vector3f));
     adviseHugePages(m_weight.data(), m_weight.capacity() * sizeof(float));
     adviseHugePages(m_valid.data(), m_valid.capacity());
     adviseHugePages(m_gapId.data(), m_gapId.capacity() * sizeof(std::int32_t));
-    // Touch the reserved memory once (grow, then shrink: the capacity and its mapped pages stay),
-    // so that later rows never take first-touch page faults in the middle of a push().
-    if (!pretouch) return;
     const int keep = m_rows;
     resizeRows(rows);
     resizeRows(keep);
