@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
             else if (!std::strcmp(argv[i], "--scalar")) qs::projection::simdKernelsAllowed() = false;
             else {
                 std::fprintf(stderr,
-                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--warm-row] [--checksum] [--cols N] [--reverse] [--scalar]\n");
+                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line]\n"
+                             "                       [--warm-row] [--checksum] [--cols N] [--reverse] [--scalar]\n");
                 return 2;
             }
         }
@@ -129,7 +130,7 @@ int main(int argc, char** argv) {
                     warm(g.weights().data() + k, cols * sizeof(float));
                     warm(g.validity().data() + k, cols);
                     warm(g.gapIds().data() + k, cols * sizeof(std::int32_t));
-                    for (volatile int spin = 0; spin < 20000; ++spin) {
+                    for (volatile int spin = 0; spin < 20000; ++spin) {  // let the prefetches land
                     }
                 }
                 const auto w0 = std::chrono::steady_clock::now();

@@ -105,7 +105,6 @@ void emitColumnKnotsScalar(const Eigen::Vector3f* pts, const float* quality, con
     }
 }
 
-
 /// The column walk of a single run over the points [i, end) (ProjectionKernels.h,
 /// singleRunKnots): the columns from k on that point i passes go to its segment, bridged or not.
 inline void walkUp(const double* A, const double* B, const double* L, double maxGap2, std::size_t i,

@@ -256,7 +256,8 @@ TEST(ProjectionKernels, SingleRunKnotsEqualAcrossKernelsOnAlignedAndUnalignedLin
             cases.push_back(lineOf(std::size_t(cols / 2), rng, false));
             cases.push_back(lineOf(std::size_t(cols) * 2, rng, false));
         }
-        for (std::size_t n = 2; n <= 14 && int(n) <= cols; ++n) cases.push_back(alignedLine(tab, 0, int(n) - 1, rng, {}));
+        for (std::size_t n = 2; n <= 14 && int(n) <= cols; ++n)
+            cases.push_back(alignedLine(tab, 0, int(n) - 1, rng, {}));
         // Not one strictly monotonic run: two points swapped (in a one-column block, in a walked
         // block, in the tail, at the start) or repeated (a zero cross product).
         const std::size_t mono = cases.size();
@@ -283,7 +284,8 @@ TEST(ProjectionKernels, SingleRunKnotsEqualAcrossKernelsOnAlignedAndUnalignedLin
                 const int dir = cross1 > 0.0 ? 1 : cross1 < 0.0 ? -1 : 0;
                 if (dir == 0) continue;
                 const bool oneRun = strictMonotonicDirection(A.data(), B.data(), n, false) == dir;
-                EXPECT_EQ(oneRun, c < mono) << "case " << c << " of " << cases.size() << " (first not monotonic " << mono << ")";
+                EXPECT_EQ(oneRun, c < mono) << "case " << c << " of " << cases.size() << " (first not monotonic "
+                                            << mono << ")";
                 std::vector<double> sorted(L.begin() + 1, L.end());
                 std::sort(sorted.begin(), sorted.end());
                 const double maxGap2 = 3.0 * 3.0 * sorted[sorted.size() / 2];  // the mesher's rule
