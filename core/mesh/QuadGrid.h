@@ -71,6 +71,8 @@ public:
     /// Per-row metadata (0 <= row < rows(), unchecked).
     const GridRowInfo& rowInfo(int row) const noexcept { return m_rowInfo[std::size_t(row)]; }
     void setRowInfo(int row, const GridRowInfo& info) noexcept { m_rowInfo[std::size_t(row)] = info; }
+    /// The metadata of all rows (size rows(); its capacity follows reserveRows).
+    const std::vector<GridRowInfo>& rowInfos() const noexcept { return m_rowInfo; }
 
     /// Column projection angles: column c has theta = thetaMinRad + c * thetaStepRad (radians,
     /// in the laser plane from d towards n x d; see QuadMesher.h). Only meaningful when

@@ -26,6 +26,11 @@ GridPrefault::GridPrefault(const QuadGrid& grid, int rowsPerChunk)
     addRange(m_ranges, bytesOf(grid.validity()), used, grid.validity().capacity(), cols);
     addRange(m_ranges, bytesOf(grid.gapIds()), used * sizeof(std::int32_t),
              grid.gapIds().capacity() * sizeof(std::int32_t), cols * sizeof(std::int32_t));
+    // The row metadata too (88 bytes per row): left to the pushes, every 46th of them took a
+    // small-page fault of it (about 15 us on this VM, 2 % of the pushes: the benchmark's p99).
+    const std::size_t rowsUsed = std::size_t(grid.rows());
+    addRange(m_ranges, bytesOf(grid.rowInfos()), rowsUsed * sizeof(GridRowInfo),
+             grid.rowInfos().capacity() * sizeof(GridRowInfo), sizeof(GridRowInfo));
     for (const Range& r : m_ranges) m_rows = std::max(m_rows, (r.bytes + r.bytesPerRow - 1) / r.bytesPerRow);
     if (m_ranges.empty()) {
         m_done.store(true, std::memory_order_release);

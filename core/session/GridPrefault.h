@@ -18,9 +18,9 @@ namespace qs {
 
 class GridPrefault {
 public:
-    /// Starts faulting in the reserved capacity of `grid`'s knot arrays beyond its current rows,
-    /// `rowsPerChunk` rows of all four arrays at a time from the first unfilled row on (the order
-    /// the mesher fills them). The grid's storage must stay allocated while this runs (stop() or
+    /// Starts faulting in the reserved capacity of `grid`'s knot arrays and row metadata beyond
+    /// its current rows, `rowsPerChunk` rows of all of them at a time from the first unfilled row
+    /// on (the order the mesher fills them). The grid's storage must stay allocated while this runs (stop() or
     /// destroy this first); it may be written meanwhile. Does nothing on systems without
     /// MADV_POPULATE_WRITE (the pushes then take the faults, as before).
     explicit GridPrefault(const QuadGrid& grid, int rowsPerChunk = 64);

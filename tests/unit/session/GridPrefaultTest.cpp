@@ -68,6 +68,36 @@ TEST(GridPrefault, FaultedInGridFillsWithoutPageFaults) {
     RecordProperty("prefaulted_fill_faults", int(warmFaults));
 }
 
+TEST(GridPrefault, FaultsInTheRowMetadataToo) {
+    // One column and many rows: the row metadata (88 bytes per row, 35 MB here: above glibc's
+    // largest mmap threshold, so always a fresh mapping) outweighs the knots. Appending the rows
+    // one by one, as the mesher does, takes a fault per small page of it unless the helper
+    // faulted it in.
+    {
+        std::vector<char> probe(1u << 16);
+        if (!prefaultWritable(probe.data(), probe.size())) GTEST_SKIP() << "no MADV_POPULATE_WRITE";
+    }
+    constexpr int rows = 400000, cols = 1;
+    const auto appendAll = [](QuadGrid& g) {
+        const long f0 = minorFaults();
+        for (int r = 0; r < rows; ++r) g.appendRowPositionsUnset();
+        return minorFaults() - f0;
+    };
+    QuadGrid cold(0, cols);
+    cold.reserveRows(rows, false);
+    const long coldFaults = appendAll(cold);
+    QuadGrid grid(0, cols);
+    grid.reserveRows(rows, false);
+    GridPrefault prefault(grid, 64);
+    prefault.wait();
+    const long warmFaults = appendAll(grid);
+    EXPECT_GE(coldFaults, 4000) << "the cold appends should fault in the 35 MB of row metadata";
+    EXPECT_LE(warmFaults, 8) << "cold appends took " << coldFaults;
+    RecordProperty("cold_append_faults", int(coldFaults));
+    RecordProperty("prefaulted_append_faults", int(warmFaults));
+    EXPECT_EQ(grid.rowInfo(rows - 1).lineId, -1);
+}
+
 TEST(GridPrefault, StopsEarlyAndToleratesAnEmptyReservation) {
     QuadGrid grid(0, kCols);
     grid.reserveRows(kRows, false);
