@@ -10,6 +10,14 @@
 // stream is simulated. --lines N pushes only the first N lines (a quicker callgrind run).
 // --warm-line reads each line's points before its push (outside the timing): the push without
 // the cache misses of its input, to tell memory stalls from work.
+// --warm-row prefetches the row the push will write (its reserved, pre-touched storage in all four
+// knot arrays) into the cache before the push (outside the timing): the push without the cache
+// misses of its output row.
+// --checksum prints an FNV-1a hash of each stream's final grid (positions, weights, validity, gap
+// ids: bytes), to compare two builds' grids bit for bit.
+// --cols N meshes into N columns instead of 2048 (columns no longer on the points' rays: the
+// single-run kernel's walked blocks).
+// --reverse reverses every line's points (theta decreasing along the line).
 // --scalar runs the scalar projection kernels on an AVX2 machine (ProjectionKernels.h), for A/B.
 #include "bench/mesh/StreamingScene.h"
 #include "core/io/QscanReader.h"
@@ -19,6 +27,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -51,15 +60,24 @@ int main(int argc, char** argv) {
         int streams = 1;
         int lines = 0;  // 0 = all
         bool warmLine = false;
+        bool warmRow = false;
+        bool checksum = false;
+        int columns = 2048;
+        bool reverse = false;
         for (int i = 1; i < argc; ++i) {
             if (!std::strcmp(argv[i], "--cache") && i + 1 < argc) cache = argv[++i];
             else if (!std::strcmp(argv[i], "--streams") && i + 1 < argc) streams = std::atoi(argv[++i]);
             else if (!std::strcmp(argv[i], "--lines") && i + 1 < argc) lines = std::atoi(argv[++i]);
             else if (!std::strcmp(argv[i], "--warm-line")) warmLine = true;
+            else if (!std::strcmp(argv[i], "--warm-row")) warmRow = true;
+            else if (!std::strcmp(argv[i], "--checksum")) checksum = true;
+            else if (!std::strcmp(argv[i], "--cols") && i + 1 < argc) columns = std::atoi(argv[++i]);
+            else if (!std::strcmp(argv[i], "--reverse")) reverse = true;
             else if (!std::strcmp(argv[i], "--scalar")) qs::projection::simdKernelsAllowed() = false;
             else {
                 std::fprintf(stderr,
-                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line] [--scalar]\n");
+                             "usage: mesh_push_probe [--cache FILE.qscan] [--streams N] [--lines N] [--warm-line]\n"
+                             "                       [--warm-row] [--checksum] [--cols N] [--reverse] [--scalar]\n");
                 return 2;
             }
         }
@@ -78,8 +96,14 @@ int main(int argc, char** argv) {
             }
         }
         if (lines > 0 && std::size_t(lines) < pass.lines.size()) pass.lines.resize(std::size_t(lines));
+        if (reverse) {
+            for (auto& line : pass.lines) {
+                std::reverse(line.points.begin(), line.points.end());
+                std::reverse(line.quality.begin(), line.quality.end());
+            }
+        }
         qs::MesherParams params;
-        params.cols = 2048;
+        params.cols = columns;
         params.reserveRows = int(pass.lines.size());
         std::size_t pushes = 0, gaps = 0;
         volatile float warmSink = 0.0f;
@@ -94,6 +118,21 @@ int main(int argc, char** argv) {
                     for (const auto& p : line.points) sum += p.x();
                     warmSink += sum;
                 }
+                if (warmRow) {
+                    // Prefetching reserved capacity is no access: the row's pages exist (reserveRows).
+                    const qs::QuadGrid& g = mesher.grid();
+                    const std::size_t k = g.knotCount(), cols = std::size_t(g.cols());
+                    const auto warm = [](const void* p, std::size_t bytes) {
+                        for (std::size_t o = 0; o < bytes; o += 64)
+                            __builtin_prefetch(static_cast<const char*>(p) + o, 1, 3);
+                    };
+                    warm(g.positions().data() + k, cols * sizeof(Eigen::Vector3f));
+                    warm(g.weights().data() + k, cols * sizeof(float));
+                    warm(g.validity().data() + k, cols);
+                    warm(g.gapIds().data() + k, cols * sizeof(std::int32_t));
+                    for (volatile int spin = 0; spin < 20000; ++spin) {  // let the prefetches land
+                    }
+                }
                 const auto w0 = std::chrono::steady_clock::now();
                 const double c0 = threadCpuUs();
                 const qs::ChangedRegion ch = mesher.push(line);
@@ -105,6 +144,19 @@ int main(int argc, char** argv) {
                 ++pushes;
             }
             mesher.finish();
+            if (checksum) {
+                std::uint64_t h = 1469598103934665603ull;
+                const auto hash = [&h](const void* p, std::size_t bytes) {
+                    const auto* b = static_cast<const unsigned char*>(p);
+                    for (std::size_t k = 0; k < bytes; ++k) h = (h ^ b[k]) * 1099511628211ull;
+                };
+                const qs::QuadGrid& g = mesher.grid();
+                hash(g.positions().data(), g.positions().size() * sizeof(Eigen::Vector3f));
+                hash(g.weights().data(), g.weights().size() * sizeof(float));
+                hash(g.validity().data(), g.validity().size());
+                hash(g.gapIds().data(), g.gapIds().size() * sizeof(std::int32_t));
+                std::printf("stream %d: grid_fnv1a %016llx\n", s, static_cast<unsigned long long>(h));
+            }
             std::printf("stream %d: %d rows, %zu valid knots, %zu gaps\n", s, mesher.grid().rows(),
                         mesher.grid().validCount(), mesher.gaps().size());
         }

@@ -1,6 +1,7 @@
 #include "core/mesh/QuadGrid.h"
 
 #include "core/common/Error.h"
+#include "core/common/MemoryAdvice.h"
 
 #include <algorithm>
 #include <cstring>
@@ -70,6 +71,14 @@ void QuadGrid::reserveRows(int rows, bool pretouch) {
     // Touch the reserved memory once (grow, then shrink: the capacity and its mapped pages stay),
     // so that later rows never take first-touch page faults in the middle of a push().
     if (!pretouch) return;
+    // Huge pages for the knot arrays, advised before the touch (THP "madvise" or "always"; the
+    // faults are all taken here): a 2048-column row spans 11 small pages of the four arrays, whose
+    // TLB misses every push then took. Untouched reservations are left to the caller (the
+    // session advises and faults them in off the mesher thread, core/session/GridPrefault.h).
+    adviseHugePages(m_pos.data(), m_pos.capacity() * sizeof(Eigen::Vector3f));
+    adviseHugePages(m_weight.data(), m_weight.capacity() * sizeof(float));
+    adviseHugePages(m_valid.data(), m_valid.capacity());
+    adviseHugePages(m_gapId.data(), m_gapId.capacity() * sizeof(std::int32_t));
     const int keep = m_rows;
     resizeRows(rows);
     resizeRows(keep);

@@ -125,7 +125,7 @@ void QuadMesher::finish() {
     m_finished = true;
 }
 
-double QuadMesher::maxGapSquared(const Scanline& line) {
+double QuadMesher::maxGapSquared(const Scanline& line, bool allFinite) {
     const double f2 = m_params.maxGapFactor * m_params.maxGapFactor;
     if (m_params.nominalSpacingMm > 0.0) return f2 * m_params.nominalSpacingMm * m_params.nominalSpacingMm;
     const std::size_t n = line.points.size();
@@ -135,11 +135,19 @@ double QuadMesher::maxGapSquared(const Scanline& line) {
     s.clear();
     const std::size_t segs = n - 1;
     const std::size_t take = std::min<std::size_t>(segs, kSpacingSamples);
+    // i = floor(j * segs / take), stepped without a division per sample.
+    const std::size_t stepQ = segs / take, stepR = segs % take;
+    std::size_t i = 0, rem = 0;
     for (std::size_t j = 0; j < take; ++j) {
-        const std::size_t i = (j * segs) / take;
         const Eigen::Vector3f& p = line.points[i];
         const Eigen::Vector3f& q = line.points[i + 1];
-        if (!finite3(p) || !finite3(q)) continue;
+        i += stepQ;
+        rem += stepR;
+        if (rem >= take) {
+            rem -= take;
+            ++i;
+        }
+        if (!allFinite && (!finite3(p) || !finite3(q))) continue;
         const double d2 = (q.cast<double>() - p.cast<double>()).squaredNorm();
         if (d2 > 0.0) s.push_back(d2);
     }
@@ -285,15 +293,24 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     const projection::PlaneFrame frame{ox, oy, oz, dx, dy, dz, ux, uy, uz};
     const std::size_t skipped = projection::planeCoordinates(pts, n, frame, A, B, m_len2.data(), m_avx2);
     // After pass 1 the line is in cache: the spacing samples cost no memory traffic.
-    const double maxGap2 = maxGapSquared(line);
+    // (Pass 1 finds every point finite when none is unusable: a NaN or infinite coordinate
+    // makes a or b NaN or infinite.)
+    const double maxGap2 = maxGapSquared(line, skipped == 0);
     if (skipped == 0 && n >= 2) {
         // Signs of theta_i - theta_{i-1} (cross products as in pass 2): a line with one strictly
-        // monotonic run (all of one sign) and no skipped point takes the fast path.
-        const int dir = projection::strictMonotonicDirection(A, B, n, m_avx2);
+        // monotonic run (all of one sign) and no skipped point takes the fast path, which tests
+        // the signs on its way (ProjectionKernels.h, singleRunKnots) and gives up otherwise.
+        const double cross1 = A[0] * B[1] - B[0] * A[1];
+        const int dir = cross1 > 0.0 ? 1 : cross1 < 0.0 ? -1 : 0;
         if (dir != 0) {
-            projectSingleRun(line, row, maxGap2, dir);
-            m_stats.runs += 1;
-            return;
+            if (projectSingleRun(line, row, maxGap2, dir)) {
+                m_stats.runs += 1;
+                return;
+            }
+            // Not one run: the general walk below writes only the knots it reaches, so undo the
+            // fast path's weights and validity (positions are zeroed below anyway).
+            std::memset(static_cast<void*>(wgt), 0, std::size_t(cols) * sizeof(float));
+            std::memset(static_cast<void*>(val), 0, std::size_t(cols));
         }
     }
 
@@ -373,7 +390,7 @@ void QuadMesher::projectAngular(const Scanline& line, int row) {
     m_stats.overlapKnots += overlaps;
 }
 
-void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2, int dir) {
+bool QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2, int dir) {
     // The common case, one strictly monotonic run with every point usable, in two phases that
     // give exactly the knots of the general walk in projectAngular:
     //  A. the same column walk, but it only records which segment owns each column (0 = the
@@ -395,44 +412,27 @@ void QuadMesher::projectSingleRun(const Scanline& line, int row, double maxGap2,
     m_seg.resize(std::size_t(cols));
     std::int32_t* seg = m_seg.data();
 
-    int kLo = 0, kHi = -1;  // visited columns [kLo, kHi]
-    const double t0 = B[0] / A[0];
     // tan -/+ tol with an infinite sentinel beyond the last column (see the constructor): the
     // same comparisons as a * (tk[k] - tol) <= b and a * (tk[k] + tol) >= b, bit for bit,
     // without a bounds test (every a > 0 on this path).
-    const double* lo = m_tanLo.data();
-    const double* hi = m_tanHi.data() + 1;  // hi[-1] = -inf
-    if (dir > 0) {
-        int k = int(std::lower_bound(tk, tk + cols, t0 - tol) - tk);
-        kLo = k;
-        for (std::size_t i = 1; i < n; ++i) {
-            const std::int32_t owner = L[i] <= maxGap2 ? std::int32_t(i) : 0;
-            const double a = A[i], b = B[i];
-            for (; a * lo[k] <= b; ++k) seg[k] = owner;
-        }
-        kHi = k - 1;
-    } else {
-        int k = int(std::upper_bound(tk, tk + cols, t0 + tol) - tk) - 1;
-        kHi = k;
-        for (std::size_t i = 1; i < n; ++i) {
-            const std::int32_t owner = L[i] <= maxGap2 ? std::int32_t(i) : 0;
-            const double a = A[i], b = B[i];
-            for (; a * hi[k] >= b; --k) seg[k] = owner;
-        }
-        kLo = k + 1;
-    }
-
+    const double t0 = B[0] / A[0];
+    const int kStart = dir > 0 ? int(std::lower_bound(tk, tk + cols, t0 - tol) - tk)
+                               : int(std::upper_bound(tk, tk + cols, t0 + tol) - tk) - 1;
+    const projection::ColumnTables tables{tk, m_tanLo.data(), m_tanHi.data() + 1, cols};  // hi[-1] = -inf
     // Every position of the row is written here, once (the row was appended without zeroing
-    // them): 0 outside the run's columns and for unbridged columns.
+    // them): the run's columns by the kernel, 0 outside them and for unbridged columns.
     Eigen::Vector3f* pos = m_grid.positions().data() + base;
+    const projection::KnotRow out{pos, m_grid.weights().data() + base, m_grid.validity().data() + base};
+    int kLo = 0, kHi = -1;  // visited columns [kLo, kHi]
+    if (!projection::singleRunKnots(pts, line.quality.empty() ? nullptr : line.quality.data(), A, B, L, maxGap2, n,
+                                    dir, kStart, tables, seg, out, kLo, kHi, m_avx2))
+        return false;
     kLo = std::max(kLo, 0);
     kHi = std::min(kHi, cols - 1);
     const Eigen::Vector3f zero = Eigen::Vector3f::Zero();
     for (int k = 0; k < kLo; ++k) pos[k] = zero;
-    const projection::KnotRow out{pos, m_grid.weights().data() + base, m_grid.validity().data() + base};
-    projection::emitColumnKnots(pts, line.quality.empty() ? nullptr : line.quality.data(), A, B, tk, seg, kLo, kHi,
-                                out, m_avx2);
     for (int k = std::max(kHi + 1, kLo); k < cols; ++k) pos[k] = zero;
+    return true;
 }
 
 void QuadMesher::mapOrganized(const Scanline& line, int row) {
@@ -450,7 +450,7 @@ void QuadMesher::mapOrganized(const Scanline& line, int row) {
             else ++skipped;
         }
     } else {
-        const double maxGap2 = maxGapSquared(line);
+        const double maxGap2 = maxGapSquared(line, false);
         for (int c = 0; c < cols; ++c) {
             const double uCol = cols > 1 ? double(c) * double(gridCols - 1) / double(cols - 1) : 0.0;
             const int i0 = std::min(int(uCol), gridCols - 1);

@@ -98,9 +98,13 @@ public:
 
 private:
     void projectAngular(const Scanline& line, int row);
-    void projectSingleRun(const Scanline& line, int row, double maxGap2, int dir);
+    /// The single-run fast path; false (row partly written) when the line is not one strictly
+    /// monotonic run in direction dir.
+    bool projectSingleRun(const Scanline& line, int row, double maxGap2, int dir);
     void mapOrganized(const Scanline& line, int row);
-    double maxGapSquared(const Scanline& line);
+    /// (maxGapFactor x expected spacing)^2 of the line; allFinite: every point is known to be
+    /// finite (no per-sample test).
+    double maxGapSquared(const Scanline& line, bool allFinite);
 
     MesherParams m_params;
     ColumnLayout m_layout;
