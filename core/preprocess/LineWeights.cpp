@@ -137,11 +137,14 @@ QS_SIMD_CLONES void nearestAlong(const WeightBuffers& wb, const LineCopy& nb, st
             // not left (dl < dc && dl <= dr), right (dr < dc), then stop (!(d[c+2] < d[c+1])),
             // and the answer is not an empty cell.
             const I8 ok = ~((dL < dC) & (dL <= dR)) & (dR < dC) & ~(dRR < dR) & (qx != far);
-            // Every lane true (all bits set): four 64-bit ANDs instead of eight lane extractions.
-            std::uint64_t q[4];
-            static_assert(sizeof q == sizeof ok, "8 lanes of 32 bits");
-            std::memcpy(q, &ok, sizeof q);
-            if ((q[0] & q[1] & q[2] & q[3]) != ~std::uint64_t(0)) break;
+            // Every lane true (all bits set): the two 128-bit halves ANDed in a vector, then two
+            // 64-bit words (7 instructions in the avx2 clone; four scalar words were 10).
+            typedef long long L4 __attribute__((vector_size(32)));
+            static_assert(sizeof(L4) == sizeof ok, "8 lanes of 32 bits");
+            L4 w;
+            std::memcpy(&w, &ok, sizeof w);
+            const auto h = __builtin_shufflevector(w, w, 0, 1) & __builtin_shufflevector(w, w, 2, 3);
+            if ((h[0] & h[1]) != -1) break;
             // sign (q - p) = (-sign) (p - q), exactly (the differences of c + 1 at hand), but for
             // the sign of a zero difference, which the weights only square or take the absolute
             // value of (as with Assign; the driver dump of every step set is bit-identical)

@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -66,9 +68,8 @@ QS_SIMD_CLONES void widenAll(std::size_t n, const float* __restrict xyz, double*
 /// if not, out, src and seg2 are to be redone by the point-by-point filter.
 __attribute__((noinline, target("avx2,fma"))) bool widenSegmentsAvx2(std::size_t n, const float* xyz, double* out,
                                                                     std::size_t* src, double* seg2) {
-    const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-    const __m128 big = _mm_set1_ps(std::numeric_limits<float>::max());
-    __m128 ok = _mm_castsi128_ps(_mm_set1_epi32(-1));
+    const __m128i absMask = _mm_set1_epi32(0x7fffffff);
+    __m128i top = _mm_setzero_si128();
     __m256i idx = _mm256_setr_epi64x(0, 1, 2, 3);
     const __m256i four = _mm256_set1_epi64x(4);
     static_assert(sizeof(std::size_t) == 8, "64-bit indices");
@@ -77,9 +78,11 @@ __attribute__((noinline, target("avx2,fma"))) bool widenSegmentsAvx2(std::size_t
     for (; i + 4 <= n; i += 4) {
         const float* q = xyz + 3 * i;
         const __m128 f0 = _mm_loadu_ps(q), f1 = _mm_loadu_ps(q + 4), f2 = _mm_loadu_ps(q + 8);
-        ok = _mm_and_ps(ok, _mm_cmp_ps(_mm_and_ps(f0, absMask), big, _CMP_LE_OQ));
-        ok = _mm_and_ps(ok, _mm_cmp_ps(_mm_and_ps(f1, absMask), big, _CMP_LE_OQ));
-        ok = _mm_and_ps(ok, _mm_cmp_ps(_mm_and_ps(f2, absMask), big, _CMP_LE_OQ));
+        // |v| as bits: finite iff <= the bits of FLT_MAX (inf and NaN patterns lie above), so the
+        // largest of them, unsigned, decides once after the loop.
+        top = _mm_max_epu32(top, _mm_max_epu32(_mm_max_epu32(_mm_and_si128(_mm_castps_si128(f0), absMask),
+                                                             _mm_and_si128(_mm_castps_si128(f1), absMask)),
+                                               _mm_and_si128(_mm_castps_si128(f2), absMask)));
         const __m256d l0 = _mm256_cvtps_pd(f0), l1 = _mm256_cvtps_pd(f1), l2 = _mm256_cvtps_pd(f2);
         double* o = out + 3 * i;
         _mm256_storeu_pd(o, l0);
@@ -101,8 +104,12 @@ __attribute__((noinline, target("avx2,fma"))) bool widenSegmentsAvx2(std::size_t
         py = y;
         pz = z;
     }
-    bool fin = _mm_movemask_ps(ok) == 0xF;
     const float fmax = std::numeric_limits<float>::max();
+    std::uint32_t fmaxBits;
+    std::memcpy(&fmaxBits, &fmax, sizeof fmaxBits);
+    // top <= fmaxBits in every lane: max(top, fmaxBits) == fmaxBits
+    bool fin = _mm_movemask_epi8(_mm_cmpeq_epi32(_mm_max_epu32(top, _mm_set1_epi32(int(fmaxBits))),
+                                                 _mm_set1_epi32(int(fmaxBits)))) == 0xFFFF;
     for (std::size_t k = 3 * i; k < 3 * n; ++k) {
         out[k] = double(xyz[k]);
         fin = fin && std::fabs(xyz[k]) <= fmax;
