@@ -47,8 +47,9 @@ constexpr int kDeg = 3;
 RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp, FitBuffers& f);
 
 /// Samples the fitted curve of a run at regular arc-length or projection-angle spacing into
-/// outP/outW (appended, or into the given organized cells).
+/// outP/outW (appended, or into the given organized cells), the points as floats (each
+/// coordinate the cast of the curve's double value).
 void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
-               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells);
+               FitBuffers& f, std::vector<Eigen::Vector3f>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells);
 
 }  // namespace qs::pre

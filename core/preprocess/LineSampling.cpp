@@ -117,18 +117,41 @@ QS_SIMD_CLONES void weightSlopes(std::size_t n, const float* __restrict w, const
     }
 }
 
-/// C(t) = a + t (b + t (c + t d)) of one span at the cnt parameters t into xyz (packed), and
-/// u = u0 + t (u1 - u0): SpanPoly::at coordinate by coordinate, the same operations (no FMA
-/// contraction), 4 samples at a time (the three coordinates transposed into 3 packed stores).
+#if defined(__GNUC__) && !defined(__clang__)
+typedef double D4 __attribute__((vector_size(32)));
+typedef float F4 __attribute__((vector_size(16)));
+typedef int J4 __attribute__((vector_size(16)));
+/// 4 points given as 4 x, 4 y and 4 z doubles, each coordinate rounded to float (the cast of the
+/// point, as the output line holds floats) and stored as packed xyz: x0 y0 z0 x1 | y1 z1 x2 y2 |
+/// z2 x3 y3 z3 (12 floats at o).
+__attribute__((always_inline)) inline void storeXyz4(float* o, D4 x, D4 y, D4 z) {
+    const F4 xf = __builtin_convertvector(x, F4), yf = __builtin_convertvector(y, F4),
+             zf = __builtin_convertvector(z, F4);
+    // six shufps: two of the three vectors' lanes each, then the outputs from those
+    const F4 xy = __builtin_shuffle(xf, yf, J4{0, 2, 4, 6});  // x0 x2 y0 y2
+    const F4 yz = __builtin_shuffle(yf, zf, J4{1, 3, 5, 7});  // y1 y3 z1 z3
+    const F4 zx = __builtin_shuffle(zf, xf, J4{0, 2, 5, 7});  // z0 z2 x1 x3
+    const F4 s0 = __builtin_shuffle(xy, zx, J4{0, 2, 4, 6});  // x0 y0 z0 x1
+    const F4 s1 = __builtin_shuffle(yz, xy, J4{0, 2, 5, 7});  // y1 z1 x2 y2
+    const F4 s2 = __builtin_shuffle(zx, yz, J4{1, 3, 5, 7});  // z2 x3 y3 z3
+    std::memcpy(o, &s0, sizeof(F4));
+    std::memcpy(o + 4, &s1, sizeof(F4));
+    std::memcpy(o + 8, &s2, sizeof(F4));
+}
+#endif
+
+/// C(t) = a + t (b + t (c + t d)) of one span at the cnt parameters t into xyz (packed floats: the
+/// output line's points, each coordinate the cast of the double value), and u = u0 + t (u1 - u0):
+/// SpanPoly::at coordinate by coordinate, the same operations (no FMA contraction), 4 samples at a
+/// time (rounded to float and transposed into 3 packed stores).
 QS_SIMD_CLONES void evalSamples(std::size_t cnt, const SpanPoly& q, const double* __restrict t,
-                                double* __restrict xyz, double* __restrict u) {
+                                float* __restrict xyz, double* __restrict u) {
     const double ax = q.a.x(), ay = q.a.y(), az = q.a.z(), bx = q.b.x(), by = q.b.y(), bz = q.b.z();
     const double cx = q.c.x(), cy = q.c.y(), cz = q.c.z(), dx = q.d.x(), dy = q.d.y(), dz = q.d.z();
     const double u0 = q.u0, du = q.u1 - q.u0;
     std::size_t i = 0;
 #if defined(__GNUC__) && !defined(__clang__)
     typedef double V4 __attribute__((vector_size(32)));
-    typedef long long I4 __attribute__((vector_size(32)));
     for (; i + 4 <= cnt; i += 4) {
         V4 ti;
         std::memcpy(&ti, t + i, sizeof(V4));
@@ -136,35 +159,25 @@ QS_SIMD_CLONES void evalSamples(std::size_t cnt, const SpanPoly& q, const double
         const V4 y = ay + ti * (by + ti * (cy + ti * dy));
         const V4 z = az + ti * (bz + ti * (cz + ti * dz));
         const V4 uu = u0 + ti * du;
-        // (x0 x1 x2 x3) (y..) (z..) -> x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3: three in-lane
-        // shuffles (unpcklpd, unpckhpd, shufpd) and three 128-bit lane permutes.
-        const V4 a = __builtin_shuffle(x, y, I4{0, 4, 2, 6});    // x0 y0 | x2 y2
-        const V4 b = __builtin_shuffle(y, z, I4{1, 5, 3, 7});    // y1 z1 | y3 z3
-        const V4 c = __builtin_shuffle(z, x, I4{0, 5, 2, 7});    // z0 x1 | z2 x3
-        const V4 s0 = __builtin_shuffle(a, c, I4{0, 1, 4, 5});   // x0 y0 z0 x1
-        const V4 s1b = __builtin_shuffle(b, a, I4{0, 1, 6, 7});  // y1 z1 x2 y2
-        const V4 s2 = __builtin_shuffle(c, b, I4{2, 3, 6, 7});   // z2 x3 y3 z3
-        std::memcpy(xyz + 3 * i, &s0, sizeof(V4));
-        std::memcpy(xyz + 3 * i + 4, &s1b, sizeof(V4));
-        std::memcpy(xyz + 3 * i + 8, &s2, sizeof(V4));
+        storeXyz4(xyz + 3 * i, x, y, z);
         std::memcpy(u + i, &uu, sizeof(V4));
     }
 #endif
     for (; i < cnt; ++i) {
         const double ti = t[i];
-        xyz[3 * i] = ax + ti * (bx + ti * (cx + ti * dx));
-        xyz[3 * i + 1] = ay + ti * (by + ti * (cy + ti * dy));
-        xyz[3 * i + 2] = az + ti * (bz + ti * (cz + ti * dz));
+        xyz[3 * i] = float(ax + ti * (bx + ti * (cx + ti * dx)));
+        xyz[3 * i + 1] = float(ay + ti * (by + ti * (cy + ti * dy)));
+        xyz[3 * i + 2] = float(az + ti * (bz + ti * (cz + ti * dz)));
         u[i] = u0 + ti * du;
     }
 }
 
 #ifdef QS_HAVE_FMA_PATH
 /// evalSamples with AVX2 + FMA (chosen at run time): Horner's steps fused, the three coordinates
-/// transposed to packed xyz by three in-lane shuffles and three lane permutes. Rounds fewer times
-/// than SpanPoly::at (PreprocessReference compares the resampling within a bound).
+/// rounded to float and transposed to packed xyz (storeXyz4). Rounds fewer times than
+/// SpanPoly::at (PreprocessReference compares the resampling within a bound).
 __attribute__((noinline, target("avx2,fma"))) void evalSamplesFma(std::size_t cnt, const SpanPoly& q,
-                                                                  const double* t, double* xyz, double* u) {
+                                                                  const double* t, float* xyz, double* u) {
     const __m256d ax = _mm256_set1_pd(q.a.x()), ay = _mm256_set1_pd(q.a.y()), az = _mm256_set1_pd(q.a.z());
     const __m256d bx = _mm256_set1_pd(q.b.x()), by = _mm256_set1_pd(q.b.y()), bz = _mm256_set1_pd(q.b.z());
     const __m256d cx = _mm256_set1_pd(q.c.x()), cy = _mm256_set1_pd(q.c.y()), cz = _mm256_set1_pd(q.c.z());
@@ -176,20 +189,14 @@ __attribute__((noinline, target("avx2,fma"))) void evalSamplesFma(std::size_t cn
         const __m256d x = _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, dx, cx), bx), ax);
         const __m256d y = _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, dy, cy), by), ay);
         const __m256d z = _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, _mm256_fmadd_pd(ti, dz, cz), bz), az);
-        const __m256d a = _mm256_unpacklo_pd(x, y);      // x0 y0 | x2 y2
-        const __m256d b = _mm256_unpackhi_pd(y, z);      // y1 z1 | y3 z3
-        const __m256d c = _mm256_shuffle_pd(z, x, 0xA);  // z0 x1 | z2 x3
-        double* o = xyz + 3 * i;
-        _mm256_storeu_pd(o, _mm256_permute2f128_pd(a, c, 0x20));
-        _mm256_storeu_pd(o + 4, _mm256_permute2f128_pd(b, a, 0x30));
-        _mm256_storeu_pd(o + 8, _mm256_permute2f128_pd(c, b, 0x31));
+        storeXyz4(xyz + 3 * i, x, y, z);
         _mm256_storeu_pd(u + i, _mm256_fmadd_pd(ti, du, u0));
     }
     for (; i < cnt; ++i) {
         const double ti = t[i];
         for (int d = 0; d < 3; ++d)
             xyz[3 * i + std::size_t(d)] =
-                __builtin_fma(ti, __builtin_fma(ti, __builtin_fma(ti, q.d[d], q.c[d]), q.b[d]), q.a[d]);
+                float(__builtin_fma(ti, __builtin_fma(ti, __builtin_fma(ti, q.d[d], q.c[d]), q.b[d]), q.a[d]));
         u[i] = __builtin_fma(ti, q.u1 - q.u0, q.u0);
     }
 }
@@ -202,7 +209,7 @@ __attribute__((noinline, target("avx2,fma"))) void evalSamplesFma(std::size_t cn
 /// interpolation in the interval (fan angle: then one Newton step).
 __attribute__((always_inline)) inline void sampleRunBody(const Scanline& line, const float* w, std::size_t m,
                                                         double spacing, bool angle, FitBuffers& f,
-                                                        std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW,
+                                                        std::vector<Eigen::Vector3f>& outP, std::vector<float>& outW, bool haveW,
                                                         std::size_t* cells) {
     const std::size_t S = f.polys.size();
     const std::size_t T = S * kSub + 1;
@@ -337,7 +344,7 @@ __attribute__((always_inline)) inline void sampleRunBody(const Scanline& line, c
         if (k1 == k0) continue;
         const SpanPoly& q = f.polys[s];
         if (!cells) {
-            static_assert(sizeof(Vec3) == 3 * sizeof(double), "packed xyz points");
+            static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed xyz points");
 #ifdef QS_HAVE_FMA_PATH
             if (fma)
                 evalSamplesFma(k1 - k0, q, f.tk.data() + k0, outP[outBase + k0].data(), f.tgt.data() + k0);
@@ -347,12 +354,12 @@ __attribute__((always_inline)) inline void sampleRunBody(const Scanline& line, c
         } else {
             for (std::size_t k = k0; k < k1; ++k) {
                 const double t = f.tk[k];
-                outP[cells[k]] = q.at(t);
+                outP[cells[k]] = q.at(t).cast<float>();
                 f.tgt[k] = q.u0 + t * (q.u1 - q.u0);
             }
         }
     }
-    outP[cells ? cells[count - 1] : outBase + count - 1] = f.polys[S - 1].at(1.0);
+    outP[cells ? cells[count - 1] : outBase + count - 1] = f.polys[S - 1].at(1.0).cast<float>();
     f.tgt[count - 1] = 1.0;
     if (!haveW) return;
     // Weights: linear in u between the input points. u gets a +inf sentinel at u[m], so that
@@ -410,14 +417,14 @@ __attribute__((always_inline)) inline void sampleRunBody(const Scanline& line, c
 /// own loops (the arc-length table, the reciprocals, the interval search) use it too.
 __attribute__((noinline, target("avx2,fma"))) void sampleRunAvx2(const Scanline& line, const float* w, std::size_t m,
                                                                  double spacing, bool angle, FitBuffers& f,
-                                                                 std::vector<Vec3>& outP, std::vector<float>& outW,
+                                                                 std::vector<Eigen::Vector3f>& outP, std::vector<float>& outW,
                                                                  bool haveW, std::size_t* cells) {
     sampleRunBody(line, w, m, spacing, angle, f, outP, outW, haveW, cells);
 }
 #endif
 
 void sampleRun(const Scanline& line, const float* w, std::size_t m, double spacing, bool angle,
-               FitBuffers& f, std::vector<Vec3>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
+               FitBuffers& f, std::vector<Eigen::Vector3f>& outP, std::vector<float>& outW, bool haveW, std::size_t* cells) {
 #ifdef QS_HAVE_FMA_PATH
     if (haveAvx2Fma()) {
         sampleRunAvx2(line, w, m, spacing, angle, f, outP, outW, haveW, cells);

@@ -221,7 +221,7 @@ bool anyPreprocessStep(const PreprocessParams& p) noexcept {
 }
 
 struct ScanlinePreprocessor::Workspace {
-    std::vector<Vec3> p, outP;
+    std::vector<Vec3> p;
     std::vector<std::size_t> src, cells;
     std::vector<float> w, outW;
     std::vector<double> spacing, seg2;
@@ -408,15 +408,18 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     std::vector<Eigen::Vector3f>& outPts = res.line.points;
     std::vector<float>& outQ = res.line.quality;
     if (params.resample.enabled) {
-        std::vector<Vec3>& outP = ws.outP;
+        // The samples go straight into the output line as floats (sampleRun rounds each
+        // coordinate: the values the narrowing of double samples gave). line is not read below
+        // but for its pose fields (copied above), so outPts may be the caller's input itself.
+        std::vector<Eigen::Vector3f>& outP = outPts;
         std::vector<float>& outW = ws.outW;
         outP.clear();
         outW.clear();
         if (organized) {  // every cell keeps its place; runs are re-distributed over their cells
-            outP.assign(line.points.size(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
-            if (haveW) outW.assign(line.points.size(), 0.0f);
+            outP.assign(nIn, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+            if (haveW) outW.assign(nIn, 0.0f);
             for (std::size_t i = 0; i < p.size(); ++i) {
-                outP[src[i]] = p[i];
+                outP[src[i]] = p[i].cast<float>();
                 if (haveW) outW[src[i]] = w[i];
             }
         }
@@ -434,7 +437,7 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
                 rf.maxDev = 0.0;
                 if (!organized)
                     for (std::size_t i = b; i < e; ++i) {
-                        outP.push_back(p[i]);
+                        outP.push_back(p[i].cast<float>());
                         if (haveW) outW.push_back(w[i]);
                     }
             } else {
@@ -446,8 +449,6 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
             res.maxFitDeviationMm = std::max(res.maxFitDeviationMm, rf.maxDev);
             res.fitPoles += rf.poles;
         }
-        outPts.resize(outP.size());
-        if (!outP.empty()) narrowAll(outP.size(), outP.data()->data(), outPts.data()->data());
         outQ.assign(outW.begin(), outW.end());
     } else if (organized) {
         outPts.assign(line.points.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
