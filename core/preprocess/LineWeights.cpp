@@ -8,6 +8,10 @@
 #include <limits>
 #include <string>
 
+#ifdef QS_HAVE_FMA_PATH  // PreprocessCommon.h
+#include <immintrin.h>
+#endif
+
 namespace qs::pre {
 
 constexpr float kFarMm = 1e15f;
@@ -41,6 +45,39 @@ QS_SIMD_CLONES void loadFinite(std::size_t m, const float* __restrict xyz, float
     }
 }
 
+#ifdef QS_HAVE_FMA_PATH
+/// The whole 1 KB blocks of sameBits: the number of floats compared equal (a multiple of 256), or
+/// size_t(-1) at the first block that differs.
+static __attribute__((noinline, target("avx2"))) std::size_t sameBitsPrefixAvx2(std::size_t n, const float* a,
+                                                                               const float* b) {
+    std::size_t i = 0;
+    for (; i + 256 <= n; i += 256) {
+        __m256i acc = _mm256_setzero_si256();
+        for (std::size_t k = i; k < i + 256; k += 16) {
+            const __m256i a0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + k));
+            const __m256i a1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + k + 8));
+            const __m256i b0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + k));
+            const __m256i b1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + k + 8));
+            acc = _mm256_or_si256(acc, _mm256_or_si256(_mm256_xor_si256(a0, b0), _mm256_xor_si256(a1, b1)));
+        }
+        if (!_mm256_testz_si256(acc, acc)) return std::size_t(-1);
+    }
+    return i;
+}
+#endif
+
+/// Whether the n floats at a and b are the same bits (memcmp(a, b, 4 n) == 0): with AVX2 the XOR
+/// of 64 bytes at a time ORed into an accumulator that is tested once per 1 KB (glibc's memcmp
+/// tests every 32 bytes); the cache check of lineCopy, which compares a whole line per hit.
+static bool sameBits(std::size_t n, const float* a, const float* b) {
+    std::size_t i = 0;
+#ifdef QS_HAVE_FMA_PATH
+    if (haveAvx2Fma()) i = sameBitsPrefixAvx2(n, a, b);
+    if (i == std::size_t(-1)) return false;
+#endif
+    return i == n || std::memcmp(a + i, b + i, (n - i) * sizeof(float)) == 0;
+}
+
 /// The float copy of line l's points (LineCopy): a cached one when its raw copy equals them, else
 /// the least recently used slot refilled (the up to three lines of one call never evict each other).
 const LineCopy& lineCopy(const Scanline& l, WeightBuffers& b) {
@@ -50,7 +87,7 @@ const LineCopy& lineCopy(const Scanline& l, WeightBuffers& b) {
     LineCopy* slot = &b.copies[0];
     for (LineCopy& c : b.copies) {
         if (c.data == l.points.data() && c.raw.size() == 3 * m &&
-            (m == 0 || std::memcmp(c.raw.data(), xyz, 3 * m * sizeof(float)) == 0)) {
+            (m == 0 || sameBits(3 * m, c.raw.data(), xyz))) {
             c.used = ++b.clock;
             return c;
         }

@@ -409,8 +409,8 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
     std::vector<float>& outQ = res.line.quality;
     if (params.resample.enabled) {
         // The samples go straight into the output line as floats (sampleRun rounds each
-        // coordinate: the values the narrowing of double samples gave). line is not read below
-        // but for its pose fields (copied above), so outPts may be the caller's input itself.
+        // coordinate: the values the narrowing of double samples gave); below, line's points are
+        // not read (sampleRun reads its pose fields only; the sizes are nIn).
         std::vector<Eigen::Vector3f>& outP = outPts;
         std::vector<float>& outW = ws.outW;
         outP.clear();
