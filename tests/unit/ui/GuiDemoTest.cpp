@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -31,7 +33,17 @@ TEST(GuiDemo, ScansTheSphereAndSavesTheSettledPreview) {
                             dir.string() + "' > '" + dir.string() + ".log' 2>&1";
     const int status = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(status)) << cmd;
-    ASSERT_EQ(WEXITSTATUS(status), 0) << cmd << " (log: " << dir.string() << ".log)";
+    // The program's own log goes into every failure message (a loaded CI machine is where this
+    // test fails, and the log is the only trace of why).
+    std::string log;
+    {
+        std::ifstream in(dir.string() + ".log");
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        log = ss.str();
+    }
+    SCOPED_TRACE("quadscan --demo log:\n" + log);
+    ASSERT_EQ(WEXITSTATUS(status), 0) << cmd;
 
     const Json demo = Json::parseFile((dir / "demo.json").string());
     SCOPED_TRACE("demo.json: " + demo.dump(2));
@@ -50,8 +62,10 @@ TEST(GuiDemo, ScansTheSphereAndSavesTheSettledPreview) {
         EXPECT_FALSE(image.isNull()) << shot;
         EXPECT_GT(image.width(), 200) << shot;
     }
-    std::filesystem::remove_all(dir);
-    std::filesystem::remove(dir.string() + ".log");
+    if (!testing::Test::HasFailure()) {  // kept for a look when the test failed
+        std::filesystem::remove_all(dir);
+        std::filesystem::remove(dir.string() + ".log");
+    }
 }
 
 }  // namespace
