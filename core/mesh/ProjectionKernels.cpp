@@ -83,14 +83,7 @@ void emitColumnKnotsScalar(const Eigen::Vector3f* pts, const float* quality, con
             continue;
         }
         const std::size_t i0 = std::size_t(i - 1), i1 = std::size_t(i);
-        const double t = tk[k];
-        const double f0 = B[i0] - A[i0] * t;
-        const double f1 = B[i1] - A[i1] * t;
-        const double den = f0 - f1;
-        double s = den != 0.0 ? f0 / den : 0.0;
-        // Clamp to [0, 1] (s is finite or infinite, never NaN: a, b and t are finite).
-        s = s < 0.0 ? 0.0 : s;
-        s = s > 1.0 ? 1.0 : s;
+        const double s = segmentParameter(A, B, i0, i1, tk[k]);
         // The position in float (s in double, rounded once): see "knot arithmetic" in
         // ProjectionKernels.h for the bound against the double lerp.
         const Eigen::Vector3f& p0 = pts[i0];

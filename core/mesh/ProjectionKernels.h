@@ -87,6 +87,21 @@ struct ColumnTables {
 /// on the column rays: a sensor whose points per line are the columns of its fan range) and then
 /// computes the 4 knots from the 5 points without the per-column segment lookup; other blocks
 /// take the scalar walk. Same knots, bit for bit, as the scalar version.
+/// Parameter s in [0, 1] of the column ray tan theta = t on the segment i0 -> i1 of the line
+/// (a, b per point, the projection's line coefficients): the exact intersection, clamped (end
+/// tolerance). Written as selects so that the compiler emits maxsd / minsd, not branches; s is
+/// finite or infinite, never NaN (a, b and t are finite). The scalar kernels and QuadMesher's
+/// general walk share it, so their knots agree bit for bit.
+inline double segmentParameter(const double* A, const double* B, std::size_t i0, std::size_t i1, double t) {
+    const double f0 = B[i0] - A[i0] * t;
+    const double f1 = B[i1] - A[i1] * t;
+    const double den = f0 - f1;
+    double s = den != 0.0 ? f0 / den : 0.0;
+    s = s < 0.0 ? 0.0 : s;
+    s = s > 1.0 ? 1.0 : s;
+    return s;
+}
+
 bool singleRunKnots(const Eigen::Vector3f* pts, const float* quality, const double* A, const double* B,
                     const double* L, double maxGap2, std::size_t n, int dir, int kStart, const ColumnTables& tables,
                     std::int32_t* seg, const KnotRow& out, int& kLo, int& kHi, bool avx2);

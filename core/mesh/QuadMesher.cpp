@@ -220,14 +220,7 @@ struct KnotSink {
     /// Knot of column c (tan theta = t) on the segment i0 -> i1: the exact intersection of the
     /// column ray with the segment in the laser plane, s clamped to [0, 1] (end tolerance).
     inline void emit(std::size_t i0, std::size_t i1, int c, double t) {
-        const double f0 = B[i0] - A[i0] * t;
-        const double f1 = B[i1] - A[i1] * t;
-        const double den = f0 - f1;
-        double s = den != 0.0 ? f0 / den : 0.0;
-        // Clamp to [0, 1] (s is finite: a, b and t are); written as selects so that the
-        // compiler emits maxsd/minsd instead of branches.
-        s = s < 0.0 ? 0.0 : s;
-        s = s > 1.0 ? 1.0 : s;
+        const double s = projection::segmentParameter(A, B, i0, i1, t);
         const Eigen::Vector3f& p0 = pts[i0];
         const Eigen::Vector3f& p1 = pts[i1];
         const double x = double(p0.x()) + s * (double(p1.x()) - double(p0.x()));
