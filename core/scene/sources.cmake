@@ -2,6 +2,7 @@
 list(APPEND QS_CORE_SOURCES
   scene/Bvh.cpp
   scene/ProfileRayCaster.cpp
+  scene/ProfileVisibility.cpp
   scene/Scene.cpp
   scene/Shapes.cpp
   scene/TriangleMesh.cpp
