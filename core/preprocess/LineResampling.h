@@ -46,6 +46,23 @@ constexpr int kDeg = 3;
 /// Fits the run and refines the knots; on success f holds the curve (polys built).
 RunFit fitRun(const Vec3* p, const float* w, std::size_t m, const ResampleParams& rp, FitBuffers& f);
 
+// Fit kernels (LineFitSolve.cpp), used by fitRun's rounds:
+/// Spans of the m parameters f.u for the knots f.U (f.spanRuns) and, for the plain kernels
+/// (!fma), the basis values per point in f.N.
+void evalBasis(FitBuffers& f, std::size_t m, int nPoles, bool fma);
+/// The poles f.P of the weighted least-squares fit of the m points p (weights w or null).
+void solveFit(FitBuffers& f, const Vec3* p, const float* w, bool fma);
+/// The span polynomials f.polys of the fitted curve.
+void buildPolys(FitBuffers& f);
+#ifdef QS_HAVE_FMA_PATH
+/// Chord-length parameters of the m packed points before normalisation (AVX2 + FMA).
+__attribute__((noinline, target("avx2,fma"))) void chordParamsAvx2(std::size_t m, const double* xyz, double* u);
+/// Largest squared deviation of the cnt points of one span from the curve (AVX2 + FMA).
+__attribute__((noinline, target("avx2,fma"))) double spanDeviationsBlockedFma(std::size_t cnt, std::size_t avail,
+                                                                             const double* Nb, const double* P,
+                                                                             const double* u, const Vec3* p);
+#endif
+
 /// Samples the fitted curve of a run at regular arc-length or projection-angle spacing into
 /// outP/outW (appended, or into the given organized cells), the points as floats (each
 /// coordinate the cast of the curve's double value).

@@ -1,4 +1,5 @@
 list(APPEND QS_CORE_SOURCES
+  preprocess/LineFitSolve.cpp
   preprocess/LineResampling.cpp
   preprocess/LineSampling.cpp
   preprocess/LineSmoothing.cpp
@@ -12,6 +13,6 @@ list(APPEND QS_CORE_SOURCES
 # contraction), only errno and FP exception flags are not kept (PreprocessReference tests
 # compare bit for bit). Included from core/CMakeLists.txt, so the paths are relative to core/.
 # LineResampling.cpp and LineSampling.cpp too since round 7 (the element-wise reciprocal kernel has a select).
-set_source_files_properties(preprocess/LineWeights.cpp preprocess/LineSmoothing.cpp preprocess/LineResampling.cpp
+set_source_files_properties(preprocess/LineWeights.cpp preprocess/LineSmoothing.cpp preprocess/LineResampling.cpp preprocess/LineFitSolve.cpp
   preprocess/LineSampling.cpp
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
