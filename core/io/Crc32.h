@@ -1,8 +1,10 @@
 #pragma once
 /// \file Crc32.h
 /// CRC-32 (ISO-HDLC / zlib / PNG polynomial 0xEDB88320, reflected, init and xor-out 0xFFFFFFFF),
-/// table driven with slicing-by-8 (Intel, Kounavis & Berry 2005) so that the .qscan journal can be
-/// checksummed at several GB/s. crc32("123456789") == 0xCBF43926.
+/// so that the .qscan journal can be checksummed at full scanning rate: from 64 bytes on x86-64
+/// CPUs with PCLMULQDQ by carry-less multiplication folding (Intel, Gopal et al. 2009; ~10 GB/s
+/// here), otherwise and for the tail table driven with slicing-by-8 (Kounavis & Berry 2005;
+/// ~1.4 GB/s). Both give the same values. crc32("123456789") == 0xCBF43926.
 
 #include <cstddef>
 #include <cstdint>

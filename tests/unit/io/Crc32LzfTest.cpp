@@ -43,6 +43,28 @@ TEST(Crc32, SlicingBy8MatchesBitwiseReferenceAndChainsAcrossSplits) {
     }
 }
 
+// The carry-less multiplication path (PCLMULQDQ, from 64 bytes, 16-byte multiples; the rest by
+// the tables) against the bitwise reference at every length around its block sizes, at
+// unaligned starts, chained from arbitrary splits, and at a journal record's size.
+TEST(Crc32, FoldingPathMatchesBitwiseReferenceAtEveryLength) {
+    const std::string s = pseudoRandom(70000, 77);
+    for (std::size_t n = 0; n <= 300; ++n)
+        for (std::size_t off : {std::size_t(0), std::size_t(1), std::size_t(7)}) {
+            const std::string part = s.substr(off, n);
+            ASSERT_EQ(crc32(part.data(), part.size()), bitwiseCrc(part)) << "n " << n << " offset " << off;
+        }
+    for (std::size_t n : {std::size_t(24704), std::size_t(65536 + 13), std::size_t(70000)}) {
+        const std::string part = s.substr(0, n);
+        const std::uint32_t want = bitwiseCrc(part);
+        EXPECT_EQ(crc32(part.data(), n), want) << n;
+        for (std::size_t cut : {std::size_t(1), std::size_t(63), std::size_t(64), std::size_t(100), n / 2 + 5})
+            EXPECT_EQ(crc32(part.data() + cut, n - cut, crc32(part.data(), cut)), want) << n << " cut " << cut;
+    }
+    const std::string zeros(4096, '\0'), ones(4096, '\xff');
+    EXPECT_EQ(crc32(zeros.data(), zeros.size()), bitwiseCrc(zeros));
+    EXPECT_EQ(crc32(ones.data(), ones.size()), bitwiseCrc(ones));
+}
+
 TEST(Lzf, RoundTripsRandomRepetitiveAndEmptyData) {
     std::string rep;
     for (int i = 0; i < 5000; ++i) rep += "abcabcabd" + std::to_string(i % 17);
