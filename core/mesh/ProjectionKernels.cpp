@@ -321,16 +321,22 @@ QS_AVX2 inline __m128i bridged4(const double* L, __m256d maxGap2) {
                                            _mm_castpd_ps(_mm256_extractf128_pd(m, 1)), _MM_SHUFFLE(2, 0, 2, 0)));
 }
 
-/// The knots of columns k .. k+3 owned by the segments i-1 -> i .. i+2 -> i+3 (one column per
-/// point, theta increasing): emitColumnKnots' operations on contiguous loads (a0, b0 = A, B of
-/// points i-1 .. i+2; a1, b1 of points i .. i+3). The 4 knots (12 floats) are the lerps of the
-/// 12 floats of points i-1 .. i+2 towards those of i .. i+3, each lane with the s of its knot.
+/// The 4 knots of the segments i-1 -> i .. i+2 -> i+3 in the points' order (one column per point),
+/// for the columns' tan theta t (lane j: point i + j's column): emitColumnKnots' operations on
+/// contiguous loads (a0, b0 = A, B of points i-1 .. i+2; a1, b1 of points i .. i+3). The 12 floats
+/// are the lerps of the 12 floats of points i-1 .. i+2 towards those of i .. i+3, each lane with
+/// the s of its knot, masked by valid: o01 = k0x k0y k0z k1x k1y k1z k2x k2y, o2 = k2z k3x k3y k3z;
+/// w the masked weights. alignedKnotsUp / alignedKnotsDown store them in column order.
+struct AlignedKnots {
+    __m256 o01;
+    __m128 o2, w;
+};
 template <bool Q>
-QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, __m256d a0, __m256d a1, __m256d b0,
-                                   __m256d b1, const double* tk, std::size_t i, std::ptrdiff_t k, __m128i valid,
-                                   float* pos, float* wgt, std::uint8_t* val) {
+QS_AVX2 __attribute__((always_inline)) inline AlignedKnots alignedKnots(const float* P, const float* quality,
+                                                                        __m256d a0, __m256d a1, __m256d b0,
+                                                                        __m256d b1, __m256d t, std::size_t i,
+                                                                        __m128i valid) {
     const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-    const __m256d t = _mm256_loadu_pd(tk + k);
     const __m256d f0 = _mm256_sub_pd(b0, _mm256_mul_pd(a0, t));
     const __m256d f1 = _mm256_sub_pd(b1, _mm256_mul_pd(a1, t));
     const __m256d den = _mm256_sub_pd(f0, f1);
@@ -349,9 +355,9 @@ QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, __m256d
     const float* p = P + 3 * (i - 1);
     const __m256 r01 = _mm256_loadu_ps(p), q01 = _mm256_loadu_ps(p + 3);
     const __m128 r2 = _mm_loadu_ps(p + 8), q2 = _mm_loadu_ps(p + 11);
-    float* dst = pos + 3 * k;
-    _mm256_storeu_ps(dst, _mm256_and_ps(_mm256_add_ps(r01, _mm256_mul_ps(s01, _mm256_sub_ps(q01, r01))), m01));
-    _mm_storeu_ps(dst + 8, _mm_and_ps(_mm_add_ps(r2, _mm_mul_ps(s2, _mm_sub_ps(q2, r2))), m2));
+    AlignedKnots out;
+    out.o01 = _mm256_and_ps(_mm256_add_ps(r01, _mm256_mul_ps(s01, _mm256_sub_ps(q01, r01))), m01);
+    out.o2 = _mm_and_ps(_mm_add_ps(r2, _mm_mul_ps(s2, _mm_sub_ps(q2, r2))), m2);
     __m128 w;
     if (Q) {
         const __m256d w0 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i - 1));
@@ -360,43 +366,44 @@ QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, __m256d
     } else {
         w = _mm_set1_ps(1.0f);
     }
-    _mm_storeu_ps(wgt + k, _mm_and_ps(w, vm));
-    // Validity bytes: the low byte of each lane (0xff or 0), masked to 1.
-    const __m128i v8 = _mm_and_si128(_mm_shuffle_epi8(valid, _mm_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1,
-                                                                           -1, -1, -1, -1)),
-                                     _mm_set1_epi8(1));
+    out.w = _mm_and_ps(w, vm);
+    return out;
+}
+
+/// Validity bytes of the 4 lanes of valid (0xff or 0 each, masked to 1) in the byte order given
+/// by the shuffle control (lane j's low byte is byte 4 j).
+QS_AVX2 __attribute__((always_inline)) inline void storeValidity(__m128i valid, __m128i order, std::uint8_t* val) {
+    const __m128i v8 = _mm_and_si128(_mm_shuffle_epi8(valid, order), _mm_set1_epi8(1));
     const std::int32_t v4 = _mm_cvtsi128_si32(v8);
-    std::memcpy(val + k, &v4, 4);
+    std::memcpy(val, &v4, 4);
+}
+
+/// The knots of columns k .. k+3 owned by the segments i-1 -> i .. i+2 -> i+3 (one column per
+/// point, theta increasing: point i + j owns column k + j).
+template <bool Q>
+QS_AVX2 inline void alignedKnotsUp(const float* P, const float* quality, __m256d a0, __m256d a1, __m256d b0,
+                                   __m256d b1, const double* tk, std::size_t i, std::ptrdiff_t k, __m128i valid,
+                                   float* pos, float* wgt, std::uint8_t* val) {
+    const AlignedKnots kn = alignedKnots<Q>(P, quality, a0, a1, b0, b1, _mm256_loadu_pd(tk + k), i, valid);
+    float* dst = pos + 3 * k;
+    _mm256_storeu_ps(dst, kn.o01);
+    _mm_storeu_ps(dst + 8, kn.o2);
+    _mm_storeu_ps(wgt + k, kn.w);
+    storeValidity(valid, _mm_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1), val + k);
 }
 
 /// The knots of columns k-3 .. k owned by the segments i+2 -> i+3 .. i-1 -> i (one column per
-/// point, theta decreasing: point i + j owns column k - j). The same operations as
-/// alignedKnotsUp in the points' order (lane j: column k - j), then the 4 knots' triples, their
-/// weights and validity bytes are reversed into column order.
+/// point, theta decreasing: point i + j owns column k - j). The same knots as alignedKnotsUp in
+/// the points' order (lane j: column k - j), then their triples, weights and validity bytes are
+/// reversed into column order.
 template <bool Q>
 QS_AVX2 inline void alignedKnotsDown(const float* P, const float* quality, __m256d a0, __m256d a1, __m256d b0,
                                      __m256d b1, const double* tk, std::size_t i, int k, __m128i valid, float* pos,
                                      float* wgt, std::uint8_t* val) {
-    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
     const __m256d t = _mm256_permute4x64_pd(_mm256_loadu_pd(tk + k - 3), _MM_SHUFFLE(0, 1, 2, 3));
-    const __m256d f0 = _mm256_sub_pd(b0, _mm256_mul_pd(a0, t));
-    const __m256d f1 = _mm256_sub_pd(b1, _mm256_mul_pd(a1, t));
-    const __m256d den = _mm256_sub_pd(f0, f1);
-    __m256d s = _mm256_andnot_pd(_mm256_cmp_pd(den, zero, _CMP_EQ_OQ), _mm256_div_pd(f0, den));
-    s = _mm256_min_pd(one, _mm256_max_pd(zero, s));
-    const __m128 sf = _mm256_cvtpd_ps(s);
-    const __m128 vm = _mm_castsi128_ps(valid);
-    const __m256i idx01 = _mm256_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2);
-    const __m256 s01 = _mm256_permutevar8x32_ps(_mm256_castps128_ps256(sf), idx01);
-    const __m128 s2 = _mm_shuffle_ps(sf, sf, _MM_SHUFFLE(3, 3, 3, 2));
-    const __m256 m01 = _mm256_permutevar8x32_ps(_mm256_castps128_ps256(vm), idx01);
-    const __m128 m2 = _mm_shuffle_ps(vm, vm, _MM_SHUFFLE(3, 3, 3, 2));
-    const float* p = P + 3 * (i - 1);
-    const __m256 r01 = _mm256_loadu_ps(p), q01 = _mm256_loadu_ps(p + 3);
-    const __m128 r2 = _mm_loadu_ps(p + 8), q2 = _mm_loadu_ps(p + 11);
-    // Knots 0 .. 3 in the points' order: o01 = k0x k0y k0z k1x k1y k1z k2x k2y, o2 = k2z k3x k3y k3z.
-    const __m256 o01 = _mm256_and_ps(_mm256_add_ps(r01, _mm256_mul_ps(s01, _mm256_sub_ps(q01, r01))), m01);
-    const __m128 o2 = _mm_and_ps(_mm_add_ps(r2, _mm_mul_ps(s2, _mm_sub_ps(q2, r2))), m2);
+    const AlignedKnots kn = alignedKnots<Q>(P, quality, a0, a1, b0, b1, t, i, valid);
+    const __m256 o01 = kn.o01;
+    const __m128 o2 = kn.o2;
     const __m128 lo4 = _mm256_castps256_ps128(o01);   // k0x k0y k0z k1x
     const __m128 hi4 = _mm256_extractf128_ps(o01, 1);  // k1y k1z k2x k2y
     // Column order k3 k2 k1 k0: (k3x k3y k3z k2x) (k2y k2z k1x k1y) (k1z k0x k0y k0z).
@@ -411,21 +418,8 @@ QS_AVX2 inline void alignedKnotsDown(const float* P, const float* quality, __m25
     _mm_storeu_ps(dst, c0);
     _mm_storeu_ps(dst + 4, c1);
     _mm_storeu_ps(dst + 8, c2);
-    __m128 wt;
-    if (Q) {
-        const __m256d w0 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i - 1));
-        const __m256d w1 = _mm256_cvtps_pd(_mm_loadu_ps(quality + i));
-        wt = _mm256_cvtpd_ps(_mm256_add_pd(w0, _mm256_mul_pd(s, _mm256_sub_pd(w1, w0))));
-    } else {
-        wt = _mm_set1_ps(1.0f);
-    }
-    wt = _mm_and_ps(wt, vm);
-    _mm_storeu_ps(wgt + k - 3, _mm_shuffle_ps(wt, wt, _MM_SHUFFLE(0, 1, 2, 3)));
-    const __m128i v8 = _mm_and_si128(_mm_shuffle_epi8(valid, _mm_setr_epi8(12, 8, 4, 0, -1, -1, -1, -1, -1, -1, -1, -1,
-                                                                           -1, -1, -1, -1)),
-                                     _mm_set1_epi8(1));
-    const std::int32_t v4 = _mm_cvtsi128_si32(v8);
-    std::memcpy(val + k - 3, &v4, 4);
+    _mm_storeu_ps(wgt + k - 3, _mm_shuffle_ps(kn.w, kn.w, _MM_SHUFFLE(0, 1, 2, 3)));
+    storeValidity(valid, _mm_setr_epi8(12, 8, 4, 0, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1), val + k - 3);
 }
 
 /// Cross products A[i-1] B[i] - B[i-1] A[i] of points i .. i+3 (a0, b0 of points i-1 .. i+2).
