@@ -76,6 +76,7 @@ struct Chunk {
 struct PreviewMeshLayer::Impl {
     vtkRenderer* renderer = nullptr;
     Rgb color{};
+    double depthUnits = 0.0;  // depth offset of this layer's surfaces (setDepthOffsetUnits)
     std::vector<std::unique_ptr<Chunk>> chunks;
     vtkSmartPointer<vtkPolyData> gapFill, gapOutline;
     vtkSmartPointer<vtkActor> gapFillActor, gapOutlineActor;
@@ -155,6 +156,7 @@ struct PreviewMeshLayer::Impl {
             // Direct RGB bytes: no lookup-table pass over the scalars.
             mapper->SetColorModeToDirectScalars();
             mapper->SetScalarModeToUsePointData();
+            mapper->SetRelativeCoincidentTopologyPolygonOffsetParameters(0.0, depthUnits);
             c->actor = vtkSmartPointer<vtkActor>::New();
             c->actor->SetMapper(mapper);
             c->target = stride;
@@ -307,6 +309,7 @@ PreviewMeshLayer::PreviewMeshLayer(vtkRenderer* renderer, int meshId, int pass, 
         mapper->ScalarVisibilityOff();
         // Outline lines lie on mesh edges: pull them towards the camera.
         if (lines) mapper->SetRelativeCoincidentTopologyLineOffsetParameters(-2.0, -6.0);
+        else mapper->SetRelativeCoincidentTopologyPolygonOffsetParameters(0.0, m_impl->depthUnits);
         actor = vtkSmartPointer<vtkActor>::New();
         actor->SetMapper(mapper);
         makeFlat(actor->GetProperty(), c);
@@ -649,5 +652,17 @@ void PreviewMeshLayer::markRendered() noexcept {
 void PreviewMeshLayer::Impl::rebuildGaps(const QuadGrid& grid, const std::vector<Gap>& gaps) {
     fillGapOverlay(grid, gaps, gapFill, gapOutline);
 }
+
+void PreviewMeshLayer::setDepthOffsetUnits(double unitsPerSensor) {
+    Impl& d = *m_impl;
+    const double units = unitsPerSensor * std::max(0, m_sensor);
+    if (units == d.depthUnits) return;  // a change re-uploads the bands (the mappers' time)
+    d.depthUnits = units;
+    for (auto& c : d.chunks)
+        vtkPolyDataMapper::SafeDownCast(c->actor->GetMapper())->SetRelativeCoincidentTopologyPolygonOffsetParameters(0.0, units);
+    vtkPolyDataMapper::SafeDownCast(d.gapFillActor->GetMapper())->SetRelativeCoincidentTopologyPolygonOffsetParameters(0.0, units);
+}
+
+double PreviewMeshLayer::depthOffsetUnits() const noexcept { return m_impl->depthUnits; }
 
 }  // namespace qs::ui

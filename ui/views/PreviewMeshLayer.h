@@ -123,6 +123,14 @@ public:
     const std::vector<float>& liveGaussianCurvature() const noexcept;
     const std::vector<float>& liveMeanCurvature() const noexcept;
 
+    /// Pushes this layer's surfaces (bands and gap fill) back in depth by sensor() x
+    /// `unitsPerSensor` units of VTK's coincident-topology offset (1.6e-5 of the window depth
+    /// range each; PreviewView sets it from the camera, see PreviewView::renderNow), so where two
+    /// sensors measured the same surface sensor 0 is drawn, not an interleaving of their noise.
+    /// A change re-uploads the layer's bands at the next render.
+    void setDepthOffsetUnits(double unitsPerSensor);
+    double depthOffsetUnits() const noexcept;
+
     /// Bands rebuilt by the last apply() (for tests and benchmarks).
     int lastChunksRebuilt() const noexcept { return m_lastChunksRebuilt; }
     /// Bands modified since markRendered(): the ones VTK re-uploads at the next render.

@@ -26,6 +26,7 @@
 #include <vtkTextProperty.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <string>
 
@@ -90,6 +91,36 @@ struct PreviewView::Impl {
             any = true;
         }
         return any;
+    }
+
+    /// Two sensors of a pass measure the same surface where their views overlap, each with its
+    /// own noise (and a small decalibration): drawn at their true depths the two surfaces
+    /// interleave pixel by pixel, a speckled two-tone patchwork that hides the shape and which
+    /// sensor covered what. So sensor k's surfaces are drawn k x kSensorDepthSeparationMm farther
+    /// from the camera (PreviewMeshLayer::setDepthOffsetUnits): sensor 0 wherever it measured,
+    /// sensor 1 where only it did; a real step larger than that still shows in depth order. The
+    /// offset is in window-depth units (VTK adds 1.6e-5 per unit), so it is converted here at the
+    /// meshes' centre from the current clipping range, rounded to a power of two so that zooming
+    /// re-uploads the bands only when the scale changed by 2x.
+    static constexpr double kSensorDepthSeparationMm = 0.25;
+    void updateSensorDepthOffset() {
+        double b[6];
+        if (!allBounds(b)) return;
+        vtkCamera* cam = renderer->GetActiveCamera();
+        double range[2], pos[3], dir[3];
+        cam->GetClippingRange(range);
+        cam->GetPosition(pos);
+        cam->GetDirectionOfProjection(dir);
+        const double n = range[0], f = range[1];
+        if (!(f > n && n > 0)) return;
+        double z = 0;
+        for (int a = 0; a < 3; ++a) z += (0.5 * (b[2 * a] + b[2 * a + 1]) - pos[a]) * dir[a];
+        z = std::clamp(z, n, f);
+        // window depth w(z) = f (z - n) / ((f - n) z) (perspective), (z - n) / (f - n) (parallel)
+        const double dwdz = cam->GetParallelProjection() ? 1.0 / (f - n) : n * f / ((f - n) * z * z);
+        const double units = kSensorDepthSeparationMm * dwdz / 1.6e-5;
+        const double rounded = std::exp2(std::round(std::log2(std::clamp(units, 1.0, 1e6))));
+        for (auto& [id, layer] : layers) layer->setDepthOffsetUnits(rounded);
     }
 
     void fitCamera() {
@@ -357,6 +388,7 @@ void PreviewView::renderNow() {
         drawn += layer->drawnKnots();
     }
     d.renderer->ResetCameraClippingRange();
+    d.updateSensorDepthOffset();
     d.window->Render();
     if (d.synchronous) d.window->WaitForCompletion();
     for (auto& [id, layer] : d.layers) layer->markRendered();

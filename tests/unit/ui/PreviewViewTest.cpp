@@ -112,6 +112,72 @@ TEST(PreviewView, FocusGapCentresTheCameraOnIt) {
     EXPECT_GT(test::colorFraction(frame, ui::kGapColor, 10), 0.01);
 }
 
+// Two sensors of a pass measure the same surface, each with its own noise: sensor 0 is drawn
+// wherever it measured (sensor 1 only where it alone did), not a pixel-by-pixel interleaving of
+// the two noisy surfaces. The sensors' colours differ in saturation (passColor: sensor 1 is the
+// lighter tint), which shading does not change.
+TEST(PreviewView, OverlappingSensorsShowSensorZeroWhereBothMeasured) {
+    const int rows = 100, cols = 120;
+    std::uint32_t seed = 12345;
+    auto noise = [&] {  // uniform in [-0.05, 0.05] mm, deterministic
+        seed = seed * 1664525u + 1013904223u;
+        return float((seed >> 8) * (1.0 / 16777216.0) * 0.1 - 0.05);
+    };
+    auto snapshot = std::make_shared<SessionSnapshot>();
+    for (int sensor : {0, 1}) {
+        MeshRowsUpdate u;
+        u.meshId = sensor;
+        u.pass = 0;
+        u.sensor = sensor;
+        u.rows = u.rowCount = rows;
+        u.cols = cols;
+        for (int r = 0; r < rows; ++r)
+            for (int c = 0; c < cols; ++c) {
+                const float x = 0.5f * float(c - cols / 2), y = 0.5f * float(r - rows / 2);
+                u.positions.emplace_back(x, y, -0.002f * (x * x + y * y) + noise());
+                // sensor 0: columns [0, 80), sensor 1: [40, 120); both: [40, 80)
+                u.valid.push_back(sensor == 0 ? c < 80 : c >= 40);
+                u.gapIds.push_back(-1);
+            }
+        u.finished = true;
+        snapshot->meshes.push_back(std::move(u));
+    }
+    ui::PreviewView view;
+    view.resize(800, 600);
+    view.show();
+    ASSERT_TRUE(test::waitUntil([&] { return view.isVisible(); }, 5000));
+    view.applySnapshot(*snapshot);
+    view.resetCamera();
+    const QImage frame = view.grabFrame();
+    frame.save(test::artefactDir() + "/preview_two_sensors_overlap.png");
+    const ui::Rgb c0 = ui::passColor(0, 0), c1 = ui::passColor(0, 1);
+    auto saturation = [](int r, int g, int b) {
+        const int hi = std::max({r, g, b}), lo = std::min({r, g, b});
+        return hi > 0 ? double(hi - lo) / double(hi) : 0.0;
+    };
+    const double s0 = saturation(c0[0], c0[1], c0[2]), s1 = saturation(c1[0], c1[1], c1[2]);
+    ASSERT_GT(s0 - s1, 0.1);
+    const double split = 0.5 * (s0 + s1);
+    // Fraction of the pixels of the knots in columns [c0, c1) (rows 10..90) drawn in sensor 0's colour.
+    auto sensor0Fraction = [&](int colBegin, int colEnd) {
+        int n = 0, zero = 0;
+        for (int r = 10; r < 90; r += 2)
+            for (int c = colBegin; c < colEnd; ++c) {
+                const Eigen::Vector3d p(0.5 * (c - cols / 2), 0.5 * (r - rows / 2), -0.002 * 0.25 * ((c - cols / 2) * (c - cols / 2) + (r - rows / 2) * (r - rows / 2)));
+                const QPoint px = view.projectToPixel(p).toPoint();
+                if (!frame.rect().contains(px)) continue;
+                const QColor q = frame.pixelColor(px);
+                ++n;
+                zero += saturation(q.red(), q.green(), q.blue()) > split;
+            }
+        EXPECT_GT(n, 500) << "columns " << colBegin << ".." << colEnd << " not in view";
+        return double(zero) / double(std::max(n, 1));
+    };
+    EXPECT_GT(sensor0Fraction(5, 35), 0.98);   // sensor 0 alone
+    EXPECT_GT(sensor0Fraction(45, 75), 0.995);  // both: sensor 0 (without the offset about half)
+    EXPECT_LT(sensor0Fraction(85, 115), 0.02); // sensor 1 alone
+}
+
 TEST(PreviewMeshLayer, RejectsInconsistentUpdates) {
     ui::PreviewView view;
     SessionSnapshot s;
