@@ -1,4 +1,5 @@
 list(APPEND QS_UI_SOURCES
+  common/CameraFit.cpp
   common/GridNormals.cpp
   common/GridPolyData.cpp
   common/CurvatureColorScale.cpp

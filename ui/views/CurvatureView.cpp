@@ -1,5 +1,6 @@
 #include "ui/views/CurvatureView.h"
 
+#include "ui/common/CameraFit.h"
 #include "ui/common/GridPolyData.h"
 #include "ui/common/PreviewColors.h"
 
@@ -66,7 +67,7 @@ struct CurvatureView::Impl {
         cam->SetPosition(0, -0.6, 1.0);
         cam->SetViewUp(0, 1, 0);
         cam->OrthogonalizeViewUp();
-        if (fitBounds[0] <= fitBounds[1]) renderer->ResetCamera(fitBounds);
+        if (fitBounds[0] <= fitBounds[1]) fitCameraToBounds(renderer, fitBounds);
     }
     static void onRenderStart(vtkObject*, unsigned long, void* client, void*) {
         auto* d = static_cast<Impl*>(client);

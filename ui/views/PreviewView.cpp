@@ -1,6 +1,7 @@
 #include "ui/views/PreviewView.h"
 
 #include "core/common/Error.h"
+#include "ui/common/CameraFit.h"
 #include "ui/common/PreviewColors.h"
 #include "ui/views/PreviewCurvatureWorker.h"
 
@@ -135,7 +136,7 @@ struct PreviewView::Impl {
             cam->OrthogonalizeViewUp();
             cameraSet = true;
         }
-        renderer->ResetCamera(b);
+        fitCameraToBounds(renderer, b);
     }
 
     void updateLegend() {
@@ -347,7 +348,7 @@ bool PreviewView::focusGap(int meshId, int gapId) {
         double pos[3];
         cam->GetPosition(pos);
         cam->SetPosition(pos[0] + shift.x(), pos[1] + shift.y(), pos[2] + shift.z());
-        d.renderer->ResetCamera(b);
+        fitCameraToBounds(d.renderer, b);
         d.follow = false;
         renderNow();
         return true;

@@ -208,7 +208,9 @@ TEST(PreviewLiveCurvature, SphereKIsNearOneOverRSquaredAndOnlyChangedRowsAreReco
     EXPECT_NEAR(median, kRef, 0.15 * kRef);
 
     // The legend's range holds 1/r^2, and the rendered pixels around the top of the sphere map
-    // back through the legend's colour scale to K near 1/r^2 (median over a 9 x 9 pixel patch).
+    // back through the legend's colour scale to the K of the knots there (median over a pixel
+    // patch covering about 10 x 10 mm of the surface, some 1000 knots: the single knots' K
+    // scatter widely, their quartiles are 0.45 and 1.4 x 1/r^2), and so to about 1/r^2.
     view.resetCamera();
     const auto legend = view.legendRange();
     const ui::CurvatureColorScale scale = view.colorScale(ui::PreviewColorMode::Gaussian);
@@ -222,15 +224,29 @@ TEST(PreviewLiveCurvature, SphereKIsNearOneOverRSquaredAndOnlyChangedRowsAreReco
     for (const Eigen::Vector3d& top : {Eigen::Vector3d(0, 0, 50), Eigen::Vector3d(5, 5, 25 + std::sqrt(575.0))}) {
         const QPoint px = view.projectToPixel(top).toPoint();
         ASSERT_TRUE(frame.rect().contains(px));
+        const QPointF side = view.projectToPixel(top + Eigen::Vector3d(5.0, 0, 0));
+        const int half = std::max(4, int(std::lround(std::hypot(side.x() - px.x(), side.y() - px.y()))));
         std::vector<double> values;
-        for (int dy = -4; dy <= 4; ++dy)
-            for (int dx = -4; dx <= 4; ++dx) {
+        for (int dy = -half; dy <= half; ++dy)
+            for (int dx = -half; dx <= half; ++dx) {
                 const QColor c = frame.pixelColor(px + QPoint(dx, dy));
                 if (const auto v = scale.valueOf(c.red(), c.green(), c.blue())) values.push_back(*v);
             }
         ASSERT_GT(values.size(), 60u) << "pixel " << px.x() << "," << px.y() << " is " << frame.pixelColor(px).name().toStdString();
         std::sort(values.begin(), values.end());
-        EXPECT_NEAR(values[values.size() / 2], kRef, 0.2 * kRef) << "around pixel " << px.x() << "," << px.y();
+        // The knots' own K in the same 10 x 10 mm (the estimator's median there lies up to 30 %
+        // below 1/r^2 with this noise: the whole cap's median is checked above).
+        std::vector<double> knots;
+        for (std::size_t i = 0; i < grid->knotCount(); ++i) {
+            const Eigen::Vector3f p = grid->positions()[i];
+            if (grid->validity()[i] && !std::isnan((*k)[i]) && p.z() > 40.0f && std::fabs(p.x() - top.x()) < 5.0 &&
+                std::fabs(p.y() - top.y()) < 5.0)
+                knots.push_back((*k)[i]);
+        }
+        ASSERT_GT(knots.size(), 300u);
+        std::nth_element(knots.begin(), knots.begin() + knots.size() / 2, knots.end());
+        EXPECT_NEAR(values[values.size() / 2], knots[knots.size() / 2], 0.1 * kRef) << "around pixel " << px.x() << "," << px.y();
+        EXPECT_NEAR(values[values.size() / 2], kRef, 0.35 * kRef) << "around pixel " << px.x() << "," << px.y();
         ++sampled;
     }
     EXPECT_EQ(sampled, 2);
