@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 namespace qs::cli {
@@ -53,7 +54,7 @@ Json stats(const std::vector<float>& values, const std::vector<std::uint8_t>& va
 Json vec(const Eigen::Vector3d& p) { return Json(Json::Array{Json(p.x()), Json(p.y()), Json(p.z())}); }
 
 int run(const std::vector<std::string>& args) {
-    const Args a(args, {"out", "surface", "method", "segment", "min-area", "radius", "ring", "scalar-fields"}, {"json", "flip-normal"});
+    const Args a(args, {"out", "surface", "method", "segment", "min-area", "radius", "window-mm", "ring", "scalar-fields"}, {"json", "flip-normal"});
     if (a.positionals().size() != 1) throw UsageError("curvature needs exactly one INPUT file");
     const auto out = a.value("out");
     if (!out) throw UsageError("--out CURV.ply is required");
@@ -61,6 +62,8 @@ int run(const std::vector<std::string>& args) {
     if (method != "surface" && method != "mesh")
         throw UsageError("option --method: expected surface or mesh, got '" + method + "'");
     if (method == "mesh" && a.has("surface")) throw UsageError("option --surface: not used with --method mesh");
+    if (method != "mesh" && (a.has("window-mm") || a.has("radius")))
+        throw UsageError(std::string("option --") + (a.has("radius") ? "radius" : "window-mm") + ": only used with --method mesh");
     SegmentationParams sp;
     bool segment = false;
     if (auto s = a.value("segment")) {
@@ -99,8 +102,32 @@ int run(const std::vector<std::string>& args) {
         mp.radius = a.intOr("radius", mp.radius, 1, 100);
         mp.options = opt;
         mp.threads = 0;
+        // The window: automatic from the scan's noise (default), a half-width in mm, or 0: the
+        // (2 radius + 1)^2 adjacent knots.
+        const std::string window = a.value("window-mm").value_or("auto");
+        std::string how = "automatic window";
+        if (window == "auto") {
+            mp = meshCurvatureAuto(grid, mp);
+        } else {
+            const double w = a.doubleOr("window-mm", 0.0, 0.0, 1e6);
+            if (w > 0.0) {
+                mp = meshCurvatureWindow(grid, w, mp);
+                how = "window +-" + window + " mm";
+            } else {
+                how = "adjacent knots";
+            }
+        }
         field = meshCurvature(grid, mp, &bar);
-        source = "mesh quadric, radius " + std::to_string(mp.radius);
+        const GridSpacing spacing = gridSpacing(grid);
+        auto mm = [](double v) {
+            char b[32];
+            std::snprintf(b, sizeof b, "%.3g", v);
+            return std::string(b);
+        };
+        source = "mesh quadric, " + how + ": radius " + std::to_string(mp.radius) + ", every " +
+                 std::to_string(mp.rowStride) + " rows and " + std::to_string(mp.colStride) + " columns (+-" +
+                 mm(mp.radius * mp.rowStride * spacing.acrossRowsMm) + " x +-" + mm(mp.radius * mp.colStride * spacing.alongRowMm) +
+                 " mm; noise " + mm(gridNoiseMm(grid)) + " mm)";
     } else {
         SurfaceFit fit;
         if (auto sf = a.value("surface")) {
@@ -210,7 +237,7 @@ int run(const std::vector<std::string>& args) {
 }  // namespace
 
 QS_CLI_COMMAND("curvature",
-               "curvature INPUT --out CURV.ply [--surface SURFACE.json] [--method surface|mesh] [--radius N] "
+               "curvature INPUT --out CURV.ply [--surface SURFACE.json] [--method surface|mesh] [--radius N] [--window-mm MM|auto (mesh: the quadric window's half-width; 0 = adjacent knots)] "
                "[--segment H:T|K:T|+H:T|-H:T|+K:T|-K:T] [--min-area MM2] [--ring N] [--flip-normal] "
                "[--scalar-fields CC.ply (CloudCompare/MeshLab scalar fields)] [--json]",
                run);

@@ -109,7 +109,10 @@ int run(const std::vector<std::string>& args) {
     if (!json) std::cerr << "demo: fitting a NURBS surface and computing curvature\n";
     const SurfaceFit fit = fitLeastSquares(m.grid);
     const CurvatureField curv = surfaceCurvatureAtKnots(fit);
-    const CurvatureField meshCurv = meshCurvature(m.grid);
+    // The quadric on the mesh with the automatic window (from the scan's noise; docs/nurbs.md).
+    const MeshCurvatureParams meshWindow = meshCurvatureAuto(m.grid);
+    const GridSpacing spacing = gridSpacing(m.grid);
+    const CurvatureField meshCurv = meshCurvature(m.grid, meshWindow);
     std::vector<MeshScalar> scalars = {{"K", curv.gaussian}, {"H", curv.mean}, {"k1", curv.k1}, {"k2", curv.k2},
                                        {"shape_index", curv.shapeIndexValues()}, {"curvedness", curv.curvednessValues()}};
     std::vector<float> validF(curv.valid.begin(), curv.valid.end());
@@ -130,7 +133,12 @@ int run(const std::vector<std::string>& args) {
     cj.set("K", stats(curv.gaussian, curv.valid));
     cj.set("H", stats(curv.mean, curv.valid));
     cj.set("mesh_quadric", Json::Object{{"K", stats(meshCurv.gaussian, meshCurv.valid)},
-                                        {"H", stats(meshCurv.mean, meshCurv.valid)}});
+                                        {"H", stats(meshCurv.mean, meshCurv.valid)},
+                                        {"noise_mm", Json(gridNoiseMm(m.grid))},
+                                        {"window_half_width_mm",
+                                         Json(Json::Array{Json(meshWindow.radius * meshWindow.rowStride * spacing.acrossRowsMm),
+                                                          Json(meshWindow.radius * meshWindow.colStride * spacing.alongRowMm)})},
+                                        {"strides", Json(Json::Array{Json(meshWindow.rowStride), Json(meshWindow.colStride)})}});
     if (bp.object == "sphere") {
         cj.set("expected_K", 1.0 / (50.0 * 50.0));
         cj.set("expected_abs_H", 1.0 / 50.0);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace qs {
 
@@ -69,14 +70,17 @@ void ldltSolve6(const double a[6][6], double x[6]) {
 CurvatureSample knotCurvature(const QuadGrid& g, int r, int c, const MeshCurvatureParams& prm) {
     CurvatureSample none;
     Eigen::Vector3d tu, tv;
-    if (!tangent(g, r, c, 1, 0, tu) || !tangent(g, r, c, 0, 1, tv)) return none;
+    const int rs = prm.rowStride, cs = prm.colStride;
+    // The frame from the strided neighbours (less tilt noise), else the adjacent ones.
+    if (!(tangent(g, r, c, rs, 0, tu) || tangent(g, r, c, 1, 0, tu)) || !(tangent(g, r, c, 0, cs, tv) || tangent(g, r, c, 0, 1, tv)))
+        return none;
     Eigen::Vector3d nz = tu.cross(tv);
     if (!(nz.norm() > 1e-12 * tu.norm() * tv.norm())) return none;
     nz.normalize();
     const Eigen::Vector3d ex = (tu - tu.dot(nz) * nz).normalized();
     const Eigen::Vector3d ey = nz.cross(ex);
     const Eigen::Vector3d o = g.position(r, c).cast<double>();
-    // Scale local coordinates by the cell size for conditioning.
+    // Scale local coordinates by the (strided) cell size for conditioning.
     const double s = 2.0 / (tu.norm() + tv.norm()) * 2.0;
     const double sx0 = ex.x() * s, sx1 = ex.y() * s, sx2 = ex.z() * s;
     const double sy0 = ey.x() * s, sy1 = ey.y() * s, sy2 = ey.z() * s;
@@ -86,17 +90,18 @@ CurvatureSample knotCurvature(const QuadGrid& g, int r, int c, const MeshCurvatu
     int count = 0;
     const int rad = prm.radius;
     const int cols = g.cols();
-    const int i0 = std::max(0, r - rad), i1 = std::min(g.rows() - 1, r + rad);
-    const int j0 = std::max(0, c - rad), j1 = std::min(cols - 1, c + rad);
+    // Window rows r + k rs and columns c + k cs, |k| <= rad, inside the grid.
+    const int i0 = r - rs * std::min(rad, r / rs), i1 = r + rs * std::min(rad, (g.rows() - 1 - r) / rs);
+    const int j0 = c - cs * std::min(rad, c / cs), j1 = c + cs * std::min(rad, (cols - 1 - c) / cs);
     const Eigen::Vector3f* pos = g.positions().data();
     const std::uint8_t* val = g.validity().data();
     double m40 = 0, m31 = 0, m22 = 0, m13 = 0, m04 = 0;  // sum x^i y^j, i + j = 4
     double m30 = 0, m21 = 0, m12 = 0, m03 = 0;           // degree 3
     double m20 = 0, m11 = 0, m02 = 0, m10 = 0, m01 = 0;  // degrees 2 and 1
     double z20 = 0, z11 = 0, z02 = 0, z10 = 0, z01 = 0, z00 = 0;  // sum z x^i y^j
-    for (int i = i0; i <= i1; ++i) {
+    for (int i = i0; i <= i1; i += rs) {
         const std::size_t rowBase = std::size_t(i) * std::size_t(cols);
-        for (int j = j0; j <= j1; ++j) {
+        for (int j = j0; j <= j1; j += cs) {
             const std::size_t k = rowBase + std::size_t(j);
             if (!val[k]) continue;
             const double q0 = double(pos[k].x()) - o0, q1 = double(pos[k].y()) - o1, q2 = double(pos[k].z()) - o2;
@@ -138,12 +143,107 @@ CurvatureSample knotCurvature(const QuadGrid& g, int r, int c, const MeshCurvatu
 
 void checkParams(const MeshCurvatureParams& params) {
     if (params.radius < 1) throw InvalidArgument("mesh curvature: radius must be >= 1, got " + std::to_string(params.radius));
+    if (params.rowStride < 1 || params.colStride < 1)
+        throw InvalidArgument("mesh curvature: rowStride and colStride must be >= 1, got " +
+                              std::to_string(params.rowStride) + " and " + std::to_string(params.colStride));
     if (params.minNeighbours < 6)
         throw InvalidArgument("mesh curvature: minNeighbours must be >= 6 (the quadric has 6 unknowns), got " +
                               std::to_string(params.minNeighbours));
 }
 
 }  // namespace
+
+GridSpacing gridSpacing(const QuadGrid& grid) {
+    GridSpacing out;
+    const int rows = grid.rows(), cols = grid.cols();
+    if (rows <= 0 || cols <= 0) return out;
+    // About 140 x 140 sample knots spread over the grid, each with its right and lower neighbour.
+    const int rStep = std::max(1, rows / 140), cStep = std::max(1, cols / 140);
+    std::vector<double> along, across;
+    for (int r = 0; r < rows; r += rStep)
+        for (int c = 0; c < cols; c += cStep) {
+            if (!grid.valid(r, c)) continue;
+            const Eigen::Vector3f p = grid.position(r, c);
+            if (c + 1 < cols && grid.valid(r, c + 1)) along.push_back(double((grid.position(r, c + 1) - p).norm()));
+            if (r + 1 < rows && grid.valid(r + 1, c)) across.push_back(double((grid.position(r + 1, c) - p).norm()));
+        }
+    auto median = [](std::vector<double>& v) {
+        if (v.empty()) return 0.0;
+        std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+        return v[v.size() / 2];
+    };
+    out.alongRowMm = median(along);
+    out.acrossRowsMm = median(across);
+    return out;
+}
+
+MeshCurvatureParams meshCurvatureWindow(const QuadGrid& grid, double halfWidthMm, MeshCurvatureParams base) {
+    if (!(halfWidthMm > 0.0) || !std::isfinite(halfWidthMm))
+        throw InvalidArgument("mesh curvature: the window's half-width must be > 0 mm, got " + std::to_string(halfWidthMm));
+    if (base.radius < 1) throw InvalidArgument("mesh curvature: radius must be >= 1, got " + std::to_string(base.radius));
+    const GridSpacing sp = gridSpacing(grid);
+    auto stride = [&](double spacing) {
+        if (!(spacing > 0.0)) return 1;
+        const double s = std::ceil(halfWidthMm / (double(base.radius) * spacing) - 1e-6);  // spans >= w
+        return int(std::clamp(s, 1.0, 100000.0));
+    };
+    base.colStride = stride(sp.alongRowMm);
+    base.rowStride = stride(sp.acrossRowsMm);
+    return base;
+}
+
+double gridNoiseMm(const QuadGrid& grid) {
+    const int rows = grid.rows(), cols = grid.cols();
+    if (rows <= 0 || cols < 3) return 0.0;
+    const int rStep = std::max(1, rows / 140), cStep = std::max(1, cols / 140);
+    std::vector<double> dev;
+    for (int r = 0; r < rows; r += rStep)
+        for (int c = 1; c + 1 < cols; c += cStep) {
+            if (!grid.valid(r, c - 1) || !grid.valid(r, c) || !grid.valid(r, c + 1)) continue;
+            const Eigen::Vector3d a = grid.position(r, c - 1).cast<double>(), p = grid.position(r, c).cast<double>(),
+                                  b = grid.position(r, c + 1).cast<double>();
+            // The normal from the row tangent and the tangent across rows (either neighbour row).
+            Eigen::Vector3d across;
+            if (!tangent(grid, r, c, 1, 0, across)) continue;
+            Eigen::Vector3d n = (b - a).cross(across);
+            if (!(n.squaredNorm() > 0.0)) continue;
+            n.normalize();
+            dev.push_back(std::fabs((a - 2.0 * p + b).dot(n)));
+        }
+    if (dev.empty()) return 0.0;
+    std::nth_element(dev.begin(), dev.begin() + std::ptrdiff_t(dev.size() / 2), dev.end());
+    return dev[dev.size() / 2] / (0.6745 * std::sqrt(6.0));
+}
+
+MeshCurvatureParams meshCurvatureAuto(const QuadGrid& grid, MeshCurvatureParams base) {
+    if (base.radius < 1) throw InvalidArgument("mesh curvature: radius must be >= 1, got " + std::to_string(base.radius));
+    const double sigma = gridNoiseMm(grid);
+    const GridSpacing sp = gridSpacing(grid);
+    const double knotWindow = double(base.radius) * std::max(sp.alongRowMm, sp.acrossRowsMm);
+    // sd(h_xx) = 2 sigma / sqrt(sum (x^2 - mean x^2)^2) over the window's samples, for radius 2 on
+    // a square window of spacing w / 2: 0.956 sigma / w^2 (about the same for other radii).
+    double w = std::sqrt(0.956 * sigma / kAutoWindowCurvatureNoise);
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    bool any = false;
+    for (int r = 0; r < grid.rows(); ++r)
+        for (int c = 0; c < grid.cols(); ++c) {
+            if (!grid.valid(r, c)) continue;
+            const Eigen::Vector3f p = grid.position(r, c);
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = any ? std::min(lo[a], double(p[a])) : double(p[a]);
+                hi[a] = any ? std::max(hi[a], double(p[a])) : double(p[a]);
+            }
+            any = true;
+        }
+    const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    w = std::min(w, 0.05 * diag);
+    if (!(w > knotWindow) || !std::isfinite(w)) {
+        base.rowStride = base.colStride = 1;
+        return base;
+    }
+    return meshCurvatureWindow(grid, w, base);
+}
 
 CurvatureSample meshCurvatureAt(const QuadGrid& grid, int row, int col, const MeshCurvatureParams& params) {
     checkParams(params);

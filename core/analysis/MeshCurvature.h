@@ -2,8 +2,9 @@
 /// \file MeshCurvature.h
 /// Curvature on the raw quad mesh, without a NURBS surface: at every valid knot a quadric height
 /// function h(x, y) = a x^2 + b xy + c y^2 + d x + e y + f is fitted by least squares to the
-/// valid knots of the (2 radius + 1)^2 grid neighbourhood, in a local frame whose z axis is the
-/// grid normal (P(r+1,c) - P(r-1,c)) x (P(r,c+1) - P(r,c-1)) — the same orientation as Su x Sv of
+/// valid knots of the (2 radius + 1)^2 grid neighbourhood (every stride-th knot), in a local frame
+/// whose z axis is the grid normal (P(r+s,c) - P(r-s,c)) x (P(r,c+s) - P(r,c-s)) at the window's
+/// strides s — the same orientation as Su x Sv of
 /// the surface fits (u along rows). The curvature of the Monge patch (x, y, h) at the knot follows
 /// Curvature.h, so signs agree with the surface-based values. For comparison with the surface
 /// methods and for areas where no surface is defined.
@@ -15,11 +16,49 @@
 namespace qs {
 
 struct MeshCurvatureParams {
-    int radius = 2;          ///< neighbourhood half-width in knots (>= 1): 5 x 5 by default
+    int radius = 2;          ///< neighbourhood half-width in window samples (>= 1): 5 x 5 by default
     int minNeighbours = 8;   ///< valid knots needed in the window (>= 6, the quadric's unknowns)
     CurvatureOptions options;
     int threads = 1;         ///< rows are split across threads; 0 = hardware concurrency
+    /// The window takes every rowStride-th row and colStride-th column (>= 1): (2 radius + 1)^2
+    /// samples spanning radius x stride knots either way, at the cost of the 5 x 5 window. The
+    /// curvature's noise falls with the window's span (the second derivatives' variance with about
+    /// its 4th power), so a dense, noisy scan needs a span in millimetres, not in knots:
+    /// meshCurvatureWindow() sets the strides from the grid's knot spacing.
+    int rowStride = 1;
+    int colStride = 1;
 };
+
+/// Knot spacing of a grid: medians of the distances between valid neighbours along a row
+/// (columns c, c + 1) and across rows (rows r, r + 1), from at most about 20000 pairs spread over
+/// the grid; 0 where no pair exists.
+struct GridSpacing {
+    double alongRowMm = 0.0;   ///< between neighbouring columns
+    double acrossRowsMm = 0.0; ///< between neighbouring rows
+};
+GridSpacing gridSpacing(const QuadGrid& grid);
+
+/// `base` with rowStride / colStride chosen so that the window spans at least `halfWidthMm` from
+/// the knot in both grid directions (stride = ceil(halfWidthMm / (radius x spacing)); a direction
+/// without a spacing keeps stride 1). Throws qs::InvalidArgument for halfWidthMm <= 0 or not
+/// finite, or base.radius < 1.
+MeshCurvatureParams meshCurvatureWindow(const QuadGrid& grid, double halfWidthMm, MeshCurvatureParams base = {});
+
+/// The grid's measurement noise (mm, rms along the surface normal), from the second differences
+/// P(r, c-1) - 2 P(r, c) + P(r, c+1) along the rows at about 20000 knots spread over the grid:
+/// their normal components' median absolute value / (0.6745 sqrt 6), the rms of white noise (the
+/// surface's own second difference, h^2 / radius, is far below it on a dense scan). 0 when no
+/// three consecutive valid knots exist.
+double gridNoiseMm(const QuadGrid& grid);
+
+/// The automatic window: meshCurvatureWindow() with the half-width w at which the quadric's second
+/// derivatives have a standard deviation of about kAutoWindowCurvatureNoise (1/mm) for the
+/// grid's noise sigma (gridNoiseMm): a (2 radius + 1)^2 window over +-w has sd(h_xx) = 0.96 sigma /
+/// w^2 for radius 2, so w = sqrt(0.96 sigma / 0.005); at least the knot window itself (strides 1),
+/// at most 5 % of the valid knots' bounding-box diagonal. Demo sphere (sigma 0.02 mm, 0.1 x 0.35 mm
+/// knots): w = 2 mm, strides 10 and 3 (columns, rows).
+constexpr double kAutoWindowCurvatureNoise = 0.005;
+MeshCurvatureParams meshCurvatureAuto(const QuadGrid& grid, MeshCurvatureParams base = {});
 
 /// Invalid samples: invalid knots, too few neighbours, degenerate neighbourhoods (collinear).
 /// Throws qs::InvalidArgument for radius < 1 or minNeighbours < 6.

@@ -60,7 +60,8 @@ std::shared_ptr<const CurvatureModel> CurvatureModel::compute(QuadGrid grid, con
         return m;
     };
     try {
-        meshCurvature(m->m_grid, params.mesh, m->m_meshField, progress);
+        const MeshCurvatureParams mesh = params.autoMeshWindow ? meshCurvatureAuto(m->m_grid, params.mesh) : params.mesh;
+        meshCurvature(m->m_grid, mesh, m->m_meshField, progress);
     } catch (const OperationCancelled&) {
         return cancelled();
     }

@@ -63,6 +63,9 @@ class CurvatureModel {
 public:
     struct Params {
         MeshCurvatureParams mesh;
+        /// Replace mesh's strides by the automatic window of the grid (meshCurvatureAuto: from
+        /// its noise), so a dense noisy scan does not show the noise as curvature.
+        bool autoMeshWindow = true;
         bool fitSurface = true;  ///< also fit a NURBS surface (probe through it)
         LsqFitParams fit;
     };

@@ -127,6 +127,23 @@ TEST(Cli, DemoWritesMeshGapsAndCurvature) {
     std::sort(ks.begin(), ks.end());
     EXPECT_NEAR(ks[ks.size() / 20], 1.0 / 2500.0, 0.15 / 2500.0);       // 5th percentile
     EXPECT_NEAR(ks[ks.size() * 19 / 20], 1.0 / 2500.0, 0.15 / 2500.0);  // 95th percentile
+    // The mesh quadric with its automatic window (from the scan's noise) agrees on the sphere;
+    // the 5 x 5 adjacent knots (--window-mm 0) do not on this dense scan.
+    const Json mq = c.at("mesh_quadric");
+    EXPECT_NEAR(mq.at("K").at("median").asNumber(), 1.0 / 2500.0, 0.05 / 2500.0);
+    EXPECT_NEAR(std::abs(mq.at("H").at("median").asNumber()), 0.02, 0.01 * 0.02);
+    EXPECT_GT(mq.at("noise_mm").asNumber(), 0.002);
+    const RunResult qm = runCli("curvature " + mesh + " --out " + tmp("demo_curv_mesh.ply") + " --method mesh --json");
+    ASSERT_EQ(qm.exitCode, 0) << qm.err;
+    const Json qj = Json::parse(qm.out);
+    EXPECT_NE(qj.at("source").asString().find("automatic window"), std::string::npos) << qj.at("source").asString();
+    EXPECT_NEAR(qj.at("K").at("median").asNumber(), 1.0 / 2500.0, 0.05 / 2500.0);
+    const RunResult q0 = runCli("curvature " + mesh + " --out " + tmp("demo_curv_mesh0.ply") + " --method mesh --window-mm 0 --json");
+    ASSERT_EQ(q0.exitCode, 0) << q0.err;
+    EXPECT_GT(std::abs(Json::parse(q0.out).at("K").at("median").asNumber() - 1.0 / 2500.0), 0.2 / 2500.0);
+    const RunResult bad = runCli("curvature " + mesh + " --out " + tmp("demo_curv_bad.ply") + " --window-mm 2");
+    EXPECT_NE(bad.exitCode, 0);
+    EXPECT_NE(bad.err.find("--window-mm: only used with --method mesh"), std::string::npos) << bad.err;
     // The CloudCompare/MeshLab copy: valid knots only, the values as scalar_<name> fields.
     std::ifstream ccIn(cc, std::ios::binary);
     std::string header, line;
