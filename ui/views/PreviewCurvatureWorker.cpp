@@ -1,5 +1,7 @@
 #include "ui/views/PreviewCurvatureWorker.h"
 
+#include <algorithm>
+
 #include "core/common/Error.h"
 
 #include <chrono>
@@ -68,6 +70,9 @@ void PreviewCurvatureWorker::run() {
         std::size_t knots = 0;
         for (const CurvatureSegment& s : job->segments)
             for (const CurvatureTarget& t : s.targets) knots += std::size_t(sampleColumnCount(job->cols, t.stride));
+        MeshCurvatureParams params = m_params;
+        params.rowStride = std::max(1, job->rowStride);
+        params.colStride = std::max(1, job->colStride);
         out.gaussian.reserve(knots);
         out.mean.reserve(knots);
         for (const CurvatureSegment& s : job->segments) {
@@ -76,7 +81,7 @@ void PreviewCurvatureWorker::run() {
                 const int n = sampleColumnCount(job->cols, t.stride), r = t.row - s.firstRow;
                 for (int j = 0; j < n; ++j) {
                     // The same fit and float conversion as meshCurvature's field (CurvatureField::set).
-                    const CurvatureSample c = meshCurvatureAt(s.rows, r, sampleColumn(j, job->cols, t.stride), m_params);
+                    const CurvatureSample c = meshCurvatureAt(s.rows, r, sampleColumn(j, job->cols, t.stride), params);
                     out.gaussian.push_back(c.valid ? float(c.gaussian) : nan);
                     out.mean.push_back(c.valid ? float(c.mean) : nan);
                 }

@@ -39,7 +39,8 @@ struct CurvatureTarget {
 };
 
 /// Mesh rows [firstRow, firstRow + rows.rows()) and the targets among them; every target row has
-/// its fit radius of rows inside the segment, or the segment reaches the mesh's first/last row.
+/// its fit window's reach of rows (radius x rowStride) inside the segment, or the segment reaches
+/// the mesh's first/last row.
 struct CurvatureSegment {
     int firstRow = 0;
     QuadGrid rows;
@@ -48,6 +49,9 @@ struct CurvatureSegment {
 
 struct CurvatureJob {
     int meshId = 0;
+    /// The fit window's strides for this mesh (MeshCurvatureParams; PreviewMeshLayer chooses them
+    /// once per mesh with meshCurvatureAuto), overriding the worker's parameters.
+    int rowStride = 1, colStride = 1;
     std::uint64_t generation = 0;  ///< the view's generation (results of an older one are dropped)
     int cols = 0;
     std::vector<CurvatureSegment> segments;  ///< ascending rows, disjoint

@@ -97,6 +97,12 @@ struct PreviewMeshLayer::Impl {
     std::vector<std::uint8_t> needBuf;
     bool jobOut = false;
     std::size_t rowsComputed = 0, knotsComputed = 0;
+    // The fit window (meshCurvatureAuto: from the scan's noise), chosen once the mesh has
+    // kRowsToChooseWindow rows; until then the adjacent knots (windowChosen false).
+    MeshCurvatureParams curvParams;
+    bool windowChosen = false;
+    static constexpr int kRowsToChooseWindow = 16;
+    int curvatureReach() const { return curvParams.radius * curvParams.rowStride; }
 
     void growRows(int rows) {
         curvHave.resize(std::size_t(rows), 0);
@@ -419,8 +425,8 @@ void PreviewMeshLayer::apply(const MeshRowsUpdate& u) {
             ++m_lastChunksRebuilt;
         }
         // Values change where the fit window reaches a changed row.
-        const int radius = MeshCurvatureParams{}.radius;
-        d.markCurvatureStale(lo - radius, std::min(m_grid.rows() - 1, hi + radius));
+        const int reach = d.curvatureReach();
+        d.markCurvatureStale(lo - reach, std::min(m_grid.rows() - 1, hi + reach));
     }
     m_finished = u.finished;
     if (u.gaps.size() != m_gaps.size() || u.finished) {
@@ -544,6 +550,12 @@ std::optional<CurvatureJob> PreviewMeshLayer::takeCurvatureJob(std::uint64_t gen
     Impl& d = *m_impl;
     const int gridRows = m_grid.rows(), cols = m_grid.cols();
     if (!isCurvatureMode(d.mode) || d.jobOut || gridRows == 0 || d.mean.size() != m_grid.knotCount()) return std::nullopt;
+    if (!d.windowChosen && gridRows >= Impl::kRowsToChooseWindow) {
+        // Once per mesh: a window for the scan's noise; every row computed so far is redone with it.
+        d.curvParams = meshCurvatureAuto(m_grid, d.curvParams);
+        d.windowChosen = true;
+        if (d.curvParams.rowStride != 1 || d.curvParams.colStride != 1) d.markCurvatureStale(0, gridRows - 1);
+    }
     const std::vector<std::uint8_t>& need = d.neededRows(gridRows);
     // The stale drawn rows, nearest the scan front (the last rows) first, up to kMaxJobKnots knots.
     std::vector<CurvatureTarget> targets;
@@ -556,10 +568,12 @@ std::optional<CurvatureJob> PreviewMeshLayer::takeCurvatureJob(std::uint64_t gen
     }
     if (targets.empty()) return std::nullopt;
     std::reverse(targets.begin(), targets.end());
-    // Segments: each target row +- the fit radius (clipped to the mesh), overlapping ones merged.
-    const int radius = MeshCurvatureParams{}.radius;
+    // Segments: each target row +- the fit window's reach (clipped to the mesh), overlapping ones merged.
+    const int radius = d.curvatureReach();
     CurvatureJob job;
     job.meshId = m_meshId;
+    job.rowStride = d.curvParams.rowStride;
+    job.colStride = d.curvParams.colStride;
     job.generation = generation;
     job.cols = cols;
     int segLo = 0, segHi = -1;
@@ -664,5 +678,7 @@ void PreviewMeshLayer::setDepthOffsetUnits(double unitsPerSensor) {
 }
 
 double PreviewMeshLayer::depthOffsetUnits() const noexcept { return m_impl->depthUnits; }
+
+MeshCurvatureParams PreviewMeshLayer::liveCurvatureParams() const { return m_impl->curvParams; }
 
 }  // namespace qs::ui

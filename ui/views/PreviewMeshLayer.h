@@ -98,8 +98,8 @@ public:
     /// Live curvature is computed only at the knots the bands draw at their target stride (every
     /// stride-th row of a band and its last row, in those rows every stride-th column and the
     /// last one), from the full-resolution neighbourhood, so the values there equal the
-    /// whole-mesh meshCurvature. A row is stale when a changed row lies within the fit radius
-    /// (default MeshCurvatureParams) or its band's target stride became finer than the stride it
+    /// whole-mesh meshCurvature (with liveCurvatureParams()). A row is stale when a changed row lies
+    /// within the fit window's reach (radius x rowStride rows) or its band's target stride became finer than the stride it
     /// was computed at (coarser needs nothing: its knots are a subset).
     /// The stale drawn rows as one worker job (nearest the scan front first, at most
     /// kMaxJobKnots knots), or nullopt when nothing is stale, a job is still out or no curvature
@@ -118,6 +118,10 @@ public:
     /// Target rows / knots recomputed by the worker for this layer so far (counted when applied).
     std::size_t curvatureRowsComputed() const noexcept;
     std::size_t curvatureKnotsComputed() const noexcept;
+    /// The live curvature's fit window: the adjacent 5 x 5 knots until the mesh has 16 rows, then
+    /// meshCurvatureAuto's window for the scan's noise (chosen once per mesh; the rows computed
+    /// before are redone with it). Live values equal meshCurvature(grid(), liveCurvatureParams()).
+    MeshCurvatureParams liveCurvatureParams() const;
     /// Per-knot live K and H (row-major; NaN where undefined, not computed yet or not drawn;
     /// empty until a curvature mode was first switched on).
     const std::vector<float>& liveGaussianCurvature() const noexcept;

@@ -171,14 +171,16 @@ TEST(PreviewLiveCurvature, SphereKIsNearOneOverRSquaredAndOnlyChangedRowsAreReco
     combo->setCurrentIndex(combo->findData(int(ui::PreviewColorMode::Gaussian)));
     ASSERT_EQ(view.colorMode(), ui::PreviewColorMode::Gaussian);
     EXPECT_TRUE(view.legendVisible());
-    const int radius = MeshCurvatureParams{}.radius;
+
     std::size_t computed = 0, wholeMesh = 0;
     for (const auto& s : snapshots) {
         view.applySnapshot(*s);
         ASSERT_TRUE(test::waitUntil([&] { return !view.liveCurvaturePending(); }, 20000));
         const MeshRowsUpdate& u = s->meshes[0];
-        // The changed rows and the rows whose 5 x 5 window reaches them.
-        const std::size_t expected = std::size_t(u.rows - std::max(0, u.rowStart - radius));
+        // The changed rows and the rows whose fit window reaches them (radius x rowStride rows).
+        const MeshCurvatureParams live = view.meshLayer(0)->liveCurvatureParams();
+        const int reach = live.radius * live.rowStride;
+        const std::size_t expected = std::size_t(u.rows - std::max(0, u.rowStart - reach));
         EXPECT_EQ(view.liveCurvatureRowsComputed(0) - computed, expected) << "rows " << u.rowStart << "+" << u.rowCount;
         computed = view.liveCurvatureRowsComputed(0);
         wholeMesh += std::size_t(u.rows);
@@ -198,19 +200,21 @@ TEST(PreviewLiveCurvature, SphereKIsNearOneOverRSquaredAndOnlyChangedRowsAreReco
         cap.push_back((*k)[i]);
     }
     ASSERT_GT(cap.size(), 200u);
-    // The mesh-quadric K of the simulated scan (0.01 mm noise on a 5 x 5 window of about 0.4 mm
-    // knot spacing) scatters around 1/r^2 and its median lies about 12 % low; the estimator, not
-    // the live update, sets this (the live values equal the whole-mesh ones: PreviewViewTest).
+    // The mesh-quadric K of the simulated scan (0.01 mm noise) over the layer's automatic window
+    // (meshCurvatureAuto): quartiles 0.96 / 1.01 / 1.05 x 1/r^2. With the 5 x 5 adjacent knots
+    // (about 0.4 mm apart) they were 0.45 / 0.88 / 1.36 (median 12 % low, and 30 % low at the top).
+    // The live values equal the whole-mesh ones (PreviewViewTest).
     std::sort(cap.begin(), cap.end());
     const double median = cap[cap.size() / 2];
     std::cout << "cap K quartiles " << cap[cap.size() / 4] << " " << median << " " << cap[3 * cap.size() / 4]
               << " (1/r^2 = " << kRef << ", " << cap.size() << " knots)\n";
-    EXPECT_NEAR(median, kRef, 0.15 * kRef);
+    EXPECT_NEAR(median, kRef, 0.05 * kRef);
+    EXPECT_GT(cap[cap.size() / 4], 0.85 * kRef);
+    EXPECT_LT(cap[3 * cap.size() / 4], 1.15 * kRef);
 
     // The legend's range holds 1/r^2, and the rendered pixels around the top of the sphere map
     // back through the legend's colour scale to the K of the knots there (median over a pixel
-    // patch covering about 10 x 10 mm of the surface, some 1000 knots: the single knots' K
-    // scatter widely, their quartiles are 0.45 and 1.4 x 1/r^2), and so to about 1/r^2.
+    // patch covering about 10 x 10 mm of the surface, some 1000 knots), and so to about 1/r^2.
     view.resetCamera();
     const auto legend = view.legendRange();
     const ui::CurvatureColorScale scale = view.colorScale(ui::PreviewColorMode::Gaussian);
@@ -234,8 +238,7 @@ TEST(PreviewLiveCurvature, SphereKIsNearOneOverRSquaredAndOnlyChangedRowsAreReco
             }
         ASSERT_GT(values.size(), 60u) << "pixel " << px.x() << "," << px.y() << " is " << frame.pixelColor(px).name().toStdString();
         std::sort(values.begin(), values.end());
-        // The knots' own K in the same 10 x 10 mm (the estimator's median there lies up to 30 %
-        // below 1/r^2 with this noise: the whole cap's median is checked above).
+        // The knots' own K in the same 10 x 10 mm.
         std::vector<double> knots;
         for (std::size_t i = 0; i < grid->knotCount(); ++i) {
             const Eigen::Vector3f p = grid->positions()[i];
@@ -246,7 +249,7 @@ TEST(PreviewLiveCurvature, SphereKIsNearOneOverRSquaredAndOnlyChangedRowsAreReco
         ASSERT_GT(knots.size(), 300u);
         std::nth_element(knots.begin(), knots.begin() + knots.size() / 2, knots.end());
         EXPECT_NEAR(values[values.size() / 2], knots[knots.size() / 2], 0.1 * kRef) << "around pixel " << px.x() << "," << px.y();
-        EXPECT_NEAR(values[values.size() / 2], kRef, 0.35 * kRef) << "around pixel " << px.x() << "," << px.y();
+        EXPECT_NEAR(values[values.size() / 2], kRef, 0.1 * kRef) << "around pixel " << px.x() << "," << px.y();
         ++sampled;
     }
     EXPECT_EQ(sampled, 2);

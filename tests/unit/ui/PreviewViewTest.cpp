@@ -215,7 +215,8 @@ TEST(PreviewView, LiveCurvatureOfChangedRowsEqualsTheWholeMeshCurvature) {
     const std::vector<float>* live = view.liveMeanCurvature(0);
     ASSERT_TRUE(grid && live);
     ASSERT_EQ(live->size(), grid->knotCount());
-    const CurvatureField full = meshCurvature(*grid);
+    // The layer's window (meshCurvatureAuto, chosen from the first rows' noise).
+    const CurvatureField full = meshCurvature(*grid, view.meshLayer(0)->liveCurvatureParams());
     std::size_t compared = 0;
     for (std::size_t i = 0; i < full.size(); ++i) {
         if (!full.valid[i]) {
@@ -273,7 +274,7 @@ TEST(PreviewView, LiveCurvatureAtTheDrawnKnotsEqualsTheWholeMeshCurvature) {
     const ui::PreviewMeshLayer* layer = view.meshLayer(0);
     ASSERT_NE(layer, nullptr);
     const QuadGrid& grid = layer->grid();
-    const CurvatureField full = meshCurvature(grid);
+    const CurvatureField full = meshCurvature(grid, layer->liveCurvatureParams());
     const std::vector<float>& live = layer->liveGaussianCurvature();
     ASSERT_EQ(live.size(), grid.knotCount());
     auto compareDrawn = [&](const char* when) -> std::size_t {
