@@ -90,6 +90,20 @@ BENCHMARK(BM_MeshQuadricCurvatureReused1000x1000)
     ->Args({1, 1})->Args({2, 1})->Args({2, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The strided window (radius 2, every s-th row and column: the span of radius 2 s knots with 25
+// samples), one thread, reused field: what a window in millimetres costs against s = 1.
+void BM_MeshQuadricCurvatureStrided1000x1000(benchmark::State& state) {
+    MeshCurvatureParams p;
+    p.rowStride = p.colStride = int(state.range(0));
+    CurvatureField f;
+    for (auto _ : state) {
+        meshCurvature(grid(), p, f);
+        benchmark::DoNotOptimize(f.mean.data());
+    }
+    state.SetItemsProcessed(state.iterations() * 1000000);
+}
+BENCHMARK(BM_MeshQuadricCurvatureStrided1000x1000)->Arg(1)->Arg(4)->Arg(12)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -21,7 +21,8 @@ struct MeshCurvatureParams {
     CurvatureOptions options;
     int threads = 1;         ///< rows are split across threads; 0 = hardware concurrency
     /// The window takes every rowStride-th row and colStride-th column (>= 1): (2 radius + 1)^2
-    /// samples spanning radius x stride knots either way, at the cost of the 5 x 5 window. The
+    /// samples spanning radius x stride knots either way (about 1.4 x the CPU time of the adjacent
+    /// window: its rows miss the cache; BM_MeshQuadricCurvatureStrided1000x1000). The
     /// curvature's noise falls with the window's span (the second derivatives' variance with about
     /// its 4th power), so a dense, noisy scan needs a span in millimetres, not in knots:
     /// meshCurvatureWindow() sets the strides from the grid's knot spacing.
