@@ -22,7 +22,10 @@ namespace qs::pre {
 /// decrease and its last one is below u[i + 7]: then each sample's index, the first j >= i with
 /// u[j] > uk (the scalar walk's answer, as the targets do not decrease), is i plus the count of
 /// u[i + j] <= uk over j < 8 (u does not decrease), and lies in [1, m): the interpolation
-/// wb[j] + (uk - u[j - 1]) ws[j] (gathered; multiply, then add: the same operations) to float.
+/// wb[j] + (uk - u[j - 1]) ws[j] (multiply, then add: the same operations) to float. The three
+/// operands of each sample are loaded by its scalar index, not gathered: on this AMD EPYC
+/// (Zen 3) the three vgatherqpd were about a third of the sampling's weight walk in time
+/// (session 7: chain 0.975 of the gather version in the same process, same values).
 __attribute__((noinline, target("avx2"))) std::size_t weightWalkAvx2(std::size_t k, std::size_t count,
                                                                     const double* tgt, const double* u,
                                                                     std::size_t m, const double* wb,
@@ -38,11 +41,15 @@ __attribute__((noinline, target("avx2"))) std::size_t weightWalkAvx2(std::size_t
             cnt = _mm256_sub_epi64(
                 cnt, _mm256_castpd_si256(_mm256_cmp_pd(_mm256_broadcast_sd(u + i + j), uk, _CMP_LE_OQ)));
         const __m256i idx = _mm256_add_epi64(cnt, _mm256_set1_epi64x(std::int64_t(i)));
-        const __m256d base = _mm256_i64gather_pd(wb, idx, 8), slope = _mm256_i64gather_pd(ws, idx, 8);
-        const __m256d prev = _mm256_i64gather_pd(u - 1, idx, 8);
+        const __m128i lo = _mm256_castsi256_si128(idx), hi = _mm256_extracti128_si256(idx, 1);
+        const std::size_t j0 = std::size_t(_mm_cvtsi128_si64(lo)), j1 = std::size_t(_mm_extract_epi64(lo, 1));
+        const std::size_t j2 = std::size_t(_mm_cvtsi128_si64(hi)), j3 = std::size_t(_mm_extract_epi64(hi, 1));
+        const __m256d base = _mm256_setr_pd(wb[j0], wb[j1], wb[j2], wb[j3]);
+        const __m256d slope = _mm256_setr_pd(ws[j0], ws[j1], ws[j2], ws[j3]);
+        const __m256d prev = _mm256_setr_pd(u[j0 - 1], u[j1 - 1], u[j2 - 1], u[j3 - 1]);
         const __m256d w = _mm256_add_pd(base, _mm256_mul_pd(_mm256_sub_pd(uk, prev), slope));
         _mm_storeu_ps(wo + k, _mm256_cvtpd_ps(w));
-        i = std::size_t(_mm256_extract_epi64(idx, 3));
+        i = j3;
     }
     io = i;
     return k;
@@ -270,12 +277,12 @@ __attribute__((always_inline)) inline void sampleRunBody(const Scanline& line, c
     const std::size_t outBase = outP.size();
     if (!cells) {
         outP.resize(outBase + count);
-        // outW grows by insert from a buffer of the run's size (a resize would zero-fill the
-        // new tail on every line, as outW is cleared per line).
-        if (haveW) {
-            f.wOut.resize(count);
-            outW.insert(outW.end(), f.wOut.begin(), f.wOut.end());
-        }
+        // outW grows by resize (zero-filled, then overwritten by the weight walk), not by insert
+        // from a scratch buffer: that memmove (8 KB of stale values) was 3-4 % of the chain's
+        // time in perf (session 7), far more than its size; glibc's memmove also takes a slow
+        // path when the destination lies a few bytes past the source modulo 4 KB (0.66 us
+        // instead of 0.19 us for 8 KB, measured here). The memset is cheap.
+        if (haveW) outW.resize(outBase + count);
     }
     // Reciprocals of the table intervals (one division per interval, not per sample; 0 for an
     // empty one).

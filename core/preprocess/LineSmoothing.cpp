@@ -228,11 +228,9 @@ __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
             else
                 fmaPair<NegRho>(jx - k, jy - k, jz - k, cx, cy, cz, sx, sy, sz, vR, one, ax, ay, az, aw);
         }
-        // a = sum wj d = -(sum wj n); as = t . a; the move m = (a - as t) / aw (normal part)
-        const __m256 zero = _mm256_setzero_ps();
-        ax = _mm256_sub_ps(zero, ax);
-        ay = _mm256_sub_ps(zero, ay);
-        az = _mm256_sub_ps(zero, az);
+        // The sums A = sum wj n = -(sum wj d) = -a. The move m = (a - (t . a) t) / aw (the normal
+        // part) = -(A - sA t) / aw with sA = t . A: the signs folded into the fused operations
+        // (exact: the same values as negating A first).
         // The tangents loaded again, not kept in registers through the pair loop (which needs
         // them all; the empty asm hides that these are the loads above, or GCC keeps the values
         // and spills the positions instead).
@@ -241,16 +239,20 @@ __attribute__((noinline, target("avx2,fma"))) std::size_t windowInteriorFma(
         const float* tqz = tzp + i;
         asm("" : "+r"(tqx), "+r"(tqy), "+r"(tqz));
         const __m256 tx = _mm256_loadu_ps(tqx), ty = _mm256_loadu_ps(tqy), tz = _mm256_loadu_ps(tqz);
-        const __m256 as = _mm256_fmadd_ps(az, tz, _mm256_fmadd_ps(ay, ty, _mm256_mul_ps(ax, tx)));
+        const __m256 sa = _mm256_fmadd_ps(az, tz, _mm256_fmadd_ps(ay, ty, _mm256_mul_ps(ax, tx)));
         const __m256 inv = _mm256_div_ps(one, aw);
         // d = c + m - o, clipped to tol: out = o + d f, f = tol / |d| where |d| > tol, else 1
         const __m256 ox = _mm256_loadu_ps(oxp + i), oy = _mm256_loadu_ps(oyp + i), oz = _mm256_loadu_ps(ozp + i);
-        const __m256 dx = _mm256_sub_ps(_mm256_fmadd_ps(_mm256_fnmadd_ps(as, tx, ax), inv, cx), ox);
-        const __m256 dy = _mm256_sub_ps(_mm256_fmadd_ps(_mm256_fnmadd_ps(as, ty, ay), inv, cy), oy);
-        const __m256 dz = _mm256_sub_ps(_mm256_fmadd_ps(_mm256_fnmadd_ps(as, tz, az), inv, cz), oz);
+        const __m256 dx = _mm256_sub_ps(_mm256_fnmadd_ps(_mm256_fnmadd_ps(sa, tx, ax), inv, cx), ox);
+        const __m256 dy = _mm256_sub_ps(_mm256_fnmadd_ps(_mm256_fnmadd_ps(sa, ty, ay), inv, cy), oy);
+        const __m256 dz = _mm256_sub_ps(_mm256_fnmadd_ps(_mm256_fnmadd_ps(sa, tz, az), inv, cz), oz);
         const __m256 d2 = _mm256_fmadd_ps(dz, dz, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dx, dx)));
-        const __m256 f = _mm256_blendv_ps(one, _mm256_div_ps(vTol, _mm256_sqrt_ps(d2)),
-                                          _mm256_cmp_ps(d2, vTol2, _CMP_GT_OQ));
+        const __m256 clip = _mm256_cmp_ps(d2, vTol2, _CMP_GT_OQ);
+        // The square root and division only for a block with a clipped point (most blocks have
+        // none): they held the divider (vsqrtps ymm ~5 cycles, vdivps ~3.5 here) and the block's
+        // tail; f = 1 gives the values of the blend's 1 lanes.
+        __m256 f = one;
+        if (_mm256_movemask_ps(clip) != 0) f = _mm256_blendv_ps(one, _mm256_div_ps(vTol, _mm256_sqrt_ps(d2)), clip);
         _mm256_storeu_ps(outx + i, _mm256_fmadd_ps(dx, f, ox));
         _mm256_storeu_ps(outy + i, _mm256_fmadd_ps(dy, f, oy));
         _mm256_storeu_ps(outz + i, _mm256_fmadd_ps(dz, f, oz));
@@ -429,17 +431,28 @@ __attribute__((noinline, target("avx2,fma"))) double applyMovesAvx2(std::size_t 
                                                                     const float* cz, const float* ox, const float* oy,
                                                                     const float* oz, double tol, double* xyz) {
     const __m256d vt = _mm256_set1_pd(tol), one = _mm256_set1_pd(1.0);
-    __m256d best = _mm256_setzero_pd();
+    __m256d best = _mm256_setzero_pd(), best2 = _mm256_setzero_pd();
+    // A block whose every |d|^2 lies below tol^2 (with a margin far above the rounding of tol^2
+    // and of the square root) has |d| < tol in every lane: f = 1, no square root or division
+    // (vsqrtpd ymm ~8.5 cycles, vdivpd ~4.5 here); its largest |d|^2 is kept instead, and
+    // max min(|d|, tol) = min(sqrt(max |d|^2), tol) (sqrt is monotonic): the same values.
+    const __m256d below = _mm256_set1_pd(tol * tol * (1 - 1e-9));
     std::size_t i = 0;
     for (; i + 4 <= n; i += 4) {
         const __m256d dx = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cx + i)), _mm256_cvtps_pd(_mm_loadu_ps(ox + i)));
         const __m256d dy = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cy + i)), _mm256_cvtps_pd(_mm_loadu_ps(oy + i)));
         const __m256d dz = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(cz + i)), _mm256_cvtps_pd(_mm_loadu_ps(oz + i)));
-        const __m256d dn = _mm256_sqrt_pd(
-            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
-        const __m256d f = _mm256_blendv_pd(one, _mm256_div_pd(vt, dn), _mm256_cmp_pd(dn, vt, _CMP_GT_OQ));
-        best = _mm256_max_pd(_mm256_min_pd(vt, dn), best);  // disp = tol < dn ? tol : dn; NaN passed over
-        const __m256d mx = _mm256_mul_pd(dx, f), my = _mm256_mul_pd(dy, f), mz = _mm256_mul_pd(dz, f);
+        const __m256d d2 =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        __m256d mx = dx, my = dy, mz = dz;  // f = 1: d * 1 = d
+        if (_mm256_movemask_pd(_mm256_cmp_pd(d2, below, _CMP_LT_OQ)) != 0xF) {
+            const __m256d dn = _mm256_sqrt_pd(d2);
+            const __m256d f = _mm256_blendv_pd(one, _mm256_div_pd(vt, dn), _mm256_cmp_pd(dn, vt, _CMP_GT_OQ));
+            best = _mm256_max_pd(_mm256_min_pd(vt, dn), best);  // disp = tol < dn ? tol : dn; NaN passed over
+            mx = _mm256_mul_pd(dx, f), my = _mm256_mul_pd(dy, f), mz = _mm256_mul_pd(dz, f);
+        } else {
+            best2 = _mm256_max_pd(d2, best2);  // |d| < tol in every lane: disp = |d|
+        }
         // (x0..x3) (y..) (z..) -> x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
         const __m256d a = _mm256_unpacklo_pd(mx, my);      // x0 y0 | x2 y2
         const __m256d b = _mm256_unpackhi_pd(my, mz);      // y1 z1 | y3 z3
@@ -452,6 +465,8 @@ __attribute__((noinline, target("avx2,fma"))) double applyMovesAvx2(std::size_t 
     alignas(32) double b4[4];
     _mm256_store_pd(b4, best);
     double maxD = std::max(std::max(b4[0], b4[1]), std::max(b4[2], b4[3]));
+    _mm256_store_pd(b4, best2);
+    maxD = std::max(maxD, std::min(tol, std::sqrt(std::max(std::max(b4[0], b4[1]), std::max(b4[2], b4[3])))));
     for (; i < n; ++i) {
         const double dx = double(cx[i]) - double(ox[i]), dy = double(cy[i]) - double(oy[i]),
                      dz = double(cz[i]) - double(oz[i]);
