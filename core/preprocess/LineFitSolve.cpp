@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <limits>
 
 #ifdef QS_HAVE_FMA_PATH  // PreprocessCommon.h
@@ -534,21 +535,35 @@ void solveFit(FitBuffers& f, const Vec3* p, const float* w, bool fma) {
     }
     // L y = r, then L^T x = y, per coordinate.
     // The rows with all three neighbours unrolled (k ascending, as in the loops for the others).
-    for (int d = 0; d < 3; ++d) {
-        double* x = R + std::size_t(d) * S;
-        for (int i = 0; i < std::min(n, kDeg); ++i) {
+    // The three coordinates row by row in one loop (each its own operations in its own order, so
+    // the same values as one coordinate after the other): their dependency chains (a division per
+    // row waiting on the row before) then overlap instead of running one after the other.
+    double* const X = R;
+    double* const Y = R + S;
+    double* const Z = R + 2 * S;
+    for (int i = 0; i < std::min(n, kDeg); ++i)
+        for (double* x : {X, Y, Z}) {
             double sum = x[i];
             for (int k = 0; k < i; ++k) sum -= L(i, i - k) * x[k];
             x[i] = sum / D0[i];
         }
-        for (int i = kDeg; i < n; ++i) x[i] = (((x[i] - D3[i] * x[i - 3]) - D2[i] * x[i - 2]) - D1[i] * x[i - 1]) / D0[i];
-        for (int i = n - 1; i >= std::max(0, n - kDeg); --i) {
+    for (int i = kDeg; i < n; ++i) {
+        const double d3 = D3[i], d2 = D2[i], d1 = D1[i], d0 = D0[i];
+        X[i] = (((X[i] - d3 * X[i - 3]) - d2 * X[i - 2]) - d1 * X[i - 1]) / d0;
+        Y[i] = (((Y[i] - d3 * Y[i - 3]) - d2 * Y[i - 2]) - d1 * Y[i - 1]) / d0;
+        Z[i] = (((Z[i] - d3 * Z[i - 3]) - d2 * Z[i - 2]) - d1 * Z[i - 1]) / d0;
+    }
+    for (int i = n - 1; i >= std::max(0, n - kDeg); --i)
+        for (double* x : {X, Y, Z}) {
             double sum = x[i];
             for (int k = i + 1; k < n; ++k) sum -= L(k, k - i) * x[k];
             x[i] = sum / D0[i];
         }
-        for (int i = n - kDeg - 1; i >= 0; --i)
-            x[i] = (((x[i] - D1[i + 1] * x[i + 1]) - D2[i + 2] * x[i + 2]) - D3[i + 3] * x[i + 3]) / D0[i];
+    for (int i = n - kDeg - 1; i >= 0; --i) {
+        const double d1 = D1[i + 1], d2 = D2[i + 2], d3 = D3[i + 3], d0 = D0[i];
+        X[i] = (((X[i] - d1 * X[i + 1]) - d2 * X[i + 2]) - d3 * X[i + 3]) / d0;
+        Y[i] = (((Y[i] - d1 * Y[i + 1]) - d2 * Y[i + 2]) - d3 * Y[i + 3]) / d0;
+        Z[i] = (((Z[i] - d1 * Z[i + 1]) - d2 * Z[i + 2]) - d3 * Z[i + 3]) / d0;
     }
     f.P.resize(std::size_t(n));
     for (int i = 0; i < n; ++i) f.P[std::size_t(i)] = Vec3(R[std::size_t(i)], R[S + std::size_t(i)], R[2 * S + std::size_t(i)]);
