@@ -25,7 +25,7 @@ namespace qs::pre {
 /// wb[j] + (uk - u[j - 1]) ws[j] (multiply, then add: the same operations) to float. The three
 /// operands of each sample are loaded by its scalar index, not gathered: on this AMD EPYC
 /// (Zen 3) the three vgatherqpd were about a third of the sampling's weight walk in time
-/// (session 7: chain 0.975 of the gather version in the same process, same values).
+/// (session 7: chain 0.963-0.975 of the gather version in the same process, same values).
 __attribute__((noinline, target("avx2"))) std::size_t weightWalkAvx2(std::size_t k, std::size_t count,
                                                                     const double* tgt, const double* u,
                                                                     std::size_t m, const double* wb,
