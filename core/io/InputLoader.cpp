@@ -98,23 +98,26 @@ LoadedInput parseAnyInput(std::string_view bytes, const std::string& name, const
         in.droppedTailBytes = r.droppedTailBytes;
         return in;
     }
-    if (looksLikePly(bytes)) {
-        const PlyHeader h = parsePlyHeader(bytes, name);
+    // Text formats may start with a UTF-8 byte order mark (Windows tools); binary STL keeps its
+    // 80-byte header whatever it holds.
+    const std::string_view text = skipUtf8Bom(bytes);
+    if (looksLikePly(text)) {
+        const PlyHeader h = parsePlyHeader(text, name);
         for (const auto& c : h.comments)
             if (c.rfind("quadscan mesh", 0) == 0) {
                 in.format = InputFormat::MeshPly;
                 in.hasMesh = true;
-                in.mesh = parseMeshPly(bytes, name);
+                in.mesh = parseMeshPly(text, name);
                 return in;
             }
         if (h.find("scanline") >= 0) {
             in.format = InputFormat::RawScanPly;
-            in.passes.push_back(parseRawScanPly(bytes, name));
+            in.passes.push_back(parseRawScanPly(text, name));
             return in;
         }
         if (h.find("range_grid") >= 0) {
             in.format = InputFormat::RangeGridPly;
-            in.passes.push_back(parseRangeGridPly(bytes, name, options));
+            in.passes.push_back(parseRangeGridPly(text, name, options));
             return in;
         }
         if (h.find("vertex") < 0)
@@ -123,16 +126,16 @@ LoadedInput parseAnyInput(std::string_view bytes, const std::string& name, const
                                   " is none of QuadScan's PLY inputs: a raw-scan PLY needs element scanline, a Stanford "
                                   "range grid element range_grid, a mesh PLY \"comment quadscan mesh rows R cols C\", a "
                                   "point cloud or triangle mesh element vertex with x y z");
-        return cloudInput(InputFormat::PlyCloud, parsePlyCloud(bytes, name));
+        return cloudInput(InputFormat::PlyCloud, parsePlyCloud(text, name));
     }
-    if (isPcd(bytes)) {
+    if (isPcd(text)) {
         in.format = InputFormat::Pcd;
-        in.passes.push_back(parsePcd(bytes, name, options));
+        in.passes.push_back(parsePcd(text, name, options));
         return in;
     }
-    if (looksLikeBinaryStl(bytes) || looksLikeAsciiStl(bytes)) return cloudInput(InputFormat::Stl, parseStl(bytes, name));
-    if (looksLikeObj(bytes)) return cloudInput(InputFormat::Obj, parseObj(bytes, name));
-    if (looksLikeXyz(bytes)) return cloudInput(InputFormat::Xyz, parseXyz(bytes, name));
+    if (looksLikeStl(bytes)) return cloudInput(InputFormat::Stl, parseStl(bytes, name));
+    if (looksLikeObj(text)) return cloudInput(InputFormat::Obj, parseObj(text, name));
+    if (looksLikeXyz(text)) return cloudInput(InputFormat::Xyz, parseXyz(text, name));
     throw FormatError(name, "byte offset 0",
                       bytes.empty() ? std::string("empty file: expected a PLY, PCD, .qscan, STL, OBJ or XYZ/CSV file")
                                     : "unknown content starting with \"" + printable(bytes) +

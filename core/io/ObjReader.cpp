@@ -24,7 +24,7 @@ bool resolveIndex(std::string_view tok, std::size_t count, std::uint32_t& out) n
 }  // namespace
 
 bool looksLikeObj(std::string_view bytes) noexcept {
-    TextCursor cur(bytes);
+    TextCursor cur(skipUtf8Bom(bytes));
     std::string_view line;
     for (int i = 0; i < 64 && cur.nextLine(line); ++i) {
         TokenSplitter t(line);
@@ -42,12 +42,13 @@ CloudMesh parseObj(std::string_view bytes, const std::string& name) {
     std::vector<std::uint32_t> vertexNormal;  // per vertex: index into vn or kNone
     bool facesNameNormals = false;
     std::vector<std::uint32_t> poly;
-    TextCursor cur(bytes);
+    TextCursor cur(skipUtf8Bom(bytes));
     std::string_view raw;
     std::string joined;  // a statement continued over several lines with '\'
     std::size_t lineNo = 0;
     while (cur.nextLine(raw)) {
-        std::string_view line = raw;
+        // A comment runs from '#' to the end of the line, also right after a value ("f 1 2 3# x").
+        std::string_view line = raw.substr(0, raw.find('#'));
         if (!joined.empty() || (!line.empty() && line.back() == '\\')) {
             if (joined.empty()) lineNo = cur.lineNumber();
             if (!line.empty() && line.back() == '\\') {

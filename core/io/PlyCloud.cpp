@@ -17,6 +17,48 @@ int scalarProperty(const PlyElement& e, std::string_view name) {
     return i >= 0 && !e.properties[std::size_t(i)].isList ? i : -1;
 }
 
+/// Triangles of the strips in list property `list` of element e: in each strip (runs separated
+/// by -1) triangle k is (v[k], v[k+1], v[k+2]), every second one flipped to keep the winding;
+/// degenerate triangles (a repeated index, used to join strips) are dropped.
+void readTriStrips(PlyBodyReader& rd, const PlyElement& e, int list, double vertexCount,
+                   std::vector<std::array<std::uint32_t, 3>>& triangles) {
+    std::vector<std::uint32_t> strip;
+    auto flush = [&] {
+        for (std::size_t k = 0; k + 2 < strip.size(); ++k) {
+            const std::uint32_t a = strip[k], b = strip[k + 1], c = strip[k + 2];
+            if (a == b || b == c || a == c) continue;
+            if (k % 2 == 0) triangles.push_back({a, b, c});
+            else triangles.push_back({b, a, c});
+        }
+        strip.clear();
+    };
+    for (std::uint64_t r = 0; r < e.count; ++r) {
+        rd.beginRow(r);
+        for (std::size_t k = 0; k < e.properties.size(); ++k) {
+            const PlyProperty& p = e.properties[k];
+            if (int(k) != list) {
+                rd.skip(p);
+                continue;
+            }
+            const std::uint64_t n = rd.listCount(p.countType);
+            for (std::uint64_t j = 0; j < n; ++j) {
+                const double id = rd.scalar(p.type);
+                if (id == -1.0) {
+                    flush();
+                    continue;
+                }
+                if (!(id >= 0.0 && id < vertexCount))
+                    rd.fail("tristrips vertex index " + formatNumber(id, 17) + " (position " + std::to_string(j) +
+                            " in the list) is neither -1 (strip end) nor inside [0, " +
+                            std::to_string(std::uint64_t(vertexCount)) + ")");
+                strip.push_back(std::uint32_t(id));
+            }
+            flush();
+        }
+        rd.endRow();
+    }
+}
+
 }  // namespace
 
 CloudMesh parsePlyCloud(std::string_view bytes, const std::string& name) {
@@ -40,16 +82,29 @@ CloudMesh parsePlyCloud(std::string_view bytes, const std::string& name) {
             throw FormatError(name, "header line " + std::to_string(fe.headerLine),
                               "element face needs an integer list property vertex_indices (or vertex_index)");
     }
-    const bool withFaces = fi >= 0 && h.elements[std::size_t(fi)].count > 0;
-    if (withFaces && fi < vi)
-        throw FormatError(name, "header", "element face comes before element vertex (indices cannot be checked)");
+    // Stanford "tristrips" (one list of triangle strips, -1 restarts a strip), as some scanners and
+    // older tools write instead of faces.
+    const int si = h.find("tristrips");
+    int sl = -1;
+    if (si >= 0) {
+        const PlyElement& se = h.elements[std::size_t(si)];
+        sl = se.find("vertex_indices");
+        if (sl < 0) sl = se.find("vertex_index");
+        if (sl < 0 || !se.properties[std::size_t(sl)].isList || plyTypeIsFloat(se.properties[std::size_t(sl)].type))
+            throw FormatError(name, "header line " + std::to_string(se.headerLine),
+                              "element tristrips needs an integer list property vertex_indices");
+    }
+    const bool withFaces = (fi >= 0 && h.elements[std::size_t(fi)].count > 0) || (si >= 0 && h.elements[std::size_t(si)].count > 0);
+    // Indices are checked against the header's vertex count, so the elements may come in any
+    // order (the PLY format allows face before vertex).
+    const double vertexCount = double(ve.count);
 
     CloudMesh out;
     PlyBodyReader rd(bytes, h, name);
     std::vector<std::uint32_t> poly;
     for (std::size_t ei = 0; ei < h.elements.size(); ++ei) {
         const PlyElement& e = h.elements[ei];
-        if (int(ei) != vi && int(ei) != fi) {
+        if (int(ei) != vi && int(ei) != fi && int(ei) != si) {
             rd.skipElement(e);
             continue;
         }
@@ -95,8 +150,12 @@ CloudMesh parsePlyCloud(std::string_view bytes, const std::string& name) {
             }
             continue;
         }
+        if (int(ei) == si) {
+            readTriStrips(rd, e, sl, vertexCount, out.triangles);
+            continue;
+        }
         // The face element.
-        out.triangles.reserve(std::size_t(e.count));
+        out.triangles.reserve(out.triangles.size() + std::size_t(e.count));
         for (std::uint64_t r = 0; r < e.count; ++r) {
             rd.beginRow(r);
             for (std::size_t k = 0; k < e.properties.size(); ++k) {
@@ -111,9 +170,9 @@ CloudMesh parsePlyCloud(std::string_view bytes, const std::string& name) {
                 poly.clear();
                 for (std::uint64_t j = 0; j < n; ++j) {
                     const double id = rd.scalar(p.type);
-                    if (!(id >= 0.0 && id < double(out.points.size())))
+                    if (!(id >= 0.0 && id < vertexCount))
                         rd.fail("vertex index " + formatNumber(id, 17) + " (position " + std::to_string(j) +
-                                " in the list) is outside [0, " + std::to_string(out.points.size()) + ")");
+                                " in the list) is outside [0, " + std::to_string(ve.count) + ")");
                     poly.push_back(std::uint32_t(id));
                 }
                 for (std::size_t j = 1; j + 1 < poly.size(); ++j) out.triangles.push_back({poly[0], poly[j], poly[j + 1]});

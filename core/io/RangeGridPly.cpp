@@ -73,7 +73,6 @@ ScanPass parseRangeGridPly(std::string_view bytes, const std::string& name, cons
     const int gi = h.find("range_grid");
     if (vi < 0) throw FormatError(name, "header", "missing element \"vertex\" in range-grid PLY");
     if (gi < 0) throw FormatError(name, "header", "missing element \"range_grid\": not a Stanford range-grid PLY");
-    if (gi < vi) throw FormatError(name, "header", "element \"range_grid\" must come after element \"vertex\"");
     const PlyElement& ve = h.elements[std::size_t(vi)];
     const PlyElement& ge = h.elements[std::size_t(gi)];
     int ix[3] = {ve.find("x"), ve.find("y"), ve.find("z")};
@@ -97,9 +96,15 @@ ScanPass parseRangeGridPly(std::string_view bytes, const std::string& name, cons
 
     const float scale = float(options.unitScaleToMm);
     std::vector<Eigen::Vector3f> verts;
+    // The cells' first vertex index (-1: no sample), resolved once both elements are read: the
+    // PLY format allows the elements in any order (range_grid may come before vertex).
+    if (rows * cols > bytes.size() - std::min<std::size_t>(bytes.size(), h.bodyOffset))
+        throw FormatError(name, "header line " + std::to_string(ge.headerLine),
+                          "element range_grid announces " + std::to_string(rows * cols) + " cells but the body has only " +
+                              std::to_string(bytes.size() - std::min<std::size_t>(bytes.size(), h.bodyOffset)) +
+                              " bytes (truncated file or wrong num_rows/num_cols)");
+    std::vector<std::int64_t> cellVertex(std::size_t(rows * cols), -1);
     PlyBodyReader r(bytes, h, name);
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    ScanPass pass;
     for (std::size_t ei = 0; ei < h.elements.size(); ++ei) {
         const PlyElement& e = h.elements[ei];
         if (int(ei) == vi) {
@@ -118,41 +123,49 @@ ScanPass parseRangeGridPly(std::string_view bytes, const std::string& name, cons
             }
         } else if (int(ei) == gi) {
             r.beginElement(e);
-            pass.gridCols = int(cols);
-            pass.sensor.name = "Stanford range grid";
-            pass.sensor.nominalPointsPerLine = int(cols);
-            pass.lines.resize(std::size_t(rows));
-            for (std::uint64_t row = 0; row < rows; ++row) {
-                Scanline& l = pass.lines[std::size_t(row)];
-                l.id = std::int64_t(row);
-                l.points.assign(std::size_t(cols), Eigen::Vector3f(nan, nan, nan));
-                for (std::uint64_t c = 0; c < cols; ++c) {
-                    r.beginRow(row * cols + c);
-                    for (std::size_t k = 0; k < e.properties.size(); ++k) {
-                        const PlyProperty& p = e.properties[k];
-                        if (int(k) != li) {
-                            r.skip(p);
-                            continue;
-                        }
-                        const std::uint64_t n = r.listCount(p.countType);
-                        for (std::uint64_t j = 0; j < n; ++j) {
-                            const double idx = r.scalar(p.type);
-                            if (j > 0) continue;
-                            if (!(idx >= 0.0 && idx < double(verts.size())) || idx != std::floor(idx))
-                                r.fail("vertex index " + std::to_string(idx) + " is outside element vertex [0, " +
-                                       std::to_string(verts.size()) + ")");
-                            const Eigen::Vector3f& v = verts[std::size_t(idx)];
-                            if (!v.allFinite())
-                                r.fail("cell references vertex " + std::to_string(std::size_t(idx)) +
-                                       ", which has non-finite coordinates");
-                            l.points[std::size_t(c)] = v;
-                        }
+            for (std::uint64_t cell = 0; cell < rows * cols; ++cell) {
+                r.beginRow(cell);
+                for (std::size_t k = 0; k < e.properties.size(); ++k) {
+                    const PlyProperty& p = e.properties[k];
+                    if (int(k) != li) {
+                        r.skip(p);
+                        continue;
                     }
-                    r.endRow();
+                    const std::uint64_t n = r.listCount(p.countType);
+                    for (std::uint64_t j = 0; j < n; ++j) {
+                        const double idx = r.scalar(p.type);
+                        if (j > 0) continue;
+                        if (!(idx >= 0.0 && idx < double(ve.count)) || idx != std::floor(idx))
+                            r.fail("vertex index " + std::to_string(idx) + " is outside element vertex [0, " +
+                                   std::to_string(ve.count) + ")");
+                        cellVertex[std::size_t(cell)] = std::int64_t(idx);
+                    }
                 }
+                r.endRow();
             }
         } else {
             r.skipElement(e);
+        }
+    }
+    ScanPass pass;
+    pass.gridCols = int(cols);
+    pass.sensor.name = "Stanford range grid";
+    pass.sensor.nominalPointsPerLine = int(cols);
+    pass.lines.resize(std::size_t(rows));
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::uint64_t row = 0; row < rows; ++row) {
+        Scanline& l = pass.lines[std::size_t(row)];
+        l.id = std::int64_t(row);
+        l.points.assign(std::size_t(cols), Eigen::Vector3f(nan, nan, nan));
+        for (std::uint64_t c = 0; c < cols; ++c) {
+            const std::int64_t idx = cellVertex[std::size_t(row * cols + c)];
+            if (idx < 0) continue;
+            const Eigen::Vector3f& v = verts[std::size_t(idx)];
+            if (!v.allFinite())
+                throw FormatError(name, "element range_grid row " + std::to_string(row * cols + c),
+                                  "cell references vertex " + std::to_string(idx) +
+                                                   ", which has non-finite coordinates");
+            l.points[std::size_t(c)] = v;
         }
     }
     r.finish();

@@ -148,6 +148,12 @@ CloudMesh parseAscii(std::string_view b, const std::string& name) {
     return m;
 }
 
+/// Binary content (a NUL byte in the first 4 KB) after a header that starts with "solid".
+bool binaryWithSolidHeader(std::string_view b) noexcept {
+    return b.size() >= 84 && startsWithSolid(b) &&
+           std::memchr(b.data(), '\0', std::min<std::size_t>(b.size(), 4096)) != nullptr;
+}
+
 }  // namespace
 
 bool looksLikeBinaryStl(std::string_view b) noexcept {
@@ -170,9 +176,15 @@ bool looksLikeAsciiStl(std::string_view b) noexcept {
     return false;
 }
 
+bool looksLikeStl(std::string_view b) noexcept {
+    return looksLikeBinaryStl(b) || looksLikeAsciiStl(skipUtf8Bom(b)) || binaryWithSolidHeader(b);
+}
+
 CloudMesh parseStl(std::string_view bytes, const std::string& name) {
     if (looksLikeBinaryStl(bytes)) return parseBinary(bytes, name);
-    if (startsWithSolid(bytes)) return parseAscii(bytes, name);
+    // A binary file whose 80-byte header starts with "solid" but whose size does not fit its
+    // triangle count: report the size, not an ascii keyword error on binary bytes.
+    if (startsWithSolid(skipUtf8Bom(bytes)) && !binaryWithSolidHeader(bytes)) return parseAscii(skipUtf8Bom(bytes), name);
     if (bytes.size() < 84)
         throw FormatError(name, "byte offset 0", "too short for a binary STL (" + std::to_string(bytes.size()) +
                                                      " bytes, at least 84) and does not start with \"solid\"");

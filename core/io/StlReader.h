@@ -19,6 +19,9 @@ bool looksLikeBinaryStl(std::string_view bytes) noexcept;
 /// True when bytes start with "solid" (case-insensitive, leading blanks allowed) and an ascii
 /// STL keyword (facet or endsolid) follows within the first 4 KiB.
 bool looksLikeAsciiStl(std::string_view bytes) noexcept;
+/// Either of the above (ascii also after a UTF-8 byte order mark), or binary content behind a
+/// header that starts with "solid" (parseStl then reports the size mismatch).
+bool looksLikeStl(std::string_view bytes) noexcept;
 
 /// Throws FormatError naming the file and the triangle (byte offset) or line: a size that fits
 /// neither encoding, non-finite coordinates, a facet with fewer than 3 vertices, a vertex line

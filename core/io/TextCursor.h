@@ -1,7 +1,7 @@
 #pragma once
 /// \file TextCursor.h
 /// Line and token scanning over a byte buffer for the text parts of PLY and PCD files
-/// (headers, ascii bodies). Locale independent (std::from_chars); accepts LF and CRLF lines.
+/// (headers, ascii bodies). Locale independent (std::from_chars); accepts LF, CRLF and CR lines.
 
 #include <cstddef>
 #include <cstdint>
@@ -24,15 +24,21 @@ public:
     /// Byte offset where the line returned by the last nextLine() starts.
     std::size_t lineOffset() const noexcept { return m_lineStart; }
 
-    /// The next line without its terminator ("\n" or "\r\n"); false at the end of the text.
+    /// The next line without its terminator ("\n", "\r\n", or a lone "\r" as in classic Mac OS
+    /// files: other tools write them, and a CR-only file read as one line silently misread its
+    /// columns); false at the end of the text.
     bool nextLine(std::string_view& line) noexcept {
         if (m_pos >= m_text.size()) return false;
         m_lineStart = m_pos;
         const std::size_t nl = m_text.find('\n', m_pos);
         const std::size_t end = nl == std::string_view::npos ? m_text.size() : nl;
         line = m_text.substr(m_pos, end - m_pos);
-        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
         m_pos = nl == std::string_view::npos ? m_text.size() : nl + 1;
+        const std::size_t cr = line.find('\r');
+        if (cr != std::string_view::npos) {
+            if (cr + 1 < line.size()) m_pos = m_lineStart + cr + 1;
+            line = line.substr(0, cr);
+        }
         ++m_nextLine;
         return true;
     }
@@ -43,6 +49,12 @@ private:
     std::size_t m_nextLine = 1;
     std::size_t m_lineStart = 0;
 };
+
+/// text without a leading UTF-8 byte order mark (EF BB BF), which some Windows tools write
+/// before text files (CSV exports, OBJ, ascii STL).
+inline std::string_view skipUtf8Bom(std::string_view text) noexcept {
+    return text.substr(0, 3) == "\xEF\xBB\xBF" ? text.substr(3) : text;
+}
 
 /// Splits a line into whitespace-separated tokens (space, tab, \r, \f, \v).
 class TokenSplitter {

@@ -56,6 +56,12 @@ bool allNumeric(const std::vector<std::string_view>& f) noexcept {
     return !f.empty();
 }
 
+/// A header name without the quotes spreadsheet exports put around it ("x" or 'x').
+std::string_view unquote(std::string_view s) noexcept {
+    if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) s = trim(s.substr(1, s.size() - 2));
+    return s;
+}
+
 std::string lower(std::string_view s) {
     std::string r(s);
     for (char& c : r)
@@ -66,7 +72,7 @@ std::string lower(std::string_view s) {
 }  // namespace
 
 bool looksLikeXyz(std::string_view bytes) noexcept {
-    TextCursor cur(bytes);
+    TextCursor cur(skipUtf8Bom(bytes));
     std::string_view line;
     std::vector<std::string_view> f;
     bool header = false;
@@ -86,7 +92,7 @@ bool looksLikeXyz(std::string_view bytes) noexcept {
 
 CloudMesh parseXyz(std::string_view bytes, const std::string& name) {
     CloudMesh m;
-    TextCursor cur(bytes);
+    TextCursor cur(skipUtf8Bom(bytes));
     std::string_view line;
     std::vector<std::string_view> f;
     std::vector<std::string> header;
@@ -110,7 +116,7 @@ CloudMesh parseXyz(std::string_view bytes, const std::string& name) {
                 std::string_view h = c;
                 if (h.substr(0, 2) == "//") h = trim(h.substr(2));
                 split(h, separatorOf(h), f);
-                for (auto t : f) header.push_back(lower(t));
+                for (auto t : f) header.push_back(lower(unquote(t)));
                 headerLine = cur.lineNumber();
                 continue;
             }

@@ -9,4 +9,5 @@ qs_add_test(test_io
     MeshFileWriterTest.cpp
     InputLoaderTest.cpp
     RobustnessTest.cpp
+    ForeignInputsTest.cpp
   LIBS qs_core)
