@@ -123,8 +123,14 @@ struct ModbusStage::Impl {
                 ensureConnected();
                 attempted = true;
                 return f();
-            } catch (const ModbusExceptionError&) {
-                throw;  // the device answered: nothing to retry
+            } catch (const ModbusExceptionError& e) {
+                // The device answered and did not execute the request: nothing to retry, except
+                // SLAVE DEVICE BUSY, which asks the client to send it again later (Modbus
+                // application protocol, exception 06): safe even for a move.
+                if (e.exceptionCode() != 0x06 || attempt >= cfg.maxRetries) throw;
+                ++retries;
+                backoffWait(backoff);
+                backoff *= 2.0;
             } catch (const ModbusError&) {
                 link.close();  // a late answer must never be read as the answer to the next request
                 needResync = true;
