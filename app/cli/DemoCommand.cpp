@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 namespace qs::cli {
 namespace {
@@ -107,13 +108,34 @@ int run(const std::vector<std::string>& args) {
     // Curvature from a least-squares NURBS fit (the inspection method), and from the raw mesh
     // (quadric fit over 5 x 5 knots) for comparison.
     if (!json) std::cerr << "demo: fitting a NURBS surface and computing curvature\n";
-    const SurfaceFit fit = fitLeastSquares(m.grid);
-    const CurvatureField curv = surfaceCurvatureAtKnots(fit);
-    const CurvatureField meshCurv = meshCurvature(m.grid);
-    std::vector<MeshScalar> scalars = {{"K", curv.gaussian}, {"H", curv.mean}, {"k1", curv.k1}, {"k2", curv.k2},
-                                       {"shape_index", curv.shapeIndexValues()}, {"curvedness", curv.curvednessValues()}};
-    std::vector<float> validF(curv.valid.begin(), curv.valid.end());
-    scalars.push_back({"curvature_valid", validF});
+    // A part too small (or too thin, or outside the field of view) for the sampling leaves too
+    // few valid knots for a bicubic fit: the scan and its mesh are still written, the curvature
+    // is reported as skipped with the reason and what to try.
+    std::optional<SurfaceFit> fit;
+    std::optional<CurvatureField> curv, meshCurv;
+    std::string curvatureSkipped;
+    try {
+        fit = fitLeastSquares(m.grid);
+        curv = surfaceCurvatureAtKnots(*fit);
+        meshCurv = meshCurvature(m.grid);
+    } catch (const InvalidArgument& e) {
+        std::size_t validKnots = 0;
+        for (std::uint8_t v : m.grid.validity()) validKnots += v ? 1 : 0;
+        curvatureSkipped = std::string(e.what()) + " (" + std::to_string(validKnots) + " valid knots in " +
+                           std::to_string(m.grid.rows()) + " x " + std::to_string(m.grid.cols()) +
+                           "): the object is too small, too thin or outside the sensor's field of view for this "
+                           "sampling; try a smaller --step or a larger object";
+        fit.reset();
+        curv.reset();
+        meshCurv.reset();
+    }
+    std::vector<MeshScalar> scalars;
+    if (curv) {
+        scalars = {{"K", curv->gaussian}, {"H", curv->mean}, {"k1", curv->k1}, {"k2", curv->k2},
+                   {"shape_index", curv->shapeIndexValues()}, {"curvedness", curv->curvednessValues()}};
+        std::vector<float> validF(curv->valid.begin(), curv->valid.end());
+        scalars.push_back({"curvature_valid", validF});
+    }
     writeMeshPly(m.grid, (out / "mesh.ply").string(), scalars);
     writeMeshFile(m.grid, (out / "mesh.stl").string(), false);
     Json gaps = Json::object();
@@ -124,13 +146,17 @@ int run(const std::vector<std::string>& args) {
     writeJsonFile((out / "gaps.json").string(), gaps);
     Json cj = Json::object();
     cj.set("method", "least-squares NURBS fit (bicubic), curvature at the measured knots");
-    cj.set("fit_rms_dev_mm", fit.rmsDevMm);
-    cj.set("fit_max_dev_mm", fit.maxDevMm);
-    cj.set("valid_vertices", curv.validCount());
-    cj.set("K", stats(curv.gaussian, curv.valid));
-    cj.set("H", stats(curv.mean, curv.valid));
-    cj.set("mesh_quadric", Json::Object{{"K", stats(meshCurv.gaussian, meshCurv.valid)},
-                                        {"H", stats(meshCurv.mean, meshCurv.valid)}});
+    if (curv) {
+        cj.set("fit_rms_dev_mm", fit->rmsDevMm);
+        cj.set("fit_max_dev_mm", fit->maxDevMm);
+        cj.set("valid_vertices", curv->validCount());
+        cj.set("K", stats(curv->gaussian, curv->valid));
+        cj.set("H", stats(curv->mean, curv->valid));
+        cj.set("mesh_quadric", Json::Object{{"K", stats(meshCurv->gaussian, meshCurv->valid)},
+                                            {"H", stats(meshCurv->mean, meshCurv->valid)}});
+    } else {
+        cj.set("skipped", curvatureSkipped);
+    }
     if (bp.object == "sphere") {
         cj.set("expected_K", 1.0 / (50.0 * 50.0));
         cj.set("expected_abs_H", 1.0 / 50.0);
@@ -155,8 +181,9 @@ int run(const std::vector<std::string>& args) {
         std::cerr << "demo: " << summary.at("scanlines").dump() << " scanlines, " << summary.at("points").dump()
                   << " points, " << meshes.size() << " mesh(es) of " << m.grid.rows() << " x " << m.grid.cols()
                   << " knots, " << gapCount << " gaps\n"
-                  << "demo: curvature (sensor 0 mesh): median K = " << cj.at("K").at("median").dump()
-                  << " 1/mm^2, median H = " << cj.at("H").at("median").dump() << " 1/mm\n"
+                  << (curv ? "demo: curvature (sensor 0 mesh): median K = " + cj.at("K").at("median").dump() +
+                                 " 1/mm^2, median H = " + cj.at("H").at("median").dump() + " 1/mm\n"
+                           : "demo: warning: no curvature: " + curvatureSkipped + "\n")
                   << "demo: wrote mesh.ply mesh.stl gaps.json curvature.json scan.ply summary.json session/ in "
                   << outDir << "\n";
     }

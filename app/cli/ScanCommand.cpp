@@ -61,6 +61,10 @@ int runSession(ScanSession& session, bool json) {
     else
         std::cerr << "session: " << summary.at("scanlines").dump() << " scanlines, " << summary.at("points").dump()
                   << " points, " << summary.at("gaps").dump() << " gaps; results in " << session.outputDir() << "\n";
+    if (!json && summary.at("scanlines").asNumber() > 0 && summary.at("points").asNumber() == 0)
+        std::cerr << "session: warning: no point was recorded: the part is outside the sensors' field of view for this "
+                     "plan (check the sweep range start_mm/end_mm against the object's position, the object's size, "
+                     "and that the laser and sensors see the stage)\n";
     const SessionState st = session.state();
     if (st == SessionState::Completed) return 0;
     const auto tr = session.transitions();

@@ -117,6 +117,11 @@ SimulatedBackend::SimulatedBackend(const SimulatedBackendParams& params) : m_imp
                                   "': neither a sample name (" + names + ") nor a mesh file");
         }
         TriangleMesh mesh = loadTriangleMesh(file.string());
+        if (mesh.faceCount() == 0)
+            throw InvalidArgument("simulated devices: object " + file.string() + " has no triangles (" +
+                                  std::to_string(mesh.vertices.size()) +
+                                  " vertices): the simulated sensors need a triangle mesh (STL, PLY with element face, "
+                                  "OBJ with f lines)");
         const Aabb b = mesh.bounds();
         Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
         t.translation() = Eigen::Vector3d(-(b.min.x() + b.max.x()) / 2, -(b.min.y() + b.max.y()) / 2, -b.min.z());

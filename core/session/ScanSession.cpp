@@ -1,6 +1,7 @@
 #include "core/session/ScanSession.h"
 
 #include "core/common/Error.h"
+#include "core/common/Format.h"
 #include "core/common/Json.h"
 #include "core/io/QscanReader.h"
 #include "core/session/ScanSessionImpl.h"
@@ -47,6 +48,17 @@ void validateAgainstDevices(const ScanPlan& plan, const SessionDevices& d) {
     };
     std::string axes;
     for (const auto& a : d.stage->axes()) axes += (axes.empty() ? "" : ", ") + a.name;
+    // A position outside an axis' soft limits would fault the scan at that move, after homing
+    // and possibly after a part of the scan: refuse it before anything moves.
+    auto checkTravel = [&](const std::string& at, const std::string& key, const std::string& axis, double v) {
+        for (const auto& a : d.stage->axes()) {
+            if (a.name != axis || a.wrap || (v >= a.softMin && v <= a.softMax)) continue;
+            const char* unit = a.kind == AxisKind::Linear ? " mm" : " deg";
+            throw InvalidArgument(at + "." + key + ": " + formatNumber(v, 9) + unit + " is outside the travel of axis " +
+                                  axis + " [" + formatNumber(a.softMin, 9) + ", " + formatNumber(a.softMax, 9) + "]" + unit +
+                                  " (soft limits): the part is too large for the stage, or the plan sweeps past it");
+        }
+    };
     if (plan.passes.size() > 99) throw InvalidArgument("scan plan '" + plan.name + "': at most 99 passes are supported");
     for (std::size_t k = 0; k < plan.passes.size(); ++k) {
         const PassPlan& p = plan.passes[k];
@@ -60,6 +72,10 @@ void validateAgainstDevices(const ScanPlan& plan, const SessionDevices& d) {
         }
         if (p.rotationDeg != 0.0 && !hasAxis(d.rotaryAxis))
             throw InvalidArgument(at + ".rotation_deg: the stage has no rotary axis '" + d.rotaryAxis + "' (axes: " + axes + ")");
+        checkTravel(at, "start_mm", p.sweepAxis, p.startMm);
+        checkTravel(at, "end_mm", p.sweepAxis, p.endMm);
+        for (const auto& [axis, pos] : p.fixedAxesMm) checkTravel(at, "fixed_axes." + axis, axis, pos);
+        if (p.rotationDeg != 0.0) checkTravel(at, "rotation_deg", d.rotaryAxis, p.rotationDeg);
         for (int s : p.sensors)
             if (s >= int(d.sensors.size()))
                 throw InvalidArgument(at + ".sensors: sensor " + std::to_string(s) + " does not exist (" +
@@ -146,6 +162,7 @@ void ScanSession::start() {
         m.stopRequest.reset();
         m.pauseRequested = false;
         m.estop = false;
+        m.controllerRunning = true;
     }
     m.startPipeline();
     m.controllerThread = std::thread([&m, passes] { m.runController(passes); });
@@ -171,6 +188,7 @@ void ScanSession::rescanPass(int pass) {
         m.stopRequest.reset();
         m.pauseRequested = false;
         m.estop = false;
+        m.controllerRunning = true;
     }
     m.startPipeline();
     m.controllerThread = std::thread([&m, pass] { m.runController({pass}); });
@@ -221,7 +239,8 @@ void ScanSession::emergencyStop() {
 
 bool ScanSession::waitFinished(std::chrono::steady_clock::time_point deadline) const {
     std::unique_lock<std::mutex> lock(m_impl->stateMutex);
-    return m_impl->stateCv.wait_until(lock, deadline, [&] { return isFinal(m_impl->state); });
+    return m_impl->stateCv.wait_until(lock, deadline,
+                                      [&] { return isFinal(m_impl->state) && !m_impl->controllerRunning; });
 }
 
 SessionState ScanSession::state() const { return m_impl->currentState(); }

@@ -127,7 +127,9 @@ public:
     /// results). Allowed when the session is Completed, Aborted or Idle; starts the controller.
     void rescanPass(int pass);
 
-    /// Waits until the session is Completed, Aborted or Faulted, or `deadline` passes.
+    /// Waits until the session is Completed, Aborted or Faulted and has made its last observer
+    /// call (the final onStateChanged and onProgress), or `deadline` passes. After true the
+    /// caller may destroy its observers.
     bool waitFinished(std::chrono::steady_clock::time_point deadline) const;
 
     SessionState state() const;

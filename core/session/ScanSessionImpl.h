@@ -113,6 +113,10 @@ struct ScanSession::Impl {
     mutable std::mutex stateMutex;
     mutable std::condition_variable stateCv;
     SessionState state = SessionState::Idle;
+    /// The controller thread still runs (it calls observers after setting the final state:
+    /// onStateChanged, the last onProgress); waitFinished waits for it, so a caller may destroy
+    /// its observers once waitFinished returned true.
+    bool controllerRunning = false;
     std::vector<SessionTransition> history;
     bool pauseRequested = false;
     std::optional<StopRequested> stopRequest;

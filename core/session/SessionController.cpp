@@ -56,6 +56,11 @@ void ScanSession::Impl::runController(std::vector<int> passes) {
         endEarly(SessionState::Faulted, e.what());
     }
     notifyProgress();
+    {
+        std::lock_guard<std::mutex> lock(stateMutex);
+        controllerRunning = false;
+    }
+    stateCv.notify_all();
 }
 
 void ScanSession::Impl::endEarly(SessionState state, const std::string& reason) {

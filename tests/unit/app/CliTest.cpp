@@ -312,3 +312,74 @@ TEST(Cli, MeshWithPreprocessingRunsTheChainAndRejectsUnknownSteps) {
     EXPECT_EQ(bad.exitCode, 2);
     EXPECT_NE(bad.err.find("sharpen"), std::string::npos) << bad.err;
 }
+
+namespace {
+
+/// A binary STL of an axis-aligned box sx x sy x sz mm (12 triangles, outward winding).
+void writeBoxStl(const std::string& path, float sx, float sy, float sz) {
+    const float v[8][3] = {{0, 0, 0}, {0, 0, sz}, {0, sy, 0}, {0, sy, sz}, {sx, 0, 0}, {sx, 0, sz}, {sx, sy, 0}, {sx, sy, sz}};
+    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    std::ofstream f(path, std::ios::binary);
+    char header[80] = "box";
+    f.write(header, 80);
+    const std::uint32_t n = 12;
+    f.write(reinterpret_cast<const char*>(&n), 4);
+    for (const auto& qq : q)
+        for (const std::array<int, 3>& t : {std::array<int, 3>{qq[0], qq[1], qq[2]}, std::array<int, 3>{qq[0], qq[2], qq[3]}}) {
+            const float normal[3] = {0, 0, 0};
+            f.write(reinterpret_cast<const char*>(normal), 12);
+            for (int k : t) f.write(reinterpret_cast<const char*>(v[k]), 12);
+            f.write("\0\0", 2);
+        }
+}
+
+}  // namespace
+
+TEST(Cli, ObjectsUnlikeOurSamplesGiveClearOutcomes) {
+    // A 0.01 mm part: the scan completes, too few knots for the surface fit. The demo failed
+    // with "grid parameterisation: no two valid neighbouring knots along the rows (u)" and
+    // wrote no mesh; now it writes the scan and the mesh and says why there is no curvature.
+    const std::string tiny = tmp("tiny_box.stl");
+    writeBoxStl(tiny, 0.01f, 0.01f, 0.01f);
+    const std::string out = tmp("demo_tiny");
+    fs::remove_all(out);
+    const RunResult t = runCli("demo --object " + tiny + " --sensors 1 --step 2 --out " + out);
+    EXPECT_EQ(t.exitCode, 0) << t.err;
+    EXPECT_NE(t.err.find("no curvature"), std::string::npos) << t.err;
+    EXPECT_NE(t.err.find("try a smaller --step or a larger object"), std::string::npos) << t.err;
+    EXPECT_TRUE(fs::exists(fs::path(out) / "mesh.ply"));
+    EXPECT_TRUE(fs::exists(fs::path(out) / "scan.ply"));
+    const Json curv = Json::parseFile((fs::path(out) / "curvature.json").string());
+    EXPECT_TRUE(curv.find("skipped") != nullptr);
+
+    // A 1e5 mm part: refused before anything moves (it faulted at the first move after homing).
+    const std::string huge = tmp("huge_box.stl");
+    writeBoxStl(huge, 1e5f, 1e5f, 1e5f);
+    const RunResult h = runCli("demo --object " + huge + " --sensors 1 --step 50 --out " + tmp("demo_huge"));
+    EXPECT_EQ(h.exitCode, 1);
+    EXPECT_NE(h.err.find("is outside the travel of axis X [-400, 400] mm"), std::string::npos) << h.err;
+    EXPECT_EQ(h.err.find("session homing"), std::string::npos) << h.err;
+
+    // A mesh file without triangles names the file.
+    const std::string points = tmp("points_only.obj");
+    std::ofstream(points) << "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    const RunResult p = runCli("demo --object " + points + " --sensors 1 --out " + tmp("demo_points"));
+    EXPECT_EQ(p.exitCode, 1);
+    EXPECT_NE(p.err.find("points_only.obj has no triangles (3 vertices)"), std::string::npos) << p.err;
+
+    // A plan that sweeps past the part: no point at all, a completed scan (exit 0, no crash:
+    // the CLI's observer was destroyed while the session still called it, 3 runs in 4 aborted)
+    // and a warning that says what to check.
+    const std::string plan = tmp("plan_off.json");
+    std::ofstream(plan) << R"({"format": "quadscan scan plan", "version": 1, "name": "off", "passes": [{"name": "off",
+        "rotation_deg": 0, "sweep_axis": "X", "start_mm": 250, "end_mm": 290, "mode": "step_and_shoot", "step_mm": 4,
+        "sensors": [0]}]})";
+    for (int run = 0; run < 3; ++run) {
+        const std::string dir = tmp("scan_off");
+        fs::remove_all(dir);
+        const RunResult s = runCli("scan --object " + tiny + " --plan " + plan + " --sensors 1 --out " + dir);
+        EXPECT_EQ(s.exitCode, 0) << s.err;
+        EXPECT_NE(s.err.find("no point was recorded: the part is outside the sensors' field of view"), std::string::npos)
+            << s.err;
+    }
+}

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -643,4 +644,92 @@ TEST(ScanSession, SnapshotsCarryOnlyChangedRowsAndAddUpToTheFinalMeshes) {
     // Before, the final snapshot carried the whole grid, so every row came at least twice; now
     // rows come again only when a completed or closed gap changed them (here 347 rows for 212).
     EXPECT_LT(rebuilt.rowsReceived, std::size_t(2 * g.rows()));
+}
+
+namespace {
+
+/// Blocks inside the final onStateChanged until released, and counts callbacks that arrive
+/// after the test saw waitFinished return true (the CLI destroys its observer then).
+class SlowFinalObserver : public SessionObserver {
+public:
+    void onStateChanged(const SessionTransition& t) override {
+        late();
+        if (!isFinalState(t.to)) return;
+        std::unique_lock<std::mutex> l(m);
+        inFinal = true;
+        cv.notify_all();
+        cv.wait(l, [&] { return released; });
+    }
+    void onProgress(const SessionProgress&) override { late(); }
+    void onSnapshot(const SessionSnapshotPtr&) override { late(); }
+    void late() {
+        if (finishedSeen.load()) ++callsAfterFinished;
+    }
+    static bool isFinalState(SessionState s) {
+        return s == SessionState::Completed || s == SessionState::Aborted || s == SessionState::Faulted;
+    }
+    std::mutex m;
+    std::condition_variable cv;
+    bool inFinal = false;
+    bool released = false;
+    std::atomic<bool> finishedSeen{false};
+    std::atomic<int> callsAfterFinished{0};
+};
+
+}  // namespace
+
+// quadscan-cli scan crashed at the end of a scan (std::system_error from a destroyed mutex,
+// 3 runs in 4 with a part outside the field of view): waitFinished returned as soon as the
+// state was final, the CLI destroyed its observer, and the controller thread then called it
+// (the final onStateChanged, the last onProgress).
+TEST(ScanSession, WaitFinishedReturnsOnlyAfterTheLastObserverCall) {
+    app::SimulatedBackendParams bp;
+    bp.sensors = 1;
+    app::SimulatedBackend backend(bp);
+    SessionParams sp;
+    sp.outputDir = freshDir("last_observer_call");
+    SlowFinalObserver obs;  // outlives the session
+    ScanSession session(coarsePlan(backend, 5.0), backend.devices(), sp);
+    session.addObserver(&obs);
+    session.start();
+    {
+        std::unique_lock<std::mutex> l(obs.m);
+        ASSERT_TRUE(obs.cv.wait_for(l, std::chrono::seconds(120), [&] { return obs.inFinal; }));
+    }
+    EXPECT_TRUE(SlowFinalObserver::isFinalState(session.state()));
+    // The observer is still inside its final callback: the session is not finished for it.
+    EXPECT_FALSE(session.waitFinished(in(0.05)));
+    {
+        std::lock_guard<std::mutex> l(obs.m);
+        obs.released = true;
+    }
+    obs.cv.notify_all();
+    ASSERT_TRUE(session.waitFinished(in(30)));
+    obs.finishedSeen = true;
+    EXPECT_EQ(session.state(), SessionState::Completed);
+    // Nothing calls the observer any more (it could be destroyed now).
+    session.stop();
+    EXPECT_EQ(obs.callsAfterFinished.load(), 0);
+}
+
+TEST(ScanSession, PlanOutsideTheStageTravelIsRefusedBeforeAnythingMoves) {
+    app::SimulatedBackendParams bp;
+    bp.sensors = 1;
+    app::SimulatedBackend backend(bp);
+    ScanPlan plan = backend.defaultPlan();
+    plan.passes[0].startMm = -50020.0;  // a 1e5 mm part centred on the stage
+    SessionParams sp;
+    sp.outputDir = freshDir("travel");
+    try {
+        ScanSession s(plan, backend.devices(), sp);
+        FAIL() << "accepted a sweep start outside the soft limits";
+    } catch (const InvalidArgument& e) {
+        EXPECT_NE(std::string(e.what()).find("passes[0].start_mm: -50020 mm is outside the travel of axis X [-400, 400] mm"),
+                  std::string::npos)
+            << e.what();
+    }
+    plan = backend.defaultPlan();
+    plan.passes[0].fixedAxesMm["Y"] = 401.0;
+    EXPECT_THROW(ScanSession(plan, backend.devices(), sp), InvalidArgument);
+    EXPECT_FALSE(fs::exists(fs::path(sp.outputDir) / "journal.qscan"));
 }
