@@ -102,6 +102,7 @@ RealDevices::RealDevices(const std::string& path) : m_impl(std::make_unique<Impl
             if (!(s.replay.framePeriodS >= 0.0)) f.fail("frame_period_s", "must be >= 0");
             s.replay.alternateOnOff = f.boolean("alternate_on_off", false);
             s.replay.loop = f.boolean("loop", false);
+            s.replay.realTime = true;  // a device here: paced, stamped on the steady clock like a camera
         } else {
             f.fail("kind", "expected \"uvc\", \"v4l2\" or \"replay\", got \"" + s.kind + "\"");
         }

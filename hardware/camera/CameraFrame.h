@@ -12,7 +12,7 @@ namespace qs::hw {
 
 struct CameraFrame {
     cv::Mat image;            ///< CV_8UC3 BGR
-    double timestampS = 0.0;  ///< capture time, steady clock seconds (replay: from the frame index)
+    double timestampS = 0.0;  ///< capture time, steady clock seconds (replay: from the frame index, unless realTime)
     std::int64_t sequence = 0;
     /// Whether the laser was on for this frame (replay takes it from the file name; live cameras
     /// report true unless a laser controller says otherwise).

@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 namespace qs::hw {
 
@@ -18,6 +20,7 @@ struct FrameReplay::Impl {
     bool isVideo = false;
     bool ended = false;
     std::int64_t index = 0;
+    std::chrono::steady_clock::time_point start{};  ///< realTime: when frame 0 was due
 };
 
 FrameReplay::FrameReplay(FrameReplayConfig config) : m_config(std::move(config)), m_impl(std::make_unique<Impl>()) {}
@@ -42,11 +45,13 @@ void FrameReplay::open() {
             if (!e.is_regular_file()) continue;
             std::string ext = e.path().extension().string();
             for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-            if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff")
+            // .pgm/.ppm/.pnm: the raw Netpbm frames that ffmpeg, v4l2 and ROS image savers write.
+            if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" ||
+                ext == ".pgm" || ext == ".ppm" || ext == ".pnm")
                 m_files.push_back(e.path().string());
         }
         std::sort(m_files.begin(), m_files.end());
-        if (m_files.empty()) throw FormatError(m_config.path, "", "replay folder contains no images (.png, .jpg, .bmp, .tif)");
+        if (m_files.empty()) throw FormatError(m_config.path, "", "replay folder contains no images (.png, .jpg, .bmp, .tif, .pgm, .ppm)");
         return;
     }
     if (!fs::exists(m_config.path, ec)) throw FormatError(m_config.path, "", "replay folder or video does not exist");
@@ -61,8 +66,22 @@ void FrameReplay::close() {
 
 bool FrameReplay::atEnd() const { return m_impl->ended; }
 
-bool FrameReplay::read(CameraFrame& frame, double) {
+bool FrameReplay::read(CameraFrame& frame, double timeoutS) {
     if (m_impl->ended) return false;
+    if (m_config.realTime) {
+        // A camera delivers frame k at its frame time; wait for it, at most timeoutS.
+        using Clock = std::chrono::steady_clock;
+        if (m_impl->index == 0) m_impl->start = Clock::now();
+        const auto due = m_impl->start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                             double(m_impl->index) * m_config.framePeriodS));
+        const auto limit = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(std::max(0.0, timeoutS)));
+        if (due > limit) {
+            std::this_thread::sleep_until(limit);
+            return false;  // no frame within the timeout; not at the end
+        }
+        std::this_thread::sleep_until(due);
+    }
     if (m_impl->isVideo) {
         if (!m_impl->video.read(frame.image) || frame.image.empty()) {
             if (m_config.loop && m_impl->index > 0) {
@@ -90,7 +109,9 @@ bool FrameReplay::read(CameraFrame& frame, double) {
         frame.name = f;
     }
     frame.sequence = m_impl->index;
-    frame.timestampS = double(m_impl->index) * m_config.framePeriodS;
+    frame.timestampS = m_config.realTime
+                           ? std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count()
+                           : double(m_impl->index) * m_config.framePeriodS;
     ++m_impl->index;
     return true;
 }

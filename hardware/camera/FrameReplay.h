@@ -1,10 +1,11 @@
 #pragma once
 /// \file FrameReplay.h
 /// Plays recorded camera frames: a folder of images (sorted by file name; .png .jpg .jpeg .bmp
-/// .tif .tiff) or a video file. Laser state per frame: for a folder, a file whose name contains
+/// .tif .tiff .pgm .ppm .pnm) or a video file. Laser state per frame: for a folder, a file whose name contains
 /// "background", "laser-off" or "_off" is a laser-off frame, every other is laser-on; for a
 /// video, `alternateOnOff` makes even frames laser-on and odd frames laser-off (otherwise all on).
-/// Timestamps are frameIndex * framePeriodS.
+/// Timestamps are frameIndex * framePeriodS, or with `realTime` (a replay used as a live device,
+/// as DEVICES.json does) the steady-clock time each frame is delivered, paced at framePeriodS.
 
 #include "hardware/camera/CameraFrame.h"
 
@@ -19,6 +20,11 @@ struct FrameReplayConfig {
     double framePeriodS = 1.0 / 30.0;
     bool alternateOnOff = false;  ///< video only
     bool loop = false;            ///< restart at the end instead of ending
+    /// Deliver frame k no earlier than open + k * framePeriodS and stamp it with the steady-clock
+    /// time of delivery (seconds, the LineProfile::timestampS base), like a camera. A scan session
+    /// takes the first profile exposed after the stage settled: with index timestamps (false) a
+    /// replay could never give one ("no profile within 3 s after the stage settled").
+    bool realTime = false;
 };
 
 class FrameReplay : public FrameSource {

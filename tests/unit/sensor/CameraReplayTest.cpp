@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
+#include <chrono>
 #include <fstream>
 
 using namespace qs;
@@ -153,4 +154,39 @@ TEST(Camera, ReplayErrorsNameTheFile) {
     EXPECT_THROW(missing.open(), FormatError);
     EXPECT_TRUE(FrameReplay::isLaserOffName("laser-background-0-255-255-8.png"));
     EXPECT_FALSE(FrameReplay::isLaserOffName("laser-0-255-255-8.png"));
+}
+
+TEST(Camera, RealTimeReplayStampsFramesOnTheSteadyClockAtTheirFrameTimes) {
+    // As a device (DEVICES.json), a replay must stamp frames like a camera: a scan session takes
+    // the first profile exposed after the stage settled, and index timestamps (0, 0.02, ...)
+    // never are, so every capture of a replay scan timed out.
+    TempDir dir("realtime_replay");
+    for (int k = 0; k < 3; ++k) {
+        std::ofstream f((dir.path / ("frame" + std::to_string(k) + ".pgm")).string(), std::ios::binary);
+        f << "P5\n8 6\n255\n" << std::string(48, char(10 * k));  // Netpbm, as ffmpeg/v4l2 tools write
+    }
+    FrameReplayConfig rc;
+    rc.path = dir.path.string();
+    rc.framePeriodS = 0.02;
+    rc.realTime = true;
+    FrameReplay replay(rc);
+    replay.open();
+    ASSERT_EQ(replay.files().size(), 3u);
+    auto now = [] { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
+    const double t0 = now();
+    CameraFrame f;
+    double first = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        const double before = now();
+        ASSERT_TRUE(replay.read(f, 1.0));
+        const double after = now();
+        EXPECT_GE(f.timestampS, before);
+        EXPECT_LE(f.timestampS, after);
+        if (k == 0) first = f.timestampS;
+        EXPECT_GE(f.timestampS, first + 0.02 * k - 1e-6);  // never before its frame time
+        EXPECT_EQ(f.image.cols, 8);
+    }
+    EXPECT_GE(first, t0);
+    EXPECT_FALSE(replay.read(f, 1.0));
+    EXPECT_TRUE(replay.atEnd());
 }

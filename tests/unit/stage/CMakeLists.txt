@@ -17,3 +17,7 @@ qs_add_test(test_stage_peer
     IndependentPeerTest.cpp
   LIBS qs_hardware qs_core util ${OpenCV_LIBS})
 target_include_directories(test_stage_peer SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+if(TARGET quadscan-cli)  # quadscan-cli scan --devices DEVICES.json against the peer
+  add_dependencies(test_stage_peer quadscan-cli)
+  target_compile_definitions(test_stage_peer PRIVATE QS_CLI_PATH="$<TARGET_FILE:quadscan-cli>")
+endif()

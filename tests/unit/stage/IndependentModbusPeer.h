@@ -140,6 +140,12 @@ public:
         std::lock_guard<std::mutex> l(m_mutex);
         m_close = {fc, skip, 1};
     }
+    /// Once `n` more moves have started, the peer answers that move and then goes away for good
+    /// (refuseConnections(true)): a PLC switched off mid-scan, triggered by the peer itself.
+    void goneAfterMoves(int n) {
+        std::lock_guard<std::mutex> l(m_mutex);
+        m_goneAfterMoves = n;
+    }
     /// Refused connections are accepted and closed at once; an open connection is closed too.
     void refuseConnections(bool on) {
         m_refuse = on;
@@ -373,6 +379,7 @@ private:
             ch.moveStart = now;
             ch.lastMoveId = id;
             ++ch.movesStarted;
+            if (m_goneAfterMoves > 0 && --m_goneAfterMoves == 0) m_refuse = m_dropNow = true;
             if (target == here) ch.moving = false;
             return true;
         }
@@ -606,6 +613,7 @@ private:
         bool matches(int fc) const { return remaining > 0 && (function == 0 || function == fc); }
     };
     Rule m_delay, m_wrongTid, m_close;
+    int m_goneAfterMoves = 0;
     ExceptionRule m_exception;
 
     std::mutex m_eventMutex;

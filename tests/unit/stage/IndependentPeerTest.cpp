@@ -14,6 +14,9 @@
 #include "hardware/modbus/ModbusError.h"
 #include "hardware/modbus/ModbusStage.h"
 #include "hardware/sensorsim/SimulatedLineSensor.h"
+#ifdef QS_CLI_PATH
+#include "tests/common/CliRunner.h"
+#endif
 
 #include <gtest/gtest.h>
 
@@ -478,3 +481,62 @@ TEST(IndependentPeer, RtuOverAPseudoTerminalMovesAndNamesAnAbsentUnit) {
     EXPECT_NE(err.find("slave 8"), std::string::npos) << err;
     EXPECT_NE(err.find("read holding registers (FC 0x03) at register 0x0000"), std::string::npos) << err;
 }
+
+// ---------------------------------------------------------------- quadscan-cli scan --devices
+#ifdef QS_CLI_PATH
+
+TEST(IndependentPeerCli, ScanWithDevicesJsonThenPeerGoneThenResume) {
+    // DEVICES.json: the stage is the independent peer (generic profile, unit id 3), the sensor a
+    // replay of recorded frames (dark frames: no laser line, empty profiles, so the stage and
+    // the journal are what is tested here).
+    IndependentModbusPeer peer(3);
+    const fs::path dir = fs::path(testing::TempDir()) / "qs_peer_cli";
+    fs::remove_all(dir);
+    fs::create_directories(dir / "frames");
+    const hw::SensorCalibration cal = hw::SimSensorConfig::standard(0).truth;
+    cal.save((dir / "sensor0.json").string());
+    for (int k = 0; k < 2; ++k) {
+        std::ofstream f(dir / "frames" / ("frame" + std::to_string(k) + ".pgm"), std::ios::binary);
+        f << "P5\n" << cal.intrinsics.widthPx << " " << cal.intrinsics.heightPx << "\n255\n";
+        f << std::string(std::size_t(cal.intrinsics.widthPx) * std::size_t(cal.intrinsics.heightPx), char(3 + k));
+    }
+    std::ofstream(dir / "stage.json") << R"({"transport": {"kind": "tcp", "host": "127.0.0.1", "port": )" << peer.port()
+                                      << R"(, "responseTimeoutS": 0.25}, "profile": "generic.json", "maxRetries": 1,
+ "axes": [{"name": "X", "kind": "linear", "stepsPerUnit": 100, "softMin": -200, "softMax": 200, "maxSpeed": 400, "maxAccel": 8000, "slave": 3, "channel": 0},
+          {"name": "Y", "kind": "linear", "stepsPerUnit": 100, "softMin": -200, "softMax": 200, "maxSpeed": 400, "maxAccel": 8000, "slave": 3, "channel": 1},
+          {"name": "A", "kind": "rotary", "wrap": true, "stepsPerUnit": 100, "maxSpeed": 720, "maxAccel": 7200, "slave": 3, "channel": 2}]})";
+    std::ofstream(dir / "devices.json") << R"({"format": "quadscan devices", "version": 1, "stage": {"config": "stage.json"},
+ "sensors": [{"kind": "replay", "path": "frames", "frame_period_s": 0.02, "loop": true, "calibration": "sensor0.json"}]})";
+    std::ofstream(dir / "plan.json") << R"({"format": "quadscan scan plan", "version": 1, "name": "peer", "passes": [{"name": "p0",
+ "rotation_deg": 0, "sweep_axis": "X", "start_mm": 0, "end_mm": 20, "mode": "step_and_shoot", "step_mm": 2, "sensors": [0]}]})";
+    const std::string devices = (dir / "devices.json").string();
+
+    // A short scan: 11 captures, each move exactly once at the planned position.
+    const test::CliRun ok = test::runCli("scan --devices " + devices + " --plan " + (dir / "plan.json").string() + " --out " +
+                                         (dir / "s1").string());
+    ASSERT_EQ(ok.exitCode, 0) << ok.err;
+    EXPECT_EQ(readQscan((dir / "s1" / "journal.qscan").string()).scanlineCount(), 11u);
+    EXPECT_EQ(peer.positionSteps(0), 2000);
+    EXPECT_TRUE(peer.channel(0).homed);
+
+    // The peer answers its 6th move of the next scan and is gone: the scan faults naming the
+    // device, the journal keeps every line recorded before, resume continues from there.
+    peer.goneAfterMoves(6);
+    const test::CliRun gone = test::runCli("scan --devices " + devices + " --plan " + (dir / "plan.json").string() +
+                                           " --out " + (dir / "s2").string());
+    EXPECT_EQ(gone.exitCode, 1) << gone.err;
+    EXPECT_NE(gone.err.find("faulted"), std::string::npos) << gone.err;
+    EXPECT_NE(gone.err.find("(slave 3): read holding registers (FC 0x03) at register 0x0000"), std::string::npos) << gone.err;
+    const std::size_t recorded = readQscan((dir / "s2" / "journal.qscan").string()).scanlineCount();
+    EXPECT_GE(recorded, 4u);
+    EXPECT_LE(recorded, 6u);
+    peer.refuseConnections(false);
+    const test::CliRun resumed = test::runCli("resume " + (dir / "s2").string() + " --devices " + devices);
+    ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+    EXPECT_NE(resumed.err.find("recovered " + std::to_string(recorded) + " scanlines"), std::string::npos) << resumed.err;
+    const QscanReadResult j = readQscan((dir / "s2" / "journal.qscan").string());
+    ASSERT_EQ(j.passes.size(), 1u);
+    ASSERT_EQ(j.passes[0].lines.size(), 11u);
+    for (std::size_t i = 0; i < 11; ++i) EXPECT_EQ(j.passes[0].lines[i].id, std::int64_t(i));
+}
+#endif  // QS_CLI_PATH
