@@ -2,8 +2,10 @@
 #include "hardware/modbus/ModbusStage.h"
 
 #include "core/common/Error.h"
+#include "core/common/Format.h"
 #include "core/common/Json.h"
 
+#include <cmath>
 #include <set>
 #include <string>
 
@@ -30,24 +32,42 @@ ModbusStageConfig loadModbusStageConfig(const std::string& path, const std::stri
     auto num = [&](const Json& o, const std::string& key, const std::string& p, double def) {
         const Json* v = o.find(key);
         if (!v) return def;
-        if (!v->isNumber()) fail(p + "." + key, "expected a number");
+        if (!v->isNumber()) fail(p.empty() ? key : p + "." + key, "expected a number");
         return v->asNumber();
+    };
+    auto keyPath = [](const std::string& p, const std::string& key) { return p.empty() ? key : p + "." + key; };
+    // An integer in [lo, hi]: a port 70000 or a slave 1.7 was truncated silently before.
+    auto integer = [&](const Json& o, const std::string& key, const std::string& p, long long def, long long lo,
+                       long long hi) {
+        const double v = num(o, key, p, double(def));
+        if (!(v >= double(lo) && v <= double(hi)) || v != std::floor(v))
+            fail(keyPath(p, key), "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                                      formatNumber(v, 17));
+        return static_cast<long long>(v);
+    };
+    // A duration in seconds: finite, > 0 (or >= 0 when zero is allowed).
+    auto seconds = [&](const Json& o, const std::string& key, const std::string& p, double def, bool zeroOk) {
+        const double v = num(o, key, p, def);
+        if (!std::isfinite(v) || v < 0.0 || (!zeroOk && v == 0.0) || v > 3600.0)
+            fail(keyPath(p, key), std::string("must be a time in seconds ") + (zeroOk ? ">= 0" : "> 0") +
+                                      " and <= 3600, got " + formatNumber(v, 17));
+        return v;
     };
     const std::string kind = str(*t, "kind", "transport", "tcp");
     if (kind == "tcp") {
         c.transport.kind = ModbusTransport::Kind::Tcp;
         c.transport.host = str(*t, "host", "transport", "127.0.0.1");
-        c.transport.port = int(num(*t, "port", "transport", 502));
+        c.transport.port = int(integer(*t, "port", "transport", 502, 1, 65535));
     } else if (kind == "rtu") {
         c.transport.kind = ModbusTransport::Kind::Rtu;
         c.transport.device = str(*t, "device", "transport", "");
         if (c.transport.device.empty()) fail("transport.device", "required for an RTU transport");
-        c.transport.baud = int(num(*t, "baud", "transport", 115200));
+        c.transport.baud = int(integer(*t, "baud", "transport", 115200, 1, 100000000));
         const std::string parity = str(*t, "parity", "transport", "E");
         if (parity != "N" && parity != "E" && parity != "O") fail("transport.parity", "expected \"N\", \"E\" or \"O\"");
         c.transport.parity = parity[0];
-        c.transport.dataBits = int(num(*t, "dataBits", "transport", 8));
-        c.transport.stopBits = int(num(*t, "stopBits", "transport", 1));
+        c.transport.dataBits = int(integer(*t, "dataBits", "transport", 8, 5, 8));
+        c.transport.stopBits = int(integer(*t, "stopBits", "transport", 1, 1, 2));
         if (const Json* r = t->find("rs485")) {
             if (!r->isBool()) fail("transport.rs485", "expected true or false");
             c.transport.rs485 = r->asBool();
@@ -55,8 +75,8 @@ ModbusStageConfig loadModbusStageConfig(const std::string& path, const std::stri
     } else {
         fail("transport.kind", "expected \"tcp\" or \"rtu\", got \"" + kind + "\"");
     }
-    c.transport.responseTimeoutS = num(*t, "responseTimeoutS", "transport", c.transport.responseTimeoutS);
-    c.transport.byteTimeoutS = num(*t, "byteTimeoutS", "transport", c.transport.byteTimeoutS);
+    c.transport.responseTimeoutS = seconds(*t, "responseTimeoutS", "transport", c.transport.responseTimeoutS, false);
+    c.transport.byteTimeoutS = seconds(*t, "byteTimeoutS", "transport", c.transport.byteTimeoutS, false);
 
     const std::string profile = str(j, "profile", "", "");
     if (profile.empty()) fail("profile", "missing (name of a file in " + profileDir + ")");
@@ -72,8 +92,9 @@ ModbusStageConfig loadModbusStageConfig(const std::string& path, const std::stri
         ModbusAxisBinding b;
         for (const auto& kv : a.asObject()) {
             if (kv.first == "slave" || kv.first == "channel") {
-                if (!kv.second.isNumber()) fail("axes[" + std::to_string(i) + "]." + kv.first, "expected an integer");
-                (kv.first == "slave" ? b.slave : b.channel) = int(kv.second.asNumber());
+                const bool slave = kv.first == "slave";
+                (slave ? b.slave : b.channel) =
+                    int(integer(a, kv.first, "axes[" + std::to_string(i) + "]", 0, 0, slave ? 247 : 255));
             } else {
                 copy.set(kv.first, kv.second);
             }
@@ -82,12 +103,12 @@ ModbusStageConfig loadModbusStageConfig(const std::string& path, const std::stri
         c.bindings.push_back(b);
     }
     c.axes = parseStageAxes(stripped, path);
-    c.maxRetries = int(num(j, "maxRetries", "", c.maxRetries));
-    c.retryBackoffS = num(j, "retryBackoffS", "", c.retryBackoffS);
-    c.reconnectBackoffMaxS = num(j, "reconnectBackoffMaxS", "", c.reconnectBackoffMaxS);
-    c.pollPeriodS = num(j, "pollPeriodS", "", c.pollPeriodS);
-    c.stallTimeoutS = num(j, "stallTimeoutS", "", c.stallTimeoutS);
-    c.streamCapacity = std::size_t(num(j, "streamCapacity", "", double(c.streamCapacity)));
+    c.maxRetries = int(integer(j, "maxRetries", "", c.maxRetries, 0, 100));
+    c.retryBackoffS = seconds(j, "retryBackoffS", "", c.retryBackoffS, true);
+    c.reconnectBackoffMaxS = seconds(j, "reconnectBackoffMaxS", "", c.reconnectBackoffMaxS, true);
+    c.pollPeriodS = seconds(j, "pollPeriodS", "", c.pollPeriodS, true);
+    c.stallTimeoutS = seconds(j, "stallTimeoutS", "", c.stallTimeoutS, false);
+    c.streamCapacity = std::size_t(integer(j, "streamCapacity", "", (long long)c.streamCapacity, 1, 1 << 24));
     return c;
 }
 

@@ -210,3 +210,41 @@ TEST(StageConfig, LoadsTransportAxesAndBindings) {
         EXPECT_NE(std::string(e.what()).find("transport.kind"), std::string::npos) << e.what();
     }
 }
+
+TEST(StageConfig, NumbersOutOfRangeOrNotIntegersNameKeyAndValue) {
+    // These were truncated or cast silently: port 70000 connected to port 4464, slave 1.7 to 1,
+    // a negative timeout became 1 ms, streamCapacity -5 a size near 2^64.
+    const std::string axes = R"("axes": [{"name": "X", "stepsPerUnit": 100, "softMin": -10, "softMax": 10, "slave": 1}])";
+    struct Case {
+        std::string json;
+        std::string expect;
+    };
+    const std::vector<Case> cases{
+        {R"({"transport": {"port": 70000}, "profile": "generic.json", )" + axes + "}",
+         "transport.port: must be an integer in [1, 65535], got 70000"},
+        {R"({"transport": {"port": 502.5}, "profile": "generic.json", )" + axes + "}",
+         "transport.port: must be an integer in [1, 65535], got 502.5"},
+        {R"({"transport": {"responseTimeoutS": -1}, "profile": "generic.json", )" + axes + "}",
+         "transport.responseTimeoutS: must be a time in seconds > 0 and <= 3600, got -1"},
+        {R"({"transport": {"kind": "rtu", "device": "/dev/ttyUSB0", "dataBits": 9}, "profile": "az.json", )" + axes + "}",
+         "transport.dataBits: must be an integer in [5, 8], got 9"},
+        {R"({"transport": {}, "profile": "generic.json", "axes": [{"name": "X", "stepsPerUnit": 100, "softMin": -10, "softMax": 10, "slave": 1.7}]})",
+         "axes[0].slave: must be an integer in [0, 247], got 1.7"},
+        {R"({"transport": {}, "profile": "generic.json", "maxRetries": 1e12, )" + axes + "}",
+         "maxRetries: must be an integer in [0, 100], got 1000000000000"},
+        {R"({"transport": {}, "profile": "generic.json", "streamCapacity": -5, )" + axes + "}",
+         "streamCapacity: must be an integer in [1, 16777216], got -5"},
+        {R"({"transport": {}, "profile": "generic.json", "stallTimeoutS": 0, )" + axes + "}",
+         "stallTimeoutS: must be a time in seconds > 0 and <= 3600, got 0"},
+    };
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+        const std::string path = writeTemp("stage_range" + std::to_string(k) + ".json", cases[k].json);
+        try {
+            loadModbusStageConfig(path, std::string(QS_RESOURCES_DIR) + "/devices");
+            ADD_FAILURE() << "accepted: " << cases[k].json;
+        } catch (const FormatError& e) {
+            EXPECT_EQ(e.file(), path);
+            EXPECT_NE(std::string(e.what()).find(cases[k].expect), std::string::npos) << e.what();
+        }
+    }
+}
