@@ -8,8 +8,9 @@ endif()
 
 set(QS_CORE_SOURCES "")
 include(${PROJECT_SOURCE_DIR}/core/io/sources.cmake)
-# QuadGrid.cpp advises huge pages for its buffers (common/MemoryAdvice.cpp).
-set(_qs_io_sources ${QS_CORE_SOURCES} mesh/QuadGrid.cpp common/MemoryAdvice.cpp)
+# QuadGrid.cpp advises huge pages for its buffers (common/MemoryAdvice.cpp); the mesh writers ask
+# FaceOrientation.cpp for the winding.
+set(_qs_io_sources ${QS_CORE_SOURCES} mesh/QuadGrid.cpp mesh/FaceOrientation.cpp common/MemoryAdvice.cpp)
 list(TRANSFORM _qs_io_sources PREPEND ${PROJECT_SOURCE_DIR}/core/)
 set(_qs_san -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 # qs_warnings carries the GCC-only -Wshadow=local.
