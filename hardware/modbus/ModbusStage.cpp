@@ -85,7 +85,7 @@ ModbusStage::ModbusStage(ModbusStageConfig config)
     m.lastChange.assign(n, Clock::now());
     m.status.axes.resize(n);
     m.nextMoveId = std::uint16_t(1 + (std::chrono::steady_clock::now().time_since_epoch().count() % 60000));
-    m.buildSpans(axes());
+    m.buildSpans(axes(), m.cfg.profile.pollMergeGap);
     const auto* axesPtr = &axes();
     m.pollFn = [&m, axesPtr] { return m.pollOnce(*axesPtr); };
     m.thread = std::thread([&m] { m.run(); });

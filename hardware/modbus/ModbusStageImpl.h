@@ -148,7 +148,11 @@ struct ModbusStage::Impl {
     }
 
     // ------------------------------------------------------------ polling
-    void buildSpans(const std::vector<StageAxisConfig>& axes);
+    /// Read spans per slave: registers closer than mergeGap words share one request.
+    void buildSpans(const std::vector<StageAxisConfig>& axes, int mergeGap);
+    /// The spans were rebuilt without gaps after the device refused a merged read (ILLEGAL
+    /// DATA ADDRESS: it maps only the documented registers).
+    bool spansSplit = false;
 
     std::int64_t regValue(int slave, const ProfileRegister& r, int channel, bool isSigned) {
         const auto& img = image[slave];

@@ -8,8 +8,9 @@ namespace qs::hw {
 
 using Clock = std::chrono::steady_clock;
 
-void ModbusStage::Impl::buildSpans(const std::vector<StageAxisConfig>& axes) {
+void ModbusStage::Impl::buildSpans(const std::vector<StageAxisConfig>& axes, int mergeGap) {
     const StageProfile& p = cfg.profile;
+    spans.clear();
     std::map<int, std::vector<std::pair<std::pair<int, int>, std::string>>> bySlave;
     std::map<int, int> maxChannel;
     for (std::size_t i = 0; i < axes.size(); ++i) {
@@ -36,7 +37,7 @@ void ModbusStage::Impl::buildSpans(const std::vector<StageAxisConfig>& axes) {
         for (std::size_t k = 1; k < v.size(); ++k) {
             const int lo = v[k].first.first, hi = v[k].first.second;
             const int curHi = cur.address + cur.count;
-            if (lo - curHi <= p.pollMergeGap && std::max(hi, curHi) - cur.address <= 125) {
+            if (lo - curHi <= mergeGap && std::max(hi, curHi) - cur.address <= 125) {
                 cur.count = std::max(hi, curHi) - cur.address;
                 names.insert(v[k].second);
             } else {
@@ -59,10 +60,25 @@ bool ModbusStage::Impl::pollOnce(const std::vector<StageAxisConfig>& axes) {
         seqAtStart = commandSeq;
     }
     const auto t0 = Clock::now();
-    try {
+    auto readAll = [&] {
         for (const ReadSpan& s : spans) {
             std::vector<std::uint16_t> v = read(s, true);
             std::copy(v.begin(), v.end(), image[s.slave].begin() + s.address);
+        }
+    };
+    try {
+        try {
+            readAll();
+        } catch (const ModbusExceptionError& e) {
+            // A device that maps only the documented registers refuses a read across the unused
+            // words between them (generic map: 0x0005-0x0007 of each channel): read the
+            // documented registers only, from now on (one request per contiguous run).
+            if (e.exceptionCode() != 0x02 || spansSplit) throw;
+            const std::size_t merged = spans.size();
+            buildSpans(axes, 0);
+            spansSplit = true;
+            if (spans.size() == merged) throw;  // nothing was merged across a gap: a real refusal
+            readAll();
         }
     } catch (const ModbusError& e) {
         ++pollFailures;

@@ -117,6 +117,10 @@ public:
 
     // ---- variations (take effect on the next request) ----
     void setByteByByte(bool on) { m_byteByByte = on; }
+    /// Maps only the documented status registers (0x0000-0x0004 + 8c): a read that covers the
+    /// unused words 0x0005-0x0007 of a channel gets ILLEGAL DATA ADDRESS, as from a PLC that maps
+    /// declared variables only.
+    void setStrictMap(bool on) { m_strictMap = on; }
     /// Delays the answer of the next `count` requests with function code fc (0: any) by `ms`;
     /// the request is executed first.
     void delayNext(int fc, int ms, int count = 1) {
@@ -295,6 +299,9 @@ private:
             const int count = u16(3);
             if (count < 1 || count > 125) return ex(0x03);
             if (address + count > statusEnd) return ex(0x02);
+            if (m_strictMap)
+                for (int i = address; i < address + count; ++i)
+                    if (i % 8 > 4) return ex(0x02);
             std::vector<std::uint8_t> r{0x03, std::uint8_t(2 * count)};
             for (int i = 0; i < count; ++i) {
                 const std::uint16_t v = readRegister(address + i);
@@ -598,6 +605,7 @@ private:
     int m_ptySlave = -1;
     std::atomic<bool> m_stop{false};
     std::atomic<bool> m_byteByByte{false};
+    std::atomic<bool> m_strictMap{false};
     std::atomic<bool> m_refuse{false};
     std::atomic<bool> m_dropNow{false};
 

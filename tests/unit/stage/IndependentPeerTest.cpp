@@ -171,6 +171,21 @@ TEST(IndependentPeer, ResponsesSplitIntoSingleByteSegmentsAreReassembled) {
     EXPECT_EQ(r.peer.connections(), 1u);
 }
 
+TEST(IndependentPeer, PlcMappingOnlyTheDocumentedRegistersIsReadWithoutTheGaps) {
+    // The driver reads 0x0000 x21 in one request (mergeGap 8), across 0x0005-0x0007 and
+    // 0x000D-0x000F, which the map does not document. A PLC that maps only the documented
+    // registers refused every poll with ILLEGAL DATA ADDRESS: the stage never connected.
+    IndependentModbusPeer peer;
+    peer.setStrictMap(true);
+    hw::ModbusStage stage(peerConfig(peer.port()));
+    ASSERT_TRUE(stage.waitConnected(in(5.0))) << stage.status().commError;
+    stage.moveAbsolute({{"X", 2.0}, {"Y", -1.0}});
+    ASSERT_TRUE(stage.waitInPosition(in(10.0)));
+    EXPECT_EQ(peer.positionSteps(0), 200);
+    EXPECT_NEAR(stage.status().axes[1].position, -1.0, 1e-9);
+    EXPECT_LE(stage.statistics().pollFailures, 0u);
+}
+
 TEST(IndependentPeer, SlowAnswersWithinTheTimeoutAreTransparent) {
     PeerRig r(1, 1, 0.5);  // response timeout 0.5 s
     ASSERT_TRUE(r.stage->waitConnected(in(5.0)));
