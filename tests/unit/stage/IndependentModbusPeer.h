@@ -1,6 +1,7 @@
 #pragma once
-// Test helper: an INDEPENDENT Modbus TCP server implementing the generic profile's register map
-// from docs/stage.md ("Generic profile: our register map for a PLC") alone, on raw POSIX sockets.
+// Test helper: an INDEPENDENT Modbus TCP server (and RTU on a pseudo-terminal) implementing the
+// generic profile's register map from docs/stage.md ("Generic profile: our register map for a
+// PLC") alone, on raw POSIX sockets and hand-made framing (MBAP, RTU CRC-16).
 // It shares no code with libmodbus, hardware/modbus or hardware/stagesim, so tests against it
 // cannot share their misreadings of the protocol or the map. It plays a simple PLC: constant
 // speed moves, velocity jogs with the 300 ms keep-alive, stop/home/alarm-reset command bits,
@@ -184,11 +185,12 @@ public:
         std::unique_lock<std::mutex> l(m_eventMutex);
         const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeoutS));
         for (;;) {
+            const std::uint64_t seen = m_events;  // an event during pred() is not missed
             l.unlock();
             const bool ok = pred();
             l.lock();
             if (ok) return true;
-            if (m_eventCv.wait_until(l, deadline) == std::cv_status::timeout) {
+            if (!m_eventCv.wait_until(l, deadline, [&] { return m_events != seen; })) {
                 l.unlock();
                 return pred();
             }

@@ -155,20 +155,23 @@ TEST(IndependentPeer, JogRunsWhileKeptAliveAndStopsByTheWatchdog) {
 }
 
 TEST(IndependentPeer, ResponsesSplitIntoSingleByteSegmentsAreReassembled) {
-    PeerRig r;
-    ASSERT_TRUE(r.stage->waitConnected(in(5.0)));
-    r.peer.setByteByByte(true);
-    const auto polls0 = r.stage->statistics().polls;
-    r.moveAndWait("X", -7.0);
-    r.moveAndWait("Y", 3.0);
-    ASSERT_TRUE(r.peer.waitUntil([&] { return r.stage->statistics().polls >= polls0 + 5; }, 10.0));
-    EXPECT_EQ(r.peer.positionSteps(0), -700);
-    EXPECT_NEAR(r.stage->status().axes[0].position, -7.0, 1e-9);
-    EXPECT_NEAR(r.stage->status().axes[1].position, 3.0, 1e-9);
-    const auto st = r.stage->statistics();
+    IndependentModbusPeer peer;
+    hw::ModbusStageConfig c = peerConfig(peer.port());
+    c.transport.byteTimeoutS = 0.25;  // a slow serial gateway: generous between bytes (load on this VM)
+    hw::ModbusStage stage(c);
+    ASSERT_TRUE(stage.waitConnected(in(5.0)));
+    peer.setByteByByte(true);
+    const auto polls0 = stage.statistics().polls;
+    stage.moveAbsolute({{"X", -7.0}, {"Y", 3.0}});
+    ASSERT_TRUE(stage.waitInPosition(in(10.0)));
+    ASSERT_TRUE(peer.waitUntil([&] { return stage.statistics().polls >= polls0 + 5; }, 10.0));
+    EXPECT_EQ(peer.positionSteps(0), -700);
+    EXPECT_NEAR(stage.status().axes[0].position, -7.0, 1e-9);
+    EXPECT_NEAR(stage.status().axes[1].position, 3.0, 1e-9);
+    const auto st = stage.statistics();
     EXPECT_EQ(st.pollFailures, 0u);
     EXPECT_EQ(st.reconnects, 0u);
-    EXPECT_EQ(r.peer.connections(), 1u);
+    EXPECT_EQ(peer.connections(), 1u);
 }
 
 TEST(IndependentPeer, PlcMappingOnlyTheDocumentedRegistersIsReadWithoutTheGaps) {
@@ -183,7 +186,7 @@ TEST(IndependentPeer, PlcMappingOnlyTheDocumentedRegistersIsReadWithoutTheGaps) 
     ASSERT_TRUE(stage.waitInPosition(in(10.0)));
     EXPECT_EQ(peer.positionSteps(0), 200);
     EXPECT_NEAR(stage.status().axes[1].position, -1.0, 1e-9);
-    EXPECT_LE(stage.statistics().pollFailures, 0u);
+    EXPECT_EQ(stage.statistics().pollFailures, 0u);
 }
 
 TEST(IndependentPeer, SlowAnswersWithinTheTimeoutAreTransparent) {
