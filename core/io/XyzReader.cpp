@@ -69,6 +69,23 @@ std::string lower(std::string_view s) {
     return r;
 }
 
+/// A "//" line that names no x, y and z column is a comment ("// exported by ..."), not the
+/// CloudCompare-style header "//X Y Z".
+bool isSlashComment(std::string_view c) {
+    if (c.substr(0, 2) != "//") return false;
+    const std::string_view h = trim(c.substr(2));
+    std::vector<std::string_view> f;
+    split(h, separatorOf(h), f);
+    bool x = false, y = false, z = false;
+    for (auto t : f) {
+        const std::string n = lower(unquote(t));
+        x = x || n == "x";
+        y = y || n == "y";
+        z = z || n == "z";
+    }
+    return !(x && y && z);
+}
+
 }  // namespace
 
 bool looksLikeXyz(std::string_view bytes) noexcept {
@@ -79,7 +96,7 @@ bool looksLikeXyz(std::string_view bytes) noexcept {
     try {
         for (int i = 0; i < 64 && cur.nextLine(line); ++i) {
             const std::string_view c = content(line);
-            if (c.empty()) continue;
+            if (c.empty() || isSlashComment(c)) continue;
             split(c, separatorOf(c), f);
             if (f.size() >= 3 && allNumeric(f)) return true;
             if (header) return false;
@@ -110,6 +127,7 @@ CloudMesh parseXyz(std::string_view bytes, const std::string& name) {
             const char s = separatorOf(c);
             split(c, s, f);
             if (!allNumeric(f)) {
+                if (isSlashComment(c)) continue;
                 if (!header.empty())
                     throw FormatError(name, loc(), "expected numbers after the header line " + std::to_string(headerLine) +
                                                        ", got \"" + std::string(shortToken(c)) + "\"");

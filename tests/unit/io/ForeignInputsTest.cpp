@@ -100,6 +100,19 @@ TEST(ForeignInputs, QuotedCsvHeaderNames) {
     EXPECT_FLOAT_EQ(c.cloud.normals[3].z(), 1.0f);
 }
 
+TEST(ForeignInputs, XyzSlashCommentLinesBeforeTheHeader) {
+    // "// exported by ..." was taken for the header line ("names no x, y and z columns"), and with
+    // a CloudCompare "//X Y Z" header after it the file was not even recognised as XYZ.
+    const LoadedInput x = parse("// exported by ScanTool 2.1\n// units: mm\n//X Y Z Nx Ny Nz\n" +
+                                    replaceAll(vertexLines(), "\n", " 0 0 1\n"),
+                                "slash.xyz");
+    ASSERT_EQ(x.format, InputFormat::Xyz);
+    expectReferencePoints(x.cloud, "xyz");
+    ASSERT_EQ(x.cloud.normals.size(), 5u);
+    const LoadedInput y = parse("// no header at all\n" + vertexLines(), "slash2.xyz");
+    expectReferencePoints(y.cloud, "xyz without header");
+}
+
 TEST(ForeignInputs, ObjCommentRightAfterAValue) {
     const LoadedInput o = parse("v 0 0 0# origin\nv 1 0 0\nv 1 1 0 #\nv 0 1 0\nv 0.5 0.5 1\nf 1 2 3 4# quad\nf 1 2 5#tri\n", "c.obj");
     expectReferencePoints(o.cloud, "obj");
