@@ -69,7 +69,7 @@ void PlyBodyReader::beginRow(std::uint64_t row) {
     if (m_format != PlyFormat::Ascii) return;
     m_tokens.clear();
     m_tokenIndex = 0;
-    TextCursor cur(m_bytes, m_pos, m_line);
+    TextCursor cur(m_bytes, m_pos, m_line, m_lineEnds);
     std::string_view line;
     for (;;) {
         if (!cur.nextLine(line)) {
@@ -85,6 +85,7 @@ void PlyBodyReader::beginRow(std::uint64_t row) {
     m_rowLine = cur.lineNumber();
     m_pos = cur.offset();
     m_line = cur.lineNumber() + 1;
+    m_lineEnds = cur.lineEnds();
 }
 
 std::string_view PlyBodyReader::nextToken() {
@@ -178,7 +179,7 @@ void PlyBodyReader::skipElement(const PlyElement& e) {
 void PlyBodyReader::finish() {
     m_element = nullptr;
     if (m_format != PlyFormat::Ascii) return;
-    TextCursor cur(m_bytes, m_pos, m_line);
+    TextCursor cur(m_bytes, m_pos, m_line, m_lineEnds);
     std::string_view line;
     while (cur.nextLine(line)) {
         std::string_view t;

@@ -55,6 +55,7 @@ private:
     PlyFormat m_format;
     std::size_t m_pos;          ///< binary: next byte; ascii: start of the next line
     std::size_t m_line;         ///< ascii: 1-based number of the next line
+    int m_lineEnds = -1;        ///< ascii: TextCursor::lineEnds() of the body (CR-only or not)
     const PlyElement* m_element = nullptr;
     std::uint64_t m_row = 0;
     std::size_t m_rowOffset = 0;
