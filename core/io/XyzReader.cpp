@@ -56,6 +56,12 @@ bool allNumeric(const std::vector<std::string_view>& f) noexcept {
     return !f.empty();
 }
 
+/// A header name without the quotes spreadsheet exports put around it ("x" or 'x').
+std::string_view unquote(std::string_view s) noexcept {
+    if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) s = trim(s.substr(1, s.size() - 2));
+    return s;
+}
+
 std::string lower(std::string_view s) {
     std::string r(s);
     for (char& c : r)
@@ -63,17 +69,34 @@ std::string lower(std::string_view s) {
     return r;
 }
 
+/// A "//" line that names no x, y and z column is a comment ("// exported by ..."), not the
+/// CloudCompare-style header "//X Y Z".
+bool isSlashComment(std::string_view c) {
+    if (c.substr(0, 2) != "//") return false;
+    const std::string_view h = trim(c.substr(2));
+    std::vector<std::string_view> f;
+    split(h, separatorOf(h), f);
+    bool x = false, y = false, z = false;
+    for (auto t : f) {
+        const std::string n = lower(unquote(t));
+        x = x || n == "x";
+        y = y || n == "y";
+        z = z || n == "z";
+    }
+    return !(x && y && z);
+}
+
 }  // namespace
 
 bool looksLikeXyz(std::string_view bytes) noexcept {
-    TextCursor cur(bytes);
+    TextCursor cur(skipUtf8Bom(bytes));
     std::string_view line;
     std::vector<std::string_view> f;
     bool header = false;
     try {
         for (int i = 0; i < 64 && cur.nextLine(line); ++i) {
             const std::string_view c = content(line);
-            if (c.empty()) continue;
+            if (c.empty() || isSlashComment(c)) continue;
             split(c, separatorOf(c), f);
             if (f.size() >= 3 && allNumeric(f)) return true;
             if (header) return false;
@@ -86,7 +109,7 @@ bool looksLikeXyz(std::string_view bytes) noexcept {
 
 CloudMesh parseXyz(std::string_view bytes, const std::string& name) {
     CloudMesh m;
-    TextCursor cur(bytes);
+    TextCursor cur(skipUtf8Bom(bytes));
     std::string_view line;
     std::vector<std::string_view> f;
     std::vector<std::string> header;
@@ -104,13 +127,14 @@ CloudMesh parseXyz(std::string_view bytes, const std::string& name) {
             const char s = separatorOf(c);
             split(c, s, f);
             if (!allNumeric(f)) {
+                if (isSlashComment(c)) continue;
                 if (!header.empty())
                     throw FormatError(name, loc(), "expected numbers after the header line " + std::to_string(headerLine) +
                                                        ", got \"" + std::string(shortToken(c)) + "\"");
                 std::string_view h = c;
                 if (h.substr(0, 2) == "//") h = trim(h.substr(2));
                 split(h, separatorOf(h), f);
-                for (auto t : f) header.push_back(lower(t));
+                for (auto t : f) header.push_back(lower(unquote(t)));
                 headerLine = cur.lineNumber();
                 continue;
             }

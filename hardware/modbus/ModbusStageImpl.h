@@ -123,8 +123,14 @@ struct ModbusStage::Impl {
                 ensureConnected();
                 attempted = true;
                 return f();
-            } catch (const ModbusExceptionError&) {
-                throw;  // the device answered: nothing to retry
+            } catch (const ModbusExceptionError& e) {
+                // The device answered and did not execute the request: nothing to retry, except
+                // SLAVE DEVICE BUSY, which asks the client to send it again later (Modbus
+                // application protocol, exception 06): safe even for a move.
+                if (e.exceptionCode() != 0x06 || attempt >= cfg.maxRetries) throw;
+                ++retries;
+                backoffWait(backoff);
+                backoff *= 2.0;
             } catch (const ModbusError&) {
                 link.close();  // a late answer must never be read as the answer to the next request
                 needResync = true;
@@ -142,7 +148,11 @@ struct ModbusStage::Impl {
     }
 
     // ------------------------------------------------------------ polling
-    void buildSpans(const std::vector<StageAxisConfig>& axes);
+    /// Read spans per slave: registers closer than mergeGap words share one request.
+    void buildSpans(const std::vector<StageAxisConfig>& axes, int mergeGap);
+    /// The spans were rebuilt without gaps after the device refused a merged read (ILLEGAL
+    /// DATA ADDRESS: it maps only the documented registers).
+    bool spansSplit = false;
 
     std::int64_t regValue(int slave, const ProfileRegister& r, int channel, bool isSigned) {
         const auto& img = image[slave];
