@@ -1,7 +1,10 @@
 // sensor_profile_probe: the simulated-profile stages of bench_sensor in plain loops, for
 // instruction counts under valgrind (repeatable on a shared machine where timings are not) and
 // for A/B timings alternating two builds. Scene: the benchmark's 1 M-triangle wavy mesh
-// (WavyMesh.h), standard rig 0, 2048 rays, 25 fixed stage poses x = -48 .. 48 mm (4 mm steps).
+// (WavyMesh.h), standard rig 0, 2048 rays, 25 fixed stage poses x = -48 .. 48 mm (4 mm steps:
+// consecutive profiles share few BVH nodes, so the caches are cold), or with --fine the
+// benchmark's 500 poses x = -50 .. 49.8 mm in 0.2 mm steps (warm caches, as in a scan; other
+// hashes).
 // Stages, each in its own function (for --toggle-collect):
 //   probeFan        qs::castFan, the 2048 fan rays
 //   probeVisibility qs::occludedTowards, one ray from each fan hit to the camera centre
@@ -89,13 +92,13 @@ struct Probe {
     std::size_t count = 0;  // hits / occluded / visible / points of the stage, summed
 };
 
-void prepare(Probe& pr) {
+void prepare(Probe& pr, bool fine) {
     pr.scene->add("part", qs::bench::wavyMesh(1000000));
     pr.cfg.raysPerProfile = 2048;
     const SensorGeometry geom = pr.cfg.truth.geometry();
-    for (int k = 0; k < 25; ++k) {
+    for (int k = 0; k < (fine ? 500 : 25); ++k) {
         Pose p;
-        p.stage = {-48.0 + 4.0 * k, 0, 0};
+        p.stage = {fine ? -50.0 + 0.2 * k : -48.0 + 4.0 * k, 0, 0};
         const Eigen::Isometry3d m2s = pr.cfg.truth.stage.machineToStage(p.stage);
         p.origin = m2s * geom.laserOrigin;
         p.cam = m2s * pr.cfg.truth.cameraToMachine.translation();
@@ -210,11 +213,13 @@ int main(int argc, char** argv) {
     try {
         std::string stage = "all";
         int reps = 0;  // 0: one pass, no timing
+        bool fine = false;
         for (int i = 1; i < argc; ++i) {
             if (!std::strcmp(argv[i], "--stage") && i + 1 < argc) stage = argv[++i];
             else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::atoi(argv[++i]);
+            else if (!std::strcmp(argv[i], "--fine")) fine = true;
             else {
-                std::fprintf(stderr, "usage: sensor_profile_probe [--stage fan|vis|cast|profile|all] [--reps N]\n");
+                std::fprintf(stderr, "usage: sensor_profile_probe [--stage fan|vis|cast|profile|all] [--reps N] [--fine]\n");
                 return 2;
             }
         }
@@ -224,7 +229,7 @@ int main(int argc, char** argv) {
             return 2;
         }
         Probe pr;
-        prepare(pr);
+        prepare(pr, fine);
         LaserFanCaster caster(pr.scene, pr.cfg.truth);
         SimulatedLineSensor sensor(pr.scene, pr.cfg);
         probeAll(pr, stage, reps, caster, sensor);

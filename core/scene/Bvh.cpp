@@ -193,6 +193,85 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
         maxEdge2 = std::max({maxEdge2, ea.squaredNorm(), eb.squaredNorm(), (eb - ea).squaredNorm()});
     }
     m_maxEdge = std::sqrt(maxEdge2);
+    buildWide();
+}
+
+void Bvh::buildWide() {
+    m_nodes4.clear();
+    if (m_nodes.empty()) return;
+    auto area = [&](std::uint32_t i) {
+        const Node& b = m_nodes[i];
+        const float e0 = b.bmax[0] - b.bmin[0], e1 = b.bmax[1] - b.bmin[1], e2 = b.bmax[2] - b.bmin[2];
+        return e0 * e1 + e1 * e2 + e2 * e0;
+    };
+    m_nodes4.reserve(m_nodes.size() / 2 + 1);
+    m_nodes4.emplace_back();
+    struct Item {
+        std::uint32_t binary, wide;
+    };
+    std::vector<Item> todo{{0, 0}};
+    while (!todo.empty()) {
+        const Item it = todo.back();
+        todo.pop_back();
+        // The children: open the largest interior child until there are 4 (or only leaves);
+        // the opened node's children take its place, so the order stays the binary tree's.
+        std::uint32_t kids[4];
+        int nk = 0;
+        const Node& top = m_nodes[it.binary];
+        if (top.count > 0) {
+            kids[nk++] = it.binary;  // a root leaf (a mesh of a few triangles)
+        } else {
+            kids[nk++] = top.leftOrFirst;
+            kids[nk++] = top.leftOrFirst + 1;
+            while (nk < 4) {
+                int open = -1;
+                float openArea = -1.0f;
+                for (int k = 0; k < nk; ++k)
+                    if (m_nodes[kids[k]].count == 0 && area(kids[k]) > openArea) {
+                        open = k;
+                        openArea = area(kids[k]);
+                    }
+                if (open < 0) break;
+                const std::uint32_t l = m_nodes[kids[open]].leftOrFirst;
+                for (int k = nk; k > open + 1; --k) kids[k] = kids[k - 1];
+                kids[open] = l;
+                kids[open + 1] = l + 1;
+                ++nk;
+            }
+        }
+        Node4 w;
+        Item inner[4];
+        int ni = 0;
+        for (int k = 0; k < 4; ++k) {
+            if (k >= nk) {
+                for (int a = 0; a < 3; ++a) {
+                    w.bmin[a][k] = 1e30f;
+                    w.bmax[a][k] = -1e30f;
+                }
+                w.child[k] = 0;
+                w.count[k] = 0;
+                continue;
+            }
+            const Node& b = m_nodes[kids[k]];
+            for (int a = 0; a < 3; ++a) {
+                w.bmin[a][k] = b.bmin[a];
+                w.bmax[a][k] = b.bmax[a];
+            }
+            if (b.count > 0) {
+                w.child[k] = b.leftOrFirst;
+                w.count[k] = b.count;
+            } else {
+                w.child[k] = static_cast<std::uint32_t>(m_nodes4.size());
+                w.count[k] = kInner;
+                m_nodes4.emplace_back();
+                inner[ni++] = {kids[k], w.child[k]};
+            }
+        }
+        m_nodes4[it.wide] = w;
+        // Depth first, the first child next (so the array follows the traversal order).
+        while (ni > 0) todo.push_back(inner[--ni]);
+    }
+    m_nodes4.shrink_to_fit();
 }
 
 Aabb Bvh::bounds() const {

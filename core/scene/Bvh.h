@@ -6,7 +6,8 @@
 /// SAH-based bounding volume hierarchies"), 16 bins per axis, leaves of at most
 /// `maxLeafSize` triangles. Triangles are stored re-ordered as (v0, e1, e2) in float for a
 /// Moeller-Trumbore test (Moeller & Trumbore 1997). Traversal: closest-hit, near child first,
-/// explicit stack. Memory: 32 bytes per node + 36 bytes per triangle.
+/// explicit stack. Memory: 32 bytes per node + 36 bytes per triangle, and the 4-wide tree
+/// collapsed from it for the batched profile casts (Node4: 128 bytes per node, ~1/3 as many).
 /// Node boxes are padded (1e-4 of their diagonal + 4e-6 of their largest coordinate) so that
 /// every triangle the float test accepts (it has a small barycentric tolerance) is reached, also
 /// by a ray that runs in a box face (a laser plane on a mesh grid line): the closest hit is then
@@ -178,13 +179,42 @@ public:
     const Node* nodes() const noexcept { return m_nodes.data(); }
     static_assert(sizeof(Node) == 32, "two sibling nodes per 64-byte cache line");
 
+    /// A node of the 4-wide tree (128 bytes, 64-byte aligned: two cache lines), collapsed from
+    /// the binary tree after the build: up to 4 children, each a binary node two or fewer levels
+    /// down (the largest-area interior child is opened first), with their padded boxes
+    /// structure-of-arrays (bmin[axis][child], the binary nodes' floats, so every test on a
+    /// child box is the test the binary traversal makes on that node). For child k:
+    /// count[k] == kInner: an interior node, child[k] its Node4 index; otherwise a leaf of
+    /// count[k] stored triangles from child[k]. An unused slot is a leaf of 0 triangles with
+    /// an inverted box (bmin 1e30, bmax -1e30) that the box tests reject (and that would add
+    /// nothing if one passed it). Node4 0 is the root (its box: bounds()).
+    struct alignas(64) Node4 {
+        float bmin[3][4];
+        float bmax[3][4];
+        std::uint32_t child[4];
+        std::uint32_t count[4];
+    };
+    static constexpr std::uint32_t kInner = 0xffffffffu;
+    static_assert(sizeof(Node4) == 128, "a 4-wide node is two cache lines");
+    /// The 4-wide nodes (node4Count() of them; empty for an empty mesh).
+    const Node4* nodes4() const noexcept { return m_nodes4.data(); }
+    std::size_t node4Count() const noexcept { return m_nodes4.size(); }
+    /// Bytes held by the binary nodes, the 4-wide nodes, the triangles and their face indices.
+    std::size_t memoryBytes() const noexcept {
+        return m_nodes.capacity() * sizeof(Node) + m_nodes4.capacity() * sizeof(Node4) + m_tris.capacity() * sizeof(Tri) +
+               m_triIndex.capacity() * sizeof(std::uint32_t);
+    }
+
 private:
     using Tri = StoredTriangle;
     using RayF = FloatRay;
     template <bool AnyHit>
     bool traverse(const Ray& ray, double tMin, double tMax, RayHit* hit) const;
 
+    void buildWide();
+
     std::vector<Node, CacheLineAllocator<Node>> m_nodes;
+    std::vector<Node4, CacheLineAllocator<Node4>> m_nodes4;
     std::vector<Tri> m_tris;
     std::vector<std::uint32_t> m_triIndex;  // original face index of each stored triangle
     int m_depth = 0;

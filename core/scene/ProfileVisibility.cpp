@@ -50,7 +50,6 @@ constexpr std::size_t kGroup = 32;  // packets per shared traversal (bits of a 6
 /// margins cover the float round-off (`lim` and `zFar` are widened by it; see makeFrustum).
 struct Frustum {
     V4f n0, n1, n2;  // plane normals: x, y, z components
-    V4f a0, a1, a2;  // their absolute values
     V4f off, l1;     // n.C and the L1 norm of n
     V4f lim;         // -(delta + round-off slack of the plane's sum)
     float zFar = 0.0f, width = 0.0f;
@@ -84,49 +83,8 @@ inline void testPacket(Packet& p, const Bvh::StoredTriangle& tr) {
     }
 }
 
-/// Does the box (centre c, half extent h, depth zMin, padded by m) meet the frustum? The four
-/// planes' sums are one 4-float vector expression, the compare one vector compare.
-inline bool meets(const Frustum& fr, float c0, float c1, float c2, float h0, float h1, float h2, float zFarTest, float m) {
-    if (zFarTest > fr.zFar) return false;
-    const V4f s = c0 * fr.n0 + c1 * fr.n1 + c2 * fr.n2 - fr.off;
-    const V4f r = h0 * fr.a0 + h1 * fr.a1 + h2 * fr.a2 + m * fr.l1;
-    const V4i bad = (s + r) < fr.lim;
-#if defined(__SSE__)
-    return __builtin_ia32_movmskps(reinterpret_cast<V4f>(bad)) == 0;
-#else
-    return !(bad[0] | bad[1] | bad[2] | bad[3]);
-#endif
-}
-
 typedef float V8f __attribute__((vector_size(32)));
 typedef int V8i __attribute__((vector_size(32)));
-
-/// Two consecutive packets' frusta in one 8-float vector per coefficient (lanes 0-3: packet 2q,
-/// lanes 4-7: packet 2q + 1), for one test of both in the traversal's AVX2 clone.
-struct FrustumPair {
-    V8f n0, n1, n2, a0, a1, a2, off, l1, lim;
-    float zFar[2];
-};
-
-/// meets() for both packets of a pair (the same float operations lane by lane, so the same
-/// answers): bit 0 for packet 2q, bit 1 for packet 2q + 1.
-inline unsigned meetsPair(const FrustumPair& fr, float c0, float c1, float c2, float h0, float h1, float h2,
-                          float zFarTest, float m) {
-    const V8f s = c0 * fr.n0 + c1 * fr.n1 + c2 * fr.n2 - fr.off;
-    const V8f r = h0 * fr.a0 + h1 * fr.a1 + h2 * fr.a2 + m * fr.l1;
-    const V8i bad = (s + r) < fr.lim;
-    V4i b0, b1;
-    std::memcpy(&b0, &bad, sizeof b0);
-    std::memcpy(&b1, reinterpret_cast<const char*>(&bad) + sizeof b0, sizeof b1);
-#if defined(__SSE__)
-    const bool in0 = __builtin_ia32_movmskps(reinterpret_cast<V4f>(b0)) == 0;
-    const bool in1 = __builtin_ia32_movmskps(reinterpret_cast<V4f>(b1)) == 0;
-#else
-    const bool in0 = !(b0[0] | b0[1] | b0[2] | b0[3]);
-    const bool in1 = !(b1[0] | b1[1] | b1[2] | b1[3]);
-#endif
-    return unsigned(in0 && !(zFarTest > fr.zFar[0])) | (unsigned(in1 && !(zFarTest > fr.zFar[1])) << 1);
-}
 
 /// Constants of one object's visibility traversal (mesh frame, float).
 struct VisFrame {
@@ -135,65 +93,148 @@ struct VisFrame {
     float zSlack;  // bound on the float round-off of a node's depth zMin
 };
 
-/// One group's traversal: every packet of `packs[0..packets)` (frusta[p]; frusta[packets] bounds
-/// the group) against the leaves whose boxes meet its frustum; a packet whose rays are all
-/// blocked leaves the active mask.
-QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node* nodes, const Bvh::StoredTriangle* st, Packet* packs,
-                                     const Frustum* frusta, const FrustumPair* pairs, std::size_t packets,
-                                     const VisFrame& vf) {
+/// The 4 children of a Node4 as the frustum tests read them: box centres c, half extents h and
+/// margins m, each repeated in both halves of an 8-float vector (one half per plane of a pair).
+struct Children {
+    V8f c0, c1, c2, h0, h1, h2, m;
+    V4f zFarTest;  // each child's depth bound, widened by its margin and the round-off slack
+};
+
+/// Bits of the 4 children whose boxes meet frustum `f` (bit k: child k). Its four planes two at
+/// a time, each an 8-lane expression (lanes 0-3: plane 2q against children 0-3, lanes 4-7:
+/// plane 2q + 1), the coefficients spread from the Frustum's 4-float vectors at use (one
+/// shuffle each; precomputed 8-float copies made the group's frusta 19 KB and were slower).
+/// Per plane and child the float operations of the binary tree's node test (s + r < lim with
+/// s = c.n - off, r = h.|n| + m |n|_1), so the same boxes pass.
+__attribute__((always_inline)) inline unsigned meetsChildren(const Frustum& f, const Children& ch) {
+    V8f n0[2], n1[2], n2[2], a0[2], a1[2], a2[2], off[2], l1[2], lim[2];
+    auto spread = [](const V4f& v, V8f* out) {
+        out[0] = __builtin_shufflevector(v, v, 0, 0, 0, 0, 1, 1, 1, 1);
+        out[1] = __builtin_shufflevector(v, v, 2, 2, 2, 2, 3, 3, 3, 3);
+    };
+    spread(f.n0, n0);
+    spread(f.n1, n1);
+    spread(f.n2, n2);
+    spread(f.off, off);
+    spread(f.l1, l1);
+    spread(f.lim, lim);
+    for (int q = 0; q < 2; ++q) {  // |n|: |float(x)| = float(|x|)
+        a0[q] = reinterpret_cast<V8f>(reinterpret_cast<V8i>(n0[q]) & 0x7fffffff);
+        a1[q] = reinterpret_cast<V8f>(reinterpret_cast<V8i>(n1[q]) & 0x7fffffff);
+        a2[q] = reinterpret_cast<V8f>(reinterpret_cast<V8i>(n2[q]) & 0x7fffffff);
+    }
+    const V8f s0 = ch.c0 * n0[0] + ch.c1 * n1[0] + ch.c2 * n2[0] - off[0];
+    const V8f r0 = ch.h0 * a0[0] + ch.h1 * a1[0] + ch.h2 * a2[0] + ch.m * l1[0];
+    const V8f s1 = ch.c0 * n0[1] + ch.c1 * n1[1] + ch.c2 * n2[1] - off[1];
+    const V8f r1 = ch.h0 * a0[1] + ch.h1 * a1[1] + ch.h2 * a2[1] + ch.m * l1[1];
+    const V8i bad = ((s0 + r0) < lim[0]) | ((s1 + r1) < lim[1]);
+    V4i b0, b1;
+    std::memcpy(&b0, &bad, sizeof b0);
+    std::memcpy(&b1, reinterpret_cast<const char*>(&bad) + sizeof b0, sizeof b1);
+    const V4i all = b0 | b1 | (ch.zFarTest > f.zFar);
+#if defined(__SSE__)
+    return ~unsigned(__builtin_ia32_movmskps(reinterpret_cast<V4f>(all))) & 0xfu;
+#else
+    return unsigned(!all[0]) | unsigned(!all[1]) << 1 | unsigned(!all[2]) << 2 | unsigned(!all[3]) << 3;
+#endif
+}
+
+inline V4f load4(const float* p) {
+    V4f v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+
+/// One group's traversal of the 4-wide tree: every packet of `packs[0..packets)` (frusta[p];
+/// frusta[packets] bounds the group) against the leaves whose boxes meet its frustum. A popped
+/// Node4's 4 child boxes are tested at once: against the group's frustum while every packet is
+/// active and the box is larger than the group's footprint, else against each active packet's
+/// (boxes closer to the target than zNear are kept untested). Leaf children's triangles are
+/// tested at once, interior children pushed with their packet masks (and prefetched: both
+/// cache lines of a pushed node start loading while the nodes before it are processed). A
+/// packet whose rays are all blocked leaves the active mask.
+QS_RAYCAST_CLONES void traverseGroup(const Bvh::Node4* nodes, const Bvh::StoredTriangle* st, Packet* packs,
+                                     const Frustum* frusta, std::size_t packets, const VisFrame& vf) {
     const std::uint64_t full = packets >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << packets) - 1;
     std::uint64_t done = 0;
     const Frustum& groupFr = frusta[packets];
-    std::uint32_t stack[128];
-    std::uint64_t stackMask[128];
+    // Each pop pushes at most 4 and the tree is at most 100 levels deep (the build's cap).
+    constexpr int kStack = 4 * 101;
+    std::uint32_t stack[kStack];
+    std::uint64_t stackMask[kStack];
     int sp = 0;
     stack[sp] = 0;
     stackMask[sp++] = full;
     while (sp > 0) {
         --sp;
-        const Bvh::Node& node = nodes[stack[sp]];
-        std::uint64_t mask = stackMask[sp] & ~done;
+        const Bvh::Node4& node = nodes[stack[sp]];
+        const std::uint64_t mask = stackMask[sp] & ~done;
         if (!mask) continue;
-        const float c0 = 0.5f * (node.bmin[0] + node.bmax[0]);
-        const float c1 = 0.5f * (node.bmin[1] + node.bmax[1]);
-        const float c2 = 0.5f * (node.bmin[2] + node.bmax[2]);
-        const float h0 = 0.5f * (node.bmax[0] - node.bmin[0]);
-        const float h1 = 0.5f * (node.bmax[1] - node.bmin[1]);
-        const float h2 = 0.5f * (node.bmax[2] - node.bmin[2]);
-        const float zc = c0 * vf.az[0] + c1 * vf.az[1] + c2 * vf.az[2] - vf.azOff;
-        const float zMin = zc - (h0 * vf.azA[0] + h1 * vf.azA[1] + h2 * vf.azA[2]);
-        if (zMin - vf.zSlack > vf.zNear) {  // nearer to the target: no cheap bound, keep
-            const float hSum = h0 + h1 + h2;
-            const float m = 1e-3f * hSum + vf.mz0;
-            const float zFarTest = zMin - m * vf.azL1 - vf.zSlack;
-            if (mask == full && hSum > groupFr.width) {
-                if (!meets(groupFr, c0, c1, c2, h0, h1, h2, zFarTest, m)) continue;
-            } else {
-                // The active packets two at a time (pairs 2q, 2q + 1 with a bit in the mask).
-                std::uint64_t keep = 0;
-                for (std::uint64_t bits = (mask | (mask >> 1)) & 0x5555555555555555ULL; bits; bits &= bits - 1) {
-                    const int p = __builtin_ctzll(bits);
-                    keep |= std::uint64_t(meetsPair(pairs[p >> 1], c0, c1, c2, h0, h1, h2, zFarTest, m)) << p;
-                }
-                mask &= keep;
-                if (!mask) continue;
+        const V4f lo0 = load4(node.bmin[0]), lo1 = load4(node.bmin[1]), lo2 = load4(node.bmin[2]);
+        const V4f hi0 = load4(node.bmax[0]), hi1 = load4(node.bmax[1]), hi2 = load4(node.bmax[2]);
+        const V4f c0 = 0.5f * (lo0 + hi0), c1 = 0.5f * (lo1 + hi1), c2 = 0.5f * (lo2 + hi2);
+        const V4f h0 = 0.5f * (hi0 - lo0), h1 = 0.5f * (hi1 - lo1), h2 = 0.5f * (hi2 - lo2);
+        const V4f zc = c0 * vf.az[0] + c1 * vf.az[1] + c2 * vf.az[2] - vf.azOff;
+        const V4f zMin = zc - (h0 * vf.azA[0] + h1 * vf.azA[1] + h2 * vf.azA[2]);
+        const V4i farV = (zMin - vf.zSlack) > vf.zNear;  // nearer to the target: no cheap bound, keep
+        const V4f hSum = h0 + h1 + h2;
+        const V4f m = 1e-3f * hSum + vf.mz0;
+        const V4i bigV = hSum > groupFr.width;
+        Children ch;
+        auto dup = [](const V4f& v, V8f& out) { out = __builtin_shufflevector(v, v, 0, 1, 2, 3, 0, 1, 2, 3); };
+        dup(c0, ch.c0);
+        dup(c1, ch.c1);
+        dup(c2, ch.c2);
+        dup(h0, ch.h0);
+        dup(h1, ch.h1);
+        dup(h2, ch.h2);
+        dup(m, ch.m);
+        ch.zFarTest = zMin - m * vf.azL1 - vf.zSlack;
+#if defined(__SSE__)
+        const unsigned far = unsigned(__builtin_ia32_movmskps(reinterpret_cast<V4f>(farV)));
+        const unsigned big = unsigned(__builtin_ia32_movmskps(reinterpret_cast<V4f>(bigV)));
+#else
+        unsigned far = 0, big = 0;
+        for (int k = 0; k < 4; ++k) {
+            far |= unsigned(farV[k] != 0) << k;
+            big |= unsigned(bigV[k] != 0) << k;
+        }
+#endif
+        const unsigned byGroup = mask == full ? far & big : 0u;
+        const unsigned byPacket = far & ~byGroup;
+        const unsigned groupPass = byGroup ? meetsChildren(groupFr, ch) : 0u;
+        std::uint64_t keep[4];
+        for (int k = 0; k < 4; ++k) keep[k] = (far >> k & 1u) == 0 || (groupPass >> k & 1u) ? mask : 0;
+        if (byPacket) {
+            for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
+                const int p = __builtin_ctzll(bits);
+                const unsigned pass = meetsChildren(frusta[p], ch) & byPacket;
+                const std::uint64_t bit = std::uint64_t(1) << p;
+                keep[0] |= (pass & 1u) ? bit : 0;
+                keep[1] |= (pass & 2u) ? bit : 0;
+                keep[2] |= (pass & 4u) ? bit : 0;
+                keep[3] |= (pass & 8u) ? bit : 0;
             }
         }
-        if (node.count == 0) {
-            if (sp + 2 > 128) continue;  // cannot happen: the build caps the depth at 100
-            stack[sp] = node.leftOrFirst + 1;
-            stackMask[sp++] = mask;
-            stack[sp] = node.leftOrFirst;
-            stackMask[sp++] = mask;
-            continue;
-        }
-        for (std::uint64_t bits = mask; bits; bits &= bits - 1) {
-            const int p = __builtin_ctzll(bits);
-            Packet& pk = packs[std::size_t(p)];
-            for (std::uint32_t t = node.leftOrFirst; t < node.leftOrFirst + node.count; ++t) testPacket(pk, st[t]);
-            int all = 1;  // unused lanes start (and stay) at 1, so all 8 lanes are checked
-            for (std::size_t k = 0; k < kPacket; ++k) all &= pk.hit[k];
-            if (all) done |= std::uint64_t(1) << p;
+        for (int k = 3; k >= 0; --k) {
+            std::uint64_t km = keep[k] & ~done;
+            if (!km) continue;
+            if (node.count[k] == Bvh::kInner) {
+                __builtin_prefetch(nodes + node.child[k]);
+                __builtin_prefetch(reinterpret_cast<const char*>(nodes + node.child[k]) + 64);
+                stack[sp] = node.child[k];
+                stackMask[sp++] = km;
+                continue;
+            }
+            const std::uint32_t first = node.child[k], last = first + node.count[k];
+            for (; km; km &= km - 1) {
+                const int p = __builtin_ctzll(km);
+                Packet& pk = packs[std::size_t(p)];
+                for (std::uint32_t t = first; t < last; ++t) testPacket(pk, st[t]);
+                int all = 1;  // unused lanes start (and stay) at 1, so all 8 lanes are checked
+                for (std::size_t j = 0; j < kPacket; ++j) all &= pk.hit[j];
+                if (all) done |= std::uint64_t(1) << p;
+            }
         }
     }
 }
@@ -282,7 +323,6 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
         const double zNear = 100.0 * dev + 1e-6;  // closer to the target than this: no cheap bound, keep
         Packet packs[kGroup];
         Frustum frusta[kGroup + 1];
-        FrustumPair pairs[kGroup / 2];
         VisFrame vf;
         for (int k = 0; k < 3; ++k) {
             vf.az[k] = static_cast<float>(az[k]);
@@ -326,9 +366,6 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
             fr.n0 = __builtin_convertvector(p0, V4f);
             fr.n1 = __builtin_convertvector(p1, V4f);
             fr.n2 = __builtin_convertvector(p2, V4f);
-            fr.a0 = __builtin_convertvector(q0, V4f);  // |float(x)| = float(|x|)
-            fr.a1 = __builtin_convertvector(q1, V4f);
-            fr.a2 = __builtin_convertvector(q2, V4f);
             fr.l1 = __builtin_convertvector(l1, V4f);
             fr.lim = __builtin_convertvector(-(delta + slackPerL1 * (l1 + 1.0)), V4f);
         };
@@ -385,28 +422,7 @@ void occludedTowards(const Scene& scene, const Eigen::Vector3d& target, const st
                 group.add(b);
             }
             makeFrustum(group, frusta[packets]);
-            for (std::size_t q = 0; 2 * q < packets; ++q) {
-                // An odd last packet is paired with itself (the mask never holds its partner).
-                const Frustum& f0 = frusta[2 * q];
-                const Frustum& f1 = frusta[std::min(2 * q + 1, packets - 1)];
-                FrustumPair& fp = pairs[q];
-                auto join = [](V8f& out, const V4f& lo, const V4f& hi) {
-                    std::memcpy(&out, &lo, sizeof lo);
-                    std::memcpy(reinterpret_cast<char*>(&out) + sizeof lo, &hi, sizeof hi);
-                };
-                join(fp.n0, f0.n0, f1.n0);
-                join(fp.n1, f0.n1, f1.n1);
-                join(fp.n2, f0.n2, f1.n2);
-                join(fp.a0, f0.a0, f1.a0);
-                join(fp.a1, f0.a1, f1.a1);
-                join(fp.a2, f0.a2, f1.a2);
-                join(fp.off, f0.off, f1.off);
-                join(fp.l1, f0.l1, f1.l1);
-                join(fp.lim, f0.lim, f1.lim);
-                fp.zFar[0] = f0.zFar;
-                fp.zFar[1] = f1.zFar;
-            }
-            traverseGroup(bvh.nodes(), bvh.storedTriangles(), packs, frusta, pairs, packets, vf);
+            traverseGroup(bvh.nodes4(), bvh.storedTriangles(), packs, frusta, packets, vf);
             for (std::size_t pi = 0; pi < packets; ++pi) {
                 const Packet& pk = packs[pi];
                 for (std::size_t k = 0; k < pk.count; ++k)

@@ -247,6 +247,58 @@ TEST(ProfileRayCaster, OccludedTowardsEqualsPerRayFarFromTheOrigin) {
     EXPECT_GT(free, 500);
 }
 
+// Visibility rays through the shared edges and vertices of an occluding grid plate 3 m from the
+// origin (grid vertices, edge midpoints, the plate's boundary, and points just inside and
+// outside it): there the float triangle test decides by its tolerance, and the 4-wide
+// traversal's float node tests must still reach every triangle the per-ray traversal tests.
+TEST(ProfileRayCaster, OccludedTowardsThroughSharedEdgesFarFromTheOrigin) {
+    const Eigen::Vector3f shiftF(3000.0f, -2000.0f, 0.0f);
+    const Eigen::Vector3d shift = shiftF.cast<double>();
+    const int n = 40;  // 2 mm grid over [-40, 40]^2 at z = 60
+    TriangleMesh plate;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) plate.vertices.emplace_back(shiftF + Eigen::Vector3f(-40.0f + 2.0f * i, -40.0f + 2.0f * j, 60.0f));
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const std::uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+            plate.faces.push_back({a, b, d});
+            plate.faces.push_back({a, d, c});
+        }
+    Scene scene;
+    scene.add("plate", std::make_shared<MeshShape>(std::move(plate)));
+    ProfileRayCasterWorkspace ws;
+    int blocked = 0, free = 0;
+    for (const Eigen::Vector3d& camOff : {Eigen::Vector3d(0, 0, 250), Eigen::Vector3d(-120, 15, 240)}) {
+        const Eigen::Vector3d cam = shift + camOff;
+        std::vector<Ray> rays;
+        std::vector<double> tMin, tMax;
+        // Points on the plate (grid vertices and edge midpoints, the boundary included, and the
+        // boundary's x moved by +-1e-4 and +-1e-3 mm); each ray starts on the z = 0 plane below and
+        // ends 1.1e-3 mm before the camera.
+        for (double y = -42.0; y <= 42.0; y += 1.0)
+            for (const double x : {-42.0, -41.0, -40.001, -40.0001, -40.0, -39.9999, -39.999, -39.0, -38.0, -1.0, 0.0, 1.0,
+                                   39.0, 39.999, 40.0, 40.0001, 40.001, 41.0}) {
+                const Eigen::Vector3d q = shift + Eigen::Vector3d(x, y, 60.0);
+                const Eigen::Vector3d o = cam + (q - cam) * (cam.z() / (cam.z() - q.z()));
+                const Eigen::Vector3d toCam = cam - o;
+                const double dist = toCam.norm();
+                rays.push_back(Ray{o, toCam / dist});
+                tMin.push_back(0.0);
+                tMax.push_back(dist - 1.1e-3);
+            }
+        std::vector<char> occ;
+        occludedTowards(scene, cam, rays, tMin, tMax, occ, ws);
+        ASSERT_EQ(occ.size(), rays.size());
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const bool ref = scene.occluded(rays[i], tMin[i], tMax[i]);
+            ASSERT_EQ(bool(occ[i]), ref) << "ray " << i << " from " << rays[i].origin.transpose();
+            (ref ? blocked : free)++;
+        }
+    }
+    EXPECT_GT(blocked, 1500);  // both outcomes, at the boundary too
+    EXPECT_GT(free, 500);
+}
+
 TEST(ProfileRayCaster, LaserFanCasterBatchedEqualsPerRay) {
     const auto scene = testScene();
     const SimSensorConfig cfg = SimSensorConfig::standard(0);

@@ -140,6 +140,77 @@ TEST(Scene, BvhMatchesBruteForceOnRandomRays) {
     EXPECT_GT(hits, 500);
 }
 
+// The 4-wide tree collapsed from the binary one (the batched profile casts traverse it): every
+// stored triangle in exactly one leaf, every box holding what lies below it (the padded binary
+// boxes), unused slots empty leaves with boxes the tests reject, about a third of the nodes.
+TEST(Scene, Bvh4HoldsEveryTriangleOnceInsideItsBoxes) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-50.0f, 50.0f);
+    TriangleMesh soup;  // random triangles of every size and orientation
+    for (int k = 0; k < 3000; ++k) {
+        const auto base = std::uint32_t(soup.vertices.size());
+        const Eigen::Vector3f a(u(rng), u(rng), u(rng));
+        soup.vertices.push_back(a);
+        soup.vertices.push_back(a + 0.1f * Eigen::Vector3f(u(rng), u(rng), u(rng)));
+        soup.vertices.push_back(a + 0.02f * Eigen::Vector3f(u(rng), u(rng), u(rng)));
+        soup.faces.push_back({base, base + 1, base + 2});
+    }
+    TriangleMesh one;  // a root leaf
+    one.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    one.faces = {{0, 1, 2}};
+    const TriangleMesh sphere = uvSphere(20.0, 64, 32);
+    for (const TriangleMesh* m : std::vector<const TriangleMesh*>{&soup, &one, &sphere}) {
+        const Bvh bvh(*m);
+        ASSERT_GT(bvh.node4Count(), 0u);
+        if (m->faces.size() > 100) {
+            EXPECT_LT(bvh.node4Count(), bvh.nodeCount() / 2);
+        }
+        const Bvh::Node4* nodes = bvh.nodes4();
+        std::vector<int> seen(bvh.triangleCount(), 0);
+        std::vector<std::uint32_t> todo{0};
+        std::vector<int> visits(bvh.node4Count(), 0);
+        while (!todo.empty()) {
+            const std::uint32_t i = todo.back();
+            todo.pop_back();
+            ASSERT_LT(i, bvh.node4Count());
+            ASSERT_EQ(visits[i]++, 0) << "node4 " << i << " reached twice";
+            const Bvh::Node4& w = nodes[i];
+            for (int k = 0; k < 4; ++k) {
+                auto inBox = [&](const Eigen::Vector3d& p) {
+                    for (int a = 0; a < 3; ++a)
+                        if (!(p[a] >= w.bmin[a][k] && p[a] <= w.bmax[a][k])) return false;
+                    return true;
+                };
+                if (w.count[k] == Bvh::kInner) {
+                    const Bvh::Node4& c = nodes[w.child[k]];
+                    for (int j = 0; j < 4; ++j) {
+                        if (c.count[j] == 0) continue;
+                        for (int a = 0; a < 3; ++a) {
+                            EXPECT_GE(c.bmin[a][j], w.bmin[a][k]);
+                            EXPECT_LE(c.bmax[a][j], w.bmax[a][k]);
+                        }
+                    }
+                    todo.push_back(w.child[k]);
+                } else if (w.count[k] == 0) {
+                    for (int a = 0; a < 3; ++a) EXPECT_GT(w.bmin[a][k], w.bmax[a][k]) << "unused slot " << k;
+                } else {
+                    for (std::uint32_t t = w.child[k]; t < w.child[k] + w.count[k]; ++t) {
+                        ASSERT_LT(t, bvh.triangleCount());
+                        ++seen[t];
+                        Eigen::Vector3d a, b, c;
+                        bvh.triangleVertices(t, a, b, c);
+                        EXPECT_TRUE(inBox(a) && inBox(b) && inBox(c)) << "triangle " << t << " outside its leaf box";
+                    }
+                }
+            }
+        }
+        for (std::size_t t = 0; t < seen.size(); ++t) ASSERT_EQ(seen[t], 1) << "stored triangle " << t;
+        for (std::size_t i = 0; i < visits.size(); ++i) ASSERT_EQ(visits[i], 1) << "node4 " << i << " unreachable";
+    }
+    // An empty mesh has no tree.
+    EXPECT_EQ(Bvh(TriangleMesh{}).node4Count(), 0u);
+}
+
 TEST(Scene, BinaryStlRoundTripAndAsciiStl) {
     const TriangleMesh m = uvSphere(5.0, 12, 6);
     const std::string path = tempPath("rt.stl");
