@@ -189,6 +189,11 @@ void BM_BvhBuild1MTriangles(benchmark::State& state) {
         auto m = qs::bench::wavyMesh(1000000);
         benchmark::DoNotOptimize(m.get());
     }
+    // The tree's size: binary nodes (32 B), 4-wide nodes (128 B), all BVH arrays in MB.
+    const Bvh& bvh = millionTriangles()->bvh();
+    state.counters["nodes"] = double(bvh.nodeCount());
+    state.counters["nodes4"] = double(bvh.node4Count());
+    state.counters["MB"] = double(bvh.memoryBytes()) / 1e6;
 }
 BENCHMARK(BM_BvhBuild1MTriangles)->Unit(benchmark::kMillisecond)->Iterations(1);
 

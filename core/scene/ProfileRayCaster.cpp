@@ -26,14 +26,14 @@ using raycast::V4i;
 /// hi - lo = 2h, exact scalings): 2e-3 (h0 + h1 + h2) >= 2e-3 |h| replaces the square root, and
 /// `slack` bounds the float round-off of the sums (a few ulp of the coordinates times |n|_1 <= 2),
 /// so every box the double test with 2e-3 |h| + m0 passes also passes here (a superset of the
-/// candidates; the per-triangle tests after it decide). Children are tested before they are
-/// pushed.
+/// candidates; the per-triangle tests after it decide). On the 4-wide tree: a Node4's 4 child
+/// boxes in one 4-lane expression (the same float operations per box), leaf children's
+/// triangles appended at once, interior ones pushed (and prefetched, both cache lines).
 void straddleLeaves(const Bvh& bvh, const Eigen::Vector3d& nrm, double sOrigin, double m0,
                     std::vector<std::uint32_t>& out) {
     out.clear();
-    const std::size_t nodeCount = bvh.nodeCount();
-    if (nodeCount == 0) return;
-    const Bvh::Node* nodes = bvh.nodes();
+    if (bvh.node4Count() == 0) return;
+    const Bvh::Node4* nodes = bvh.nodes4();
     const Aabb root = bvh.bounds();
     const double coordMax = std::max(root.min.cwiseAbs().maxCoeff(), root.max.cwiseAbs().maxCoeff());
     const double slack = 1e-6 * (4.0 * coordMax + 2.0 * std::fabs(sOrigin)) + 1e-30;
@@ -41,40 +41,57 @@ void straddleLeaves(const Bvh& bvh, const Eigen::Vector3d& nrm, double sOrigin, 
     const float a0 = std::fabs(n0), a1 = std::fabs(n1), a2 = std::fabs(n2);
     const float so2 = float(2.0 * sOrigin);
     const float lim2 = float(2.0 * (m0 + slack));
-    auto straddles = [&](const Bvh::Node& b) {
+    {
+        // The root box (the Node4s hold their children's boxes only).
+        const Bvh::Node& b = bvh.nodes()[0];
         const float c0 = b.bmin[0] + b.bmax[0], c1 = b.bmin[1] + b.bmax[1], c2 = b.bmin[2] + b.bmax[2];
         const float h0 = b.bmax[0] - b.bmin[0], h1 = b.bmax[1] - b.bmin[1], h2 = b.bmax[2] - b.bmin[2];
         const float s = ((c0 * n0 + c1 * n1) + c2 * n2) - so2;
         const float r = ((h0 * a0 + h1 * a1) + h2 * a2) + (2e-3f * ((h0 + h1) + h2) + lim2);
-        return std::fabs(s) <= r;
+        if (!(std::fabs(s) <= r)) return;
+    }
+    auto load4 = [](const float* p) {
+        V4f v;
+        std::memcpy(&v, p, sizeof v);
+        return v;
     };
-    if (!straddles(nodes[0])) return;
-    std::uint32_t stack[128];
+    const Bvh::StoredTriangle* st = bvh.storedTriangles();
+    // Each pop pushes at most 4 and the tree is at most 100 levels deep (the build's cap).
+    std::uint32_t stack[4 * 101];
     int sp = 0;
-    std::uint32_t idx = 0;
-    for (;;) {
-        const Bvh::Node& node = nodes[idx];
-        if (node.count > 0) {
-#if defined(__GNUC__)
-            __builtin_prefetch(bvh.storedTriangles() + node.leftOrFirst);
-            __builtin_prefetch(reinterpret_cast<const char*>(bvh.storedTriangles() + node.leftOrFirst) + 64);
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const Bvh::Node4& w = nodes[stack[--sp]];
+        const V4f lo0 = load4(w.bmin[0]), lo1 = load4(w.bmin[1]), lo2 = load4(w.bmin[2]);
+        const V4f hi0 = load4(w.bmax[0]), hi1 = load4(w.bmax[1]), hi2 = load4(w.bmax[2]);
+        const V4f c0 = lo0 + hi0, c1 = lo1 + hi1, c2 = lo2 + hi2;
+        const V4f h0 = hi0 - lo0, h1 = hi1 - lo1, h2 = hi2 - lo2;
+        const V4f sv = ((c0 * n0 + c1 * n1) + c2 * n2) - so2;
+        const V4f r = ((h0 * a0 + h1 * a1) + h2 * a2) + (2e-3f * ((h0 + h1) + h2) + lim2);
+        const V4f absS = reinterpret_cast<V4f>(reinterpret_cast<V4i>(sv) & 0x7fffffff);
+        const V4i in = absS <= r;
+#if defined(__SSE__)
+        unsigned pass = unsigned(__builtin_ia32_movmskps(reinterpret_cast<V4f>(in)));
+#else
+        unsigned pass = unsigned(in[0] != 0) | unsigned(in[1] != 0) << 1 | unsigned(in[2] != 0) << 2 | unsigned(in[3] != 0) << 3;
 #endif
-            for (std::uint32_t i = node.leftOrFirst; i < node.leftOrFirst + node.count; ++i) out.push_back(i);
-        } else {
-            const std::uint32_t l = node.leftOrFirst;
-            const bool hl = straddles(nodes[l]), hr = straddles(nodes[l + 1]);
-            if (hl) {
-                if (hr && sp < 128) stack[sp++] = l + 1;
-                idx = l;
+        for (int k = 3; k >= 0; --k) {
+            if (!(pass >> k & 1u)) continue;
+            if (w.count[k] == Bvh::kInner) {
+#if defined(__GNUC__)
+                __builtin_prefetch(nodes + w.child[k]);
+                __builtin_prefetch(reinterpret_cast<const char*>(nodes + w.child[k]) + 64);
+#endif
+                stack[sp++] = w.child[k];
                 continue;
             }
-            if (hr) {
-                idx = l + 1;
-                continue;
-            }
+            const std::uint32_t first = w.child[k];
+#if defined(__GNUC__)
+            __builtin_prefetch(st + first);
+            __builtin_prefetch(reinterpret_cast<const char*>(st + first) + 64);
+#endif
+            for (std::uint32_t i = first; i < first + w.count[k]; ++i) out.push_back(i);
         }
-        if (sp == 0) break;
-        idx = stack[--sp];
     }
 }
 
