@@ -161,6 +161,7 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhParams& params) {
         stack.push_back({left, task.first, mid - task.first, task.depth + 1});
     }
 
+    m_nodes.shrink_to_fit();  // the reserve above guesses low (leaves average ~3 triangles): no doubled slack
     // Padding (see the header): covers the barycentric tolerance (2 kBaryEps times an edge, at most
     // the box diagonal) and the float round-off of the slab test (~1e-7 of the coordinates).
     for (Node& node : m_nodes) {

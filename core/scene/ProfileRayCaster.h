@@ -4,7 +4,7 @@
 /// each ray through Scene::intersect() / Scene::occluded().
 ///
 /// Laser fan (castFan): all rays start at one origin and lie in one plane, so once per profile
-/// the BVH collects the triangles whose boxes straddle that plane (the plane cuts the mesh in a
+/// the 4-wide BVH collects the triangles whose boxes straddle that plane (the plane cuts the mesh in a
 /// polyline: O(sqrt(N)) leaves), each triangle's angular interval in the plane (with a
 /// conservative margin) is mapped through a uniform lookup table to the fan rays it can meet,
 /// and those rays run the BVH's own float Moeller-Trumbore test (Bvh::testTriangle), keeping the
@@ -12,8 +12,9 @@
 /// Visibility (occludedTowards): all rays end near one point (the camera centre C). Packets of
 /// 8 consecutive rays are bounded by a frustum with its apex at C (four planes through C from
 /// the rays' gnomonic projections, widened by how far the rays pass from C, and a depth plane
-/// behind the farthest ray origin); groups of 32 packets share one BVH traversal (an active-packet
-/// mask; big nodes against the group's frustum), and a leaf's triangles are tested against a
+/// behind the farthest ray origin); groups of 32 packets share one traversal of the BVH's 4-wide
+/// tree (an active-packet mask; a node's 4 child boxes per test; big boxes against the group's
+/// frustum), and a leaf's triangles are tested against a
 /// packet's rays in a branch-free loop (the same float operations as Bvh::testTriangle; 8 lanes
 /// in the traversal's AVX2 clone, 4 in the SSE2 one, no FMA in either).
 /// The candidate sets are supersets of the triangles a ray can hit, so the answers are those of
