@@ -7,7 +7,7 @@
 /// `maxLeafSize` triangles. Triangles are stored re-ordered as (v0, e1, e2) in float for a
 /// Moeller-Trumbore test (Moeller & Trumbore 1997). Traversal: closest-hit, near child first,
 /// explicit stack. Memory: 32 bytes per node + 36 bytes per triangle, and the 4-wide tree
-/// collapsed from it for the batched profile casts (Node4: 128 bytes per node, ~1/3 as many).
+/// collapsed from it for the batched profile casts (Node4: 128 bytes per node, ~1/4 as many).
 /// Node boxes are padded (1e-4 of their diagonal + 4e-6 of their largest coordinate) so that
 /// every triangle the float test accepts (it has a small barycentric tolerance) is reached, also
 /// by a ray that runs in a box face (a laser plane on a mesh grid line): the closest hit is then
@@ -180,8 +180,8 @@ public:
     static_assert(sizeof(Node) == 32, "two sibling nodes per 64-byte cache line");
 
     /// A node of the 4-wide tree (128 bytes, 64-byte aligned: two cache lines), collapsed from
-    /// the binary tree after the build: up to 4 children, each a binary node two or fewer levels
-    /// down (the largest-area interior child is opened first), with their padded boxes
+    /// the binary tree after the build: up to 4 children, each a binary descendant up to three
+    /// levels down (the largest-area interior child is opened first), with their padded boxes
     /// structure-of-arrays (bmin[axis][child], the binary nodes' floats, so every test on a
     /// child box is the test the binary traversal makes on that node). For child k:
     /// count[k] == kInner: an interior node, child[k] its Node4 index; otherwise a leaf of
