@@ -21,6 +21,7 @@ struct FrameReplay::Impl {
     bool ended = false;
     std::int64_t index = 0;
     std::chrono::steady_clock::time_point start{};  ///< realTime: when frame 0 was due
+    std::chrono::steady_clock::time_point due{};    ///< realTime: when the frame being read was due
 };
 
 FrameReplay::FrameReplay(FrameReplayConfig config) : m_config(std::move(config)), m_impl(std::make_unique<Impl>()) {}
@@ -81,6 +82,7 @@ bool FrameReplay::read(CameraFrame& frame, double timeoutS) {
             return false;  // no frame within the timeout; not at the end
         }
         std::this_thread::sleep_until(due);
+        m_impl->due = due;
     }
     if (m_impl->isVideo) {
         if (!m_impl->video.read(frame.image) || frame.image.empty()) {
@@ -109,9 +111,10 @@ bool FrameReplay::read(CameraFrame& frame, double timeoutS) {
         frame.name = f;
     }
     frame.sequence = m_impl->index;
-    frame.timestampS = m_config.realTime
-                           ? std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count()
-                           : double(m_impl->index) * m_config.framePeriodS;
+    // Real time: stamped at its frame time (as a camera stamps the exposure), not when the file
+    // was decoded, so the stamps are exactly one period apart whatever the decoding took.
+    frame.timestampS = m_config.realTime ? std::chrono::duration<double>(m_impl->due.time_since_epoch()).count()
+                                         : double(m_impl->index) * m_config.framePeriodS;
     ++m_impl->index;
     return true;
 }

@@ -5,7 +5,8 @@
 /// "background", "laser-off" or "_off" is a laser-off frame, every other is laser-on; for a
 /// video, `alternateOnOff` makes even frames laser-on and odd frames laser-off (otherwise all on).
 /// Timestamps are frameIndex * framePeriodS, or with `realTime` (a replay used as a live device,
-/// as DEVICES.json does) the steady-clock time each frame is delivered, paced at framePeriodS.
+/// as DEVICES.json does) the steady-clock time each frame is due (frame 0 at the first read, then
+/// one framePeriodS apart; a frame is delivered at that time, or at once when the reader is late).
 
 #include "hardware/camera/CameraFrame.h"
 
@@ -20,8 +21,8 @@ struct FrameReplayConfig {
     double framePeriodS = 1.0 / 30.0;
     bool alternateOnOff = false;  ///< video only
     bool loop = false;            ///< restart at the end instead of ending
-    /// Deliver frame k no earlier than open + k * framePeriodS and stamp it with the steady-clock
-    /// time of delivery (seconds, the LineProfile::timestampS base), like a camera. A scan session
+    /// Deliver frame k no earlier than (first read) + k * framePeriodS and stamp it with that steady-clock
+    /// frame time (seconds, the LineProfile::timestampS base), like a camera. A scan session
     /// takes the first profile exposed after the stage settled: with index timestamps (false) a
     /// replay could never give one ("no profile within 3 s after the stage settled").
     bool realTime = false;

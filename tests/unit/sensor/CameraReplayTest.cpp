@@ -177,13 +177,12 @@ TEST(Camera, RealTimeReplayStampsFramesOnTheSteadyClockAtTheirFrameTimes) {
     CameraFrame f;
     double first = 0.0;
     for (int k = 0; k < 3; ++k) {
-        const double before = now();
         ASSERT_TRUE(replay.read(f, 1.0));
         const double after = now();
-        EXPECT_GE(f.timestampS, before);
-        EXPECT_LE(f.timestampS, after);
+        EXPECT_LE(f.timestampS, after);  // delivered at (or after) its frame time, never before
         if (k == 0) first = f.timestampS;
-        EXPECT_GE(f.timestampS, first + 0.02 * k - 1e-6);  // never before its frame time
+        // Stamped at the frame time: one period apart, however long the decoding took.
+        EXPECT_NEAR(f.timestampS, first + 0.02 * k, 1e-6);
         EXPECT_EQ(f.image.cols, 8);
     }
     EXPECT_GE(first, t0);
