@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
@@ -44,6 +45,12 @@ inline bool haveAvx2Fma() {
     return ok && fmaKernelsAllowed();
 }
 #endif
+
+/// The k-th smallest (k < n) of the n values whose bits are u[0..n), all of them non-negative
+/// doubles or +inf (their bits then order as the values do; no NaN, no -0): the same value as
+/// std::nth_element puts at k. u is overwritten. The spacing median of the outlier step
+/// (ScanlinePreprocess.cpp).
+std::uint64_t kthBits(std::uint64_t* u, std::size_t n, std::size_t k);
 
 using Vec3 = Eigen::Vector3d;
 using Run = std::pair<std::size_t, std::size_t>;  // [begin, end) in the compacted points

@@ -36,6 +36,57 @@ using pre::sampleRun;
 using pre::smooth;
 using pre::SmoothBuffers;
 
+namespace pre {
+
+/// kthBits (PreprocessCommon.h): a radix select. Per round the 8 bits below the candidates'
+/// common prefix are a digit, a histogram of it names the digit of the k-th, and the candidates
+/// with that digit are kept: each round fixes at least 8 more bits; at 16 candidates or fewer
+/// std::nth_element finishes. No data-dependent branch but the bucket
+/// scan's exit, where std::nth_element's partitions mispredict on every other comparison.
+std::uint64_t kthBits(std::uint64_t* u, std::size_t n, std::size_t k) {
+    std::uint64_t orB = 0, andB = ~std::uint64_t(0);
+    for (std::size_t i = 0; i < n; ++i) {
+        orB |= u[i];
+        andB &= u[i];
+    }
+    for (;;) {
+        const std::uint64_t diff = orB ^ andB;
+        if (diff == 0) return u[0];  // all candidates equal
+        if (n <= 16) {  // a few left: the same value by the plain selection
+            std::nth_element(u, u + k, u + n);
+            return u[k];
+        }
+        const int h = 63 - __builtin_clzll(diff);
+        const int shift = h >= 7 ? h - 7 : 0;
+        // two histograms (even and odd i): consecutive values of one digit do not chain through one counter
+        std::uint32_t hist[2][256] = {};
+        std::size_t i = 0;
+        for (; i + 2 <= n; i += 2) {
+            ++hist[0][(u[i] >> shift) & 255];
+            ++hist[1][(u[i + 1] >> shift) & 255];
+        }
+        if (i < n) ++hist[0][(u[i] >> shift) & 255];
+        std::size_t d = 0, below = 0;
+        while (below + hist[0][d] + hist[1][d] <= k) below += hist[0][d] + hist[1][d], ++d;
+        k -= below;
+        std::size_t c = 0;  // keep the candidates with digit d, in place, branch-free
+        for (i = 0; i < n; ++i) {
+            const std::uint64_t v = u[i];
+            u[c] = v;
+            c += ((v >> shift) & 255) == d;
+        }
+        n = c;
+        orB = 0;
+        andB = ~std::uint64_t(0);
+        for (i = 0; i < n; ++i) {
+            orB |= u[i];
+            andB &= u[i];
+        }
+    }
+}
+
+}  // namespace pre
+
 namespace {
 
 /// Whether all n packed xyz points are finite (|v| <= FLT_MAX: false for NaN and inf, like
@@ -224,7 +275,8 @@ struct ScanlinePreprocessor::Workspace {
     std::vector<Vec3> p;
     std::vector<std::size_t> src, cells;
     std::vector<float> w, outW;
-    std::vector<double> spacing, seg2;
+    std::vector<double> seg2;
+    std::vector<std::uint64_t> spacing;  // the median's samples as bits (pre::kthBits)
     std::vector<char> drop;
     std::vector<Run> runs;
     SmoothBuffers smooth;
@@ -336,11 +388,28 @@ const PreprocessResult& ScanlinePreprocessor::run(const Scanline& line, const Sc
         // them costs more than the rest of the outlier step).
         constexpr std::size_t kMedianSamples = 512;
         const std::size_t segs = p.size() - 1, stride = (segs + kMedianSamples - 1) / kMedianSamples;
-        ws.spacing.clear();
-        for (std::size_t i = 0; i < segs; i += stride) ws.spacing.push_back(seg2[i]);
-        auto mid = ws.spacing.begin() + std::ptrdiff_t(ws.spacing.size() / 2);
-        std::nth_element(ws.spacing.begin(), mid, ws.spacing.end());
-        spacing = std::sqrt(*mid);
+        // seg2 holds squared lengths of finite points: non-negative and below NaN, checked anyway
+        // (a NaN or negative value falls back to std::nth_element: the same result as before).
+        ws.spacing.resize((segs + stride - 1) / stride);
+        const std::size_t ns = ws.spacing.size();
+        std::uint64_t* u = ws.spacing.data();
+        bool ordered = true;
+        constexpr std::uint64_t kInfBits = 0x7ff0000000000000ull;
+        for (std::size_t j = 0; j < ns; ++j) {
+            std::memcpy(&u[j], &seg2[j * stride], sizeof(double));
+            ordered &= u[j] <= kInfBits;
+        }
+        double median;
+        if (ordered) {
+            const std::uint64_t b = pre::kthBits(u, ns, ns / 2);
+            std::memcpy(&median, &b, sizeof median);
+        } else {  // not reached from finite points (kept: the same answer as before if it were)
+            std::vector<double> v(ns);
+            for (std::size_t j = 0; j < ns; ++j) v[j] = seg2[j * stride];
+            std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(ns / 2), v.end());
+            median = v[ns / 2];
+        }
+        spacing = std::sqrt(median);
     }
     const double gap = params.outliers.gapMm > 0 ? params.outliers.gapMm
                                                  : (spacing > 0 ? params.outliers.gapFactor * spacing : 1e300);

@@ -3,11 +3,15 @@
 #include "core/preprocess/ScanlinePreprocess.h"
 
 #include "core/common/Error.h"
+#include "core/preprocess/PreprocessCommon.h"
 #include "core/sim/ScanSimulator.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -192,6 +196,39 @@ TEST(PreprocessOutliers, NoFalsePositivesOnEdgesSpheresAndNoise) {
     const PreprocessResult r = preprocessScanline(l, pp);
     ASSERT_EQ(r.removed.size(), 1u);
     EXPECT_EQ(r.removed[0].reason, RemovalReason::NotFinite);
+}
+
+// The spacing median's radix select (pre::kthBits) against std::nth_element on the doubles, bit
+// for bit: spread and clustered values (the bench line's squared spacings: one exponent, the
+// mantissa's top bits equal), many ties and zeros, subnormals next to huge values, +inf, every
+// size 1..600 and rank at random. A wrong digit, rank or candidate compaction gives another value.
+TEST(PreprocessOutliers, SpacingMedianSelectMatchesNthElement) {
+    std::mt19937_64 g(7);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    for (int it = 0; it < 6000; ++it) {
+        const std::size_t n = 1 + std::size_t(g() % 600);
+        const int mode = it % 6;
+        std::vector<double> v(n);
+        for (double& x : v) {
+            const double r = uni(g);
+            switch (mode) {
+                case 0: x = r; break;
+                case 1: x = 0.036 * (1.0 + 0.1 * (r - 0.5)); break;
+                case 2: x = double(g() % 4) * 0.25; break;
+                case 3: x = g() % 50 == 0 ? 1e300 * r : std::ldexp(r, -1070 + int(g() % 10)); break;
+                case 4: x = g() % 20 == 0 ? HUGE_VAL : 0.036 + 1e-17 * double(g() % 3); break;
+                default: x = std::ldexp(r, int(g() % 2000) - 1000); break;
+            }
+        }
+        std::vector<std::uint64_t> u(n);
+        for (std::size_t i = 0; i < n; ++i) std::memcpy(&u[i], &v[i], sizeof(double));
+        const std::size_t k = it % 2 ? n / 2 : std::size_t(g() % n);
+        const std::uint64_t got = pre::kthBits(u.data(), n, k);
+        std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+        std::uint64_t want;
+        std::memcpy(&want, &v[k], sizeof want);
+        ASSERT_EQ(got, want) << "mode " << mode << ", n " << n << ", k " << k;
+    }
 }
 
 TEST(PreprocessSmoothing, NoisyPlaneRmsHalvedWithinTolerance) {
