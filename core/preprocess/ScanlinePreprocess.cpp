@@ -41,8 +41,8 @@ namespace pre {
 /// kthBits (PreprocessCommon.h): a radix select. Per round the 8 bits below the candidates'
 /// common prefix are a digit, a histogram of it names the digit of the k-th, and the candidates
 /// with that digit are kept: each round fixes at least 8 more bits; at 16 candidates or fewer
-/// std::nth_element finishes. No data-dependent branch but the bucket
-/// scan's exit, where std::nth_element's partitions mispredict on every other comparison.
+/// std::nth_element finishes. No branch per value, where std::nth_element's
+/// partitions branch on every comparison (unpredictably on these values).
 std::uint64_t kthBits(std::uint64_t* u, std::size_t n, std::size_t k) {
     std::uint64_t orB = 0, andB = ~std::uint64_t(0);
     for (std::size_t i = 0; i < n; ++i) {
@@ -58,7 +58,8 @@ std::uint64_t kthBits(std::uint64_t* u, std::size_t n, std::size_t k) {
         }
         const int h = 63 - __builtin_clzll(diff);
         const int shift = h >= 7 ? h - 7 : 0;
-        // two histograms (even and odd i): consecutive values of one digit do not chain through one counter
+        // two histograms (even and odd i): consecutive values of one digit do not chain
+        // through one counter
         std::uint32_t hist[2][256] = {};
         std::size_t i = 0;
         for (; i + 2 <= n; i += 2) {
