@@ -4,6 +4,7 @@
 // through the peer's own events (condition variable), never sleeps.
 
 #include "IndependentModbusPeer.h"
+#include "StageRig.h"
 
 #include "core/common/Error.h"
 #include "core/io/QscanReader.h"
@@ -29,36 +30,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::chrono::steady_clock::time_point in(double s) {
-    return std::chrono::steady_clock::now() +
-           std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
-}
-
-/// X, Y linear (100 steps/mm, +-100 mm), A rotary wrapping (100 steps/deg = 36000 per turn).
-std::vector<StageAxisConfig> peerAxes() {
-    std::vector<StageAxisConfig> out(3);
-    for (int i = 0; i < 3; ++i) {
-        StageAxisConfig& a = out[std::size_t(i)];
-        a.name = i == 0 ? "X" : i == 1 ? "Y" : "A";
-        a.stepsPerUnit = 100.0;
-        if (i == 2) {
-            a.kind = AxisKind::Rotary;
-            a.wrap = true;
-            a.maxSpeed = 2000.0;
-            a.maxAccel = 20000.0;
-            a.defaultSpeed = 720.0;
-            a.defaultAccel = 7200.0;
-        } else {
-            a.softMin = -100.0;
-            a.softMax = 100.0;
-            a.maxSpeed = 400.0;
-            a.maxAccel = 8000.0;
-            a.defaultSpeed = 200.0;
-            a.defaultAccel = 4000.0;
-        }
-    }
-    return out;
-}
+// The client side's axis set and deadlines as in the other stage tests (StageRig.h: X, Y linear,
+// 100 steps/mm, +-100 mm; A rotary wrapping, 100 steps/deg); the peer itself uses none of our code.
+using qs::test::in;
+std::vector<StageAxisConfig> peerAxes() { return qs::test::testAxes({"X", "Y", "A"}); }
 
 hw::ModbusStageConfig peerConfig(int port, int slave = 1, double responseTimeoutS = 0.25) {
     hw::ModbusStageConfig c;
